@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.18)
+project(breakout VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra)
+
+# --- dependencies (all Debian packages, see scripts/setup.sh) -------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
+find_package(MPI REQUIRED COMPONENTS C CXX)          # PETSc.pc carries no MPI include path
+set(HDF5_PREFER_PARALLEL ON)
+find_package(HDF5 REQUIRED COMPONENTS C)             # PETSc.pc omits the HDF5 include path
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+find_package(GTest REQUIRED)
+
+add_library(breakout_deps INTERFACE)
+target_link_libraries(breakout_deps INTERFACE PkgConfig::PETSC MPI::MPI_CXX MPI::MPI_C
+                      ${HDF5_C_LIBRARIES} Eigen3::Eigen ${GMSH_LIBRARY})
+target_include_directories(breakout_deps SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${GMSH_INCLUDE_DIR})
+
+# --- the library: scene, mesh, options, output, driver + one folder per physics --------------
+add_library(breakout_core
+  src/mesh.cpp
+  src/scene.cpp
+  src/output.cpp
+  src/driver.cpp
+  src/util.cpp
+  physics/darcy/darcy.cpp
+  physics/darcy/permeability.cpp
+)
+target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR})
+target_compile_definitions(breakout_core PUBLIC BREAKOUT_VERSION="${PROJECT_VERSION}"
+                           BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(breakout_core PUBLIC breakout_deps)
+
+add_executable(breakout src/main.cpp)
+target_link_libraries(breakout PRIVATE breakout_core)
+
+add_executable(darcy_bench bench/darcy_bench.cpp)
+target_link_libraries(darcy_bench PRIVATE breakout_core)
+add_custom_target(bench
+  COMMAND ${CMAKE_SOURCE_DIR}/bench/run_darcy_bench.sh $<TARGET_FILE:darcy_bench>
+  DEPENDS darcy_bench WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+
+enable_testing()
+add_subdirectory(tests)

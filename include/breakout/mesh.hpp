@@ -1,0 +1,95 @@
+// Geometry and mesh: parametric gmsh scenes (disc or square with a centred hole, and their
+// quarters with symmetry lines), user .geo/.msh files, the DMPlex built from them, its labels
+// and its statistics.
+#pragma once
+#include <petscdmplex.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace breakout {
+
+enum class SceneKind { Disc, Square, QuarterDisc, QuarterSquare, File };
+const char* SceneKindName(SceneKind k);
+
+// The labels breakout knows. A scene creates them under these names; a user file may use other
+// physical names, mapped with -mesh_label_<canonical> NAME.
+inline const std::vector<std::string>& CanonicalLabels() {
+  static const std::vector<std::string> names = {"well", "outer", "left", "right", "top", "bottom", "rock"};
+  return names;
+}
+
+struct MeshOptions {
+  SceneKind kind = SceneKind::Disc;
+  std::string file;            // -mesh_file (.geo or .msh), kind == File
+  double R_w = 0.5;            // hole radius [m]
+  double R_o = 3.0;            // outer radius of the disc [m]
+  double L = 8.0;              // edge length of the square [m]
+  double h_well = 0.1;         // element size at the hole [m]
+  double h_outer = 0.3;        // element size at the outer boundary [m]
+  int refine = 0;              // uniform refinements (gmsh splits; new boundary nodes on the curves)
+  int order = 1;               // geometric order of the elements (2: curved, isoparametric)
+  std::string format = "msh41";  // msh41 or msh22, the file written for PETSc to read
+  bool binary = true;
+  std::vector<std::pair<std::string, std::string>> labelMap;  // canonical -> name in the file
+};
+
+// Registers and reads the -mesh_ options. `defaultOrder` is the geometric order used when
+// -mesh_order is not given (the Darcy degree, so that P2 gets curved boundaries).
+PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptions& opts);
+
+// Describes where the hole and the outer boundary are: used by the profile sampler and the
+// analytic references. For user files the values come from the -mesh_R_w/-mesh_R_o options.
+struct SceneGeometry {
+  SceneKind kind = SceneKind::Disc;
+  double R_w = 0.5, R_o = 3.0, L = 8.0;
+  double sector = 1.0;  // fraction of the full circle the domain covers (0.25 for quarters)
+  // Distance from the centre to the outer boundary along a ray at angle theta [rad].
+  double outerDistance(double theta) const;
+  bool circularOuter() const { return kind == SceneKind::Disc || kind == SceneKind::QuarterDisc; }
+};
+
+struct MeshStats {
+  PetscInt cells = 0, vertices = 0;
+  double minEdge = 0, maxEdge = 0, minAngleDeg = 0, maxAngleDeg = 0, area = 0;
+};
+
+// A distributed, interpolated DMPlex with the bookkeeping breakout needs besides PETSc's.
+struct Mesh {
+  DM dm = nullptr;
+  SceneGeometry geometry;
+  std::string source;      // what the mesh came from (scene name or file)
+  std::string mshPath;     // the .msh file PETSc read
+  // Per local cell / vertex: its index in the mesh file's order ("natural" order). Output and the
+  // HDF5 permeability input use this order, so files do not depend on the number of ranks.
+  std::vector<PetscInt> naturalCell, naturalVertex;
+  PetscInt globalCells = 0, globalVertices = 0;
+  // Vertex coordinates (x, y) per local vertex (index v - vStart), also for curved meshes.
+  std::vector<double> vertexXY;
+  MeshStats stats;
+  std::vector<std::string> labelNames;  // physical names found in the file
+
+  Mesh() = default;
+  Mesh(const Mesh&) = delete;
+  Mesh& operator=(const Mesh&) = delete;
+  ~Mesh();
+};
+
+// Builds the geometry with gmsh (scene or user .geo) or takes a user .msh, writes the .msh to
+// `mshPath` when gmsh made it, loads it into a DMPlex on `comm`, maps labels and distributes.
+PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& opts, const std::string& mshPath, Mesh& mesh);
+
+// Fails with a message that names the label, the file and how to map another physical name.
+PetscErrorCode RequireLabel(const Mesh& mesh, const std::string& label, const std::string& neededFor);
+bool HasLabel(const Mesh& mesh, const std::string& label);
+
+PetscErrorCode PrintMeshStats(const Mesh& mesh);
+
+// gmsh (rank 0 only): build a scene, or mesh a user .geo, and write the .msh. Returns a
+// message instead of throwing, so that the caller can stop every rank cleanly.
+std::string GmshBuildScene(const MeshOptions& opts, const std::string& mshPath);
+std::string GmshMeshGeoFile(const MeshOptions& opts, const std::string& geoPath, const std::string& mshPath);
+std::string GmshVersion();
+
+}  // namespace breakout

@@ -1,0 +1,79 @@
+// Small utilities shared by the driver, the physics and the tests: wall-clock stage timing,
+// a staging output folder that is committed atomically, a tiny JSON writer, string helpers.
+#pragma once
+#include <petscsys.h>
+
+#include <chrono>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace breakout {
+
+// Wall-clock seconds since an arbitrary origin.
+double WallTime();
+
+// Accumulates wall time per named stage, in insertion order (written to summary.json).
+class StageClock {
+ public:
+  void add(const std::string& stage, double seconds);
+  const std::vector<std::pair<std::string, double>>& stages() const { return stages_; }
+
+ private:
+  std::vector<std::pair<std::string, double>> stages_;
+};
+
+// A minimal ordered JSON object builder (numbers, strings, booleans, nested objects/arrays).
+class Json {
+ public:
+  Json& set(const std::string& key, double value);
+  Json& set(const std::string& key, long value);
+  Json& set(const std::string& key, int value) { return set(key, static_cast<long>(value)); }
+  Json& set(const std::string& key, bool value);
+  Json& set(const std::string& key, const std::string& value);
+  Json& set(const std::string& key, const char* value) { return set(key, std::string(value)); }
+  Json& set(const std::string& key, const Json& object);
+  Json& set(const std::string& key, const std::vector<double>& values);
+  std::string str(int indent = 0) const;
+  static std::string quote(const std::string& s);
+
+ private:
+  std::vector<std::pair<std::string, std::string>> items_;  // key, already-encoded value
+};
+
+// Everything a run writes goes to a hidden staging folder beside the output folder; commit()
+// moves each file into place with rename(2) (atomic on one file system) only once the run has
+// succeeded, abort() removes the staging folder. A failed run therefore leaves no file behind.
+class OutputStage {
+ public:
+  OutputStage() = default;
+  PetscErrorCode open(MPI_Comm comm, const std::string& finalDir);
+  std::string path(const std::string& name) const { return staging_ + "/" + name; }
+  const std::string& finalDir() const { return final_; }
+  std::string finalPath(const std::string& name) const { return final_ + "/" + name; }
+  PetscErrorCode commit();
+  void abort();
+  bool isOpen() const { return !staging_.empty(); }
+  ~OutputStage() { abort(); }
+
+ private:
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  std::string final_, staging_;
+};
+
+// Writes text to `path` through a temporary file and a rename (rank 0 only).
+PetscErrorCode WriteTextFileAtomic(const std::string& path, const std::string& text);
+
+bool FileExists(const std::string& path);
+std::string FileExtension(const std::string& path);  // lower case, without the dot
+std::string BaseName(const std::string& path);        // file name without folder and extension
+std::string FormatReal(double v);                     // shortest round-trip decimal form
+int MakeDirs(const std::string& path);                // mkdir -p; 0 on success
+int RemoveTree(const std::string& path);              // rm -rf; 0 on success
+std::vector<std::string> SplitString(const std::string& s, char sep);
+
+// All options in force, as (name without dash, value) pairs in the order PETSc holds them.
+PetscErrorCode OptionsInForce(std::vector<std::pair<std::string, std::string>>& options);
+
+}  // namespace breakout

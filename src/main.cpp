@@ -1,0 +1,49 @@
+// breakout: solids production around boreholes. Everything is driven by PETSc options; a case
+// is a YAML options file:  breakout -options_file cases/thiem/thiem.yaml [-option value ...]
+#include <petscsys.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "breakout/driver.hpp"
+
+static const char help[] =
+    "breakout: Darcy pore pressure (and, in later versions, FDEM fracture) around a borehole on a gmsh/DMPlex mesh.\n"
+    "Usage: breakout -options_file cases/<scene>/<scene>.yaml [-option value ...]; -help lists every option.\n\n";
+
+// Input errors get one clear line (the message names the option and the value); internal errors
+// keep PETSc's traceback.
+static PetscErrorCode ErrorHandler(MPI_Comm comm, int line, const char* fun, const char* file, PetscErrorCode n,
+                                   PetscErrorType p, const char* mess, void* ctx) {
+  const bool inputError = n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ ||
+                          n == PETSC_ERR_FILE_UNEXPECTED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_NOT_CONVERGED ||
+                          n == PETSC_ERR_ARG_UNKNOWN_TYPE;
+  if (!inputError) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
+  if (p == PETSC_ERROR_INITIAL) {
+    int rank = 0;
+    MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+    if (rank == 0 || comm == PETSC_COMM_SELF) std::fprintf(stderr, "breakout: error: %s\n", mess ? mess : "");
+  }
+  return n;
+}
+
+int main(int argc, char** argv) {
+  std::string optionsFile;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "-options_file")) optionsFile = argv[i + 1];
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
+  PetscCall(PetscPushErrorHandler(ErrorHandler, nullptr));
+  PetscCall(PetscLogDefaultBegin());  // stage and event times for summary.json (and -log_view)
+  PetscBool helpAsked = PETSC_FALSE;
+  PetscCall(PetscOptionsHasHelp(nullptr, &helpAsked));
+  PetscErrorCode ierr = helpAsked ? breakout::PrintHelp(PETSC_COMM_WORLD)
+                                  : breakout::RunBreakout(PETSC_COMM_WORLD, optionsFile);
+  if (ierr) {
+    // The error was printed by PETSc where it happened; nothing of the run's output remains.
+    PetscFinalize();
+    return 1;
+  }
+  PetscCall(PetscFinalize());
+  return 0;
+}

@@ -1,0 +1,380 @@
+// DMPlex from gmsh: options, loading on rank 0, label mapping, natural numbering, distribution,
+// vertex coordinates and statistics.
+#include "breakout/mesh.hpp"
+
+#include <petscsf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "breakout/util.hpp"
+
+namespace breakout {
+
+const char* SceneKindName(SceneKind k) {
+  switch (k) {
+    case SceneKind::Disc: return "disc";
+    case SceneKind::Square: return "square";
+    case SceneKind::QuarterDisc: return "quarter_disc";
+    case SceneKind::QuarterSquare: return "quarter_square";
+    case SceneKind::File: return "file";
+  }
+  return "?";
+}
+
+double SceneGeometry::outerDistance(double theta) const {
+  if (circularOuter() || kind == SceneKind::File) return R_o;
+  const double a = 0.5 * L;
+  return a / std::max(std::fabs(std::cos(theta)), std::fabs(std::sin(theta)));
+}
+
+Mesh::~Mesh() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (dm && !finalized) DMDestroy(&dm);
+}
+
+PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptions& o) {
+  static const char* kinds[] = {"disc", "square", "quarter_disc", "quarter_square"};
+  static const char* formats[] = {"msh41", "msh22"};
+  char buf[PETSC_MAX_PATH_LEN] = "";
+  PetscBool set = PETSC_FALSE;
+  PetscInt kind = 0, format = 0, refine = 0, order = defaultOrder;
+  PetscBool binary = o.binary ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, "mesh_", "Geometry and mesh", "breakout");
+  PetscCall(PetscOptionsEList("-geometry", "Parametric scene: a disc or a square with a centred hole, or a quarter of either",
+                              "", kinds, 4, kinds[0], &kind, nullptr));
+  PetscCall(PetscOptionsString("-file", "Mesh a user .geo with gmsh, or read a .msh (2.2 or 4.1); overrides -mesh_geometry",
+                               "", buf, buf, sizeof buf, &set));
+  PetscCall(PetscOptionsReal("-R_w", "Hole (well) radius [m]", "", o.R_w, &o.R_w, nullptr));
+  PetscCall(PetscOptionsReal("-R_o", "Outer radius of the disc [m]", "", o.R_o, &o.R_o, nullptr));
+  PetscCall(PetscOptionsReal("-L", "Edge length of the square [m]", "", o.L, &o.L, nullptr));
+  PetscCall(PetscOptionsReal("-h_well", "Element size at the hole [m]", "", o.h_well, &o.h_well, nullptr));
+  PetscCall(PetscOptionsReal("-h_outer", "Element size at the outer boundary [m] (linear grading in between)", "",
+                             o.h_outer, &o.h_outer, nullptr));
+  PetscCall(PetscOptionsInt("-refine", "Uniform refinements by gmsh (new boundary nodes lie on the curves)", "",
+                            refine, &refine, nullptr));
+  PetscCall(PetscOptionsInt("-order", "Geometric order of the elements (1 straight, 2 curved); default: the Darcy degree",
+                            "", order, &order, nullptr));
+  PetscCall(PetscOptionsEList("-format", "Format of the .msh file breakout writes and PETSc reads", "", formats, 2,
+                              formats[0], &format, nullptr));
+  PetscCall(PetscOptionsBool("-binary", "Write the .msh in binary (faster for large meshes)", "", binary, &binary, nullptr));
+  o.labelMap.clear();
+  for (const auto& canonical : CanonicalLabels()) {
+    char name[256] = "";
+    PetscBool given = PETSC_FALSE;
+    const std::string opt = "-label_" + canonical, help = "Physical name in the mesh file that plays the role of '" + canonical + "'";
+    PetscCall(PetscOptionsString(opt.c_str(), help.c_str(), "", canonical.c_str(), name, sizeof name, &given));
+    if (given && canonical != name) o.labelMap.emplace_back(canonical, name);
+  }
+  PetscOptionsEnd();
+  o.kind = set ? SceneKind::File : static_cast<SceneKind>(kind);
+  o.file = set ? buf : "";
+  o.refine = static_cast<int>(refine);
+  o.order = static_cast<int>(order);
+  o.format = formats[format];
+  o.binary = binary;
+  PetscCheck(o.R_w > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_R_w must be > 0, got %g", o.R_w);
+  PetscCheck(o.kind == SceneKind::File || o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare ||
+                 o.R_o > o.R_w,
+             comm, PETSC_ERR_USER_INPUT, "-mesh_R_o (%g) must exceed -mesh_R_w (%g)", o.R_o, o.R_w);
+  PetscCheck(!(o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare) || 0.5 * o.L > o.R_w, comm,
+             PETSC_ERR_USER_INPUT, "-mesh_L (%g) must exceed the hole diameter 2*-mesh_R_w (%g)", o.L, 2 * o.R_w);
+  PetscCheck(o.h_well > 0 && o.h_outer > 0, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_h_well (%g) and -mesh_h_outer (%g) must be > 0", o.h_well, o.h_outer);
+  PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",
+             o.refine);
+  PetscCheck(o.order == 1 || o.order == 2, comm, PETSC_ERR_USER_INPUT, "-mesh_order must be 1 or 2, got %d", o.order);
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
+// Sets a PETSc option unless the user gave it.
+PetscErrorCode DefaultOption(const char* name, const char* value) {
+  PetscBool has;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, name, &has));
+  if (!has) PetscCall(PetscOptionsSetValue(nullptr, name, value));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode BroadcastError(MPI_Comm comm, std::string& message) {
+  PetscFunctionBeginUser;
+  int n = static_cast<int>(message.size());
+  PetscCallMPI(MPI_Bcast(&n, 1, MPI_INT, 0, comm));
+  message.resize(n);
+  if (n) PetscCallMPI(MPI_Bcast(message.data(), n, MPI_CHAR, 0, comm));
+  PetscFunctionReturn(0);
+}
+
+std::vector<std::string> PhysicalLabelNames(DM dm) {
+  std::vector<std::string> names;
+  PetscInt n = 0;
+  DMGetNumLabels(dm, &n);
+  for (PetscInt i = 0; i < n; ++i) {
+    const char* name;
+    DMGetLabelName(dm, i, &name);
+    if (!std::strcmp(name, "depth") || !std::strcmp(name, "celltype")) continue;
+    names.emplace_back(name);
+  }
+  return names;
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s.empty() ? "(none)" : s;
+}
+
+// Vertex coordinates for every local vertex, also when the coordinate field is of higher
+// order (then evaluated at the reference corners of each cell).
+PetscErrorCode ComputeVertexCoordinates(Mesh& mesh) {
+  DM dm = mesh.dm;
+  PetscInt vStart, vEnd, cStart, cEnd;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  mesh.vertexXY.assign(2 * (vEnd - vStart), 0.0);
+  DM cdm;
+  PetscSection cs;
+  Vec coords;
+  PetscCall(DMGetCoordinateDM(dm, &cdm));
+  PetscCall(DMGetLocalSection(cdm, &cs));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscInt vdof = 0;
+  if (vEnd > vStart) PetscCall(PetscSectionGetDof(cs, vStart, &vdof));
+  if (vdof == 2 || vEnd == vStart) {
+    const PetscScalar* x;
+    PetscCall(VecGetArrayRead(coords, &x));
+    for (PetscInt v = vStart; v < vEnd; ++v) {
+      PetscInt off;
+      PetscCall(PetscSectionGetOffset(cs, v, &off));
+      mesh.vertexXY[2 * (v - vStart)] = PetscRealPart(x[off]);
+      mesh.vertexXY[2 * (v - vStart) + 1] = PetscRealPart(x[off + 1]);
+    }
+    PetscCall(VecRestoreArrayRead(coords, &x));
+  } else {
+    // Reference triangle corners in PETSc's convention, in the order of the closure vertices.
+    const PetscReal corners[6] = {-1, -1, 1, -1, -1, 1};
+    for (PetscInt c = cStart; c < cEnd; ++c) {
+      PetscReal xy[6];
+      PetscCall(DMPlexReferenceToCoordinates(dm, c, 3, corners, xy));
+      PetscInt nclosure, *closure = nullptr, k = 0;
+      PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &nclosure, &closure));
+      for (PetscInt i = 0; i < nclosure; ++i) {
+        const PetscInt p = closure[2 * i];
+        if (p < vStart || p >= vEnd) continue;
+        mesh.vertexXY[2 * (p - vStart)] = xy[2 * k];
+        mesh.vertexXY[2 * (p - vStart) + 1] = xy[2 * k + 1];
+        ++k;
+      }
+      PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &nclosure, &closure));
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ComputeStats(Mesh& mesh) {
+  DM dm = mesh.dm;
+  PetscInt vStart, vEnd, cStart, cEnd, eStart, eEnd;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 1, &eStart, &eEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  const double* X = mesh.vertexXY.data();
+  double mins[2] = {PETSC_MAX_REAL, PETSC_MAX_REAL}, maxs[2] = {0, 0}, area = 0;  // edge, angle
+  for (PetscInt e = eStart; e < eEnd; ++e) {
+    const PetscInt* cone;
+    PetscCall(DMPlexGetCone(dm, e, &cone));
+    const double* a = X + 2 * (cone[0] - vStart);
+    const double* b = X + 2 * (cone[1] - vStart);
+    const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+    mins[0] = std::min(mins[0], len);
+    maxs[0] = std::max(maxs[0], len);
+  }
+  for (PetscInt c = cStart; c < cEnd; ++c) {
+    PetscInt n, *closure = nullptr, vs[3], k = 0;
+    PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &n, &closure));
+    for (PetscInt i = 0; i < n; ++i)
+      if (closure[2 * i] >= vStart && closure[2 * i] < vEnd && k < 3) vs[k++] = closure[2 * i] - vStart;
+    PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &n, &closure));
+    for (int i = 0; i < 3; ++i) {
+      const double* p = X + 2 * vs[i];
+      const double* q = X + 2 * vs[(i + 1) % 3];
+      const double* r = X + 2 * vs[(i + 2) % 3];
+      const double ux = q[0] - p[0], uy = q[1] - p[1], wx = r[0] - p[0], wy = r[1] - p[1];
+      const double angle = std::atan2(std::fabs(ux * wy - uy * wx), ux * wx + uy * wy) * 180.0 / M_PI;
+      mins[1] = std::min(mins[1], angle);
+      maxs[1] = std::max(maxs[1], angle);
+      if (i == 0) area += 0.5 * std::fabs(ux * wy - uy * wx);
+    }
+  }
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
+  double gmins[2], gmaxs[2], garea;
+  PetscCallMPI(MPI_Allreduce(mins, gmins, 2, MPI_DOUBLE, MPI_MIN, comm));
+  PetscCallMPI(MPI_Allreduce(maxs, gmaxs, 2, MPI_DOUBLE, MPI_MAX, comm));
+  PetscCallMPI(MPI_Allreduce(&area, &garea, 1, MPI_DOUBLE, MPI_SUM, comm));
+  mesh.stats.cells = mesh.globalCells;
+  mesh.stats.vertices = mesh.globalVertices;
+  mesh.stats.minEdge = gmins[0];
+  mesh.stats.maxEdge = gmaxs[0];
+  mesh.stats.minAngleDeg = gmins[1];
+  mesh.stats.maxAngleDeg = gmaxs[1];
+  mesh.stats.area = garea;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+bool HasLabel(const Mesh& mesh, const std::string& label) {
+  PetscBool has = PETSC_FALSE;
+  DMHasLabel(mesh.dm, label.c_str(), &has);
+  return has;
+}
+
+PetscErrorCode RequireLabel(const Mesh& mesh, const std::string& label, const std::string& neededFor) {
+  PetscFunctionBeginUser;
+  PetscCheck(HasLabel(mesh, label), PetscObjectComm((PetscObject)mesh.dm), PETSC_ERR_USER_INPUT,
+             "the mesh %s has no physical group '%s', needed for %s. Its physical groups are: %s. "
+             "Name one of them with -mesh_label_%s NAME",
+             mesh.source.c_str(), label.c_str(), neededFor.c_str(), JoinNames(mesh.labelNames).c_str(),
+             label.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string& mshPath, Mesh& mesh) {
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  mesh.geometry.kind = o.kind;
+  mesh.geometry.R_w = o.R_w;
+  mesh.geometry.R_o = o.R_o;
+  mesh.geometry.L = o.L;
+  mesh.geometry.sector = (o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare) ? 0.25 : 1.0;
+
+  // 1. gmsh on rank 0 (scene or .geo), or the user's .msh as it is.
+  std::string error, readPath = mshPath;
+  if (rank == 0) {
+    if (o.kind != SceneKind::File) {
+      mesh.source = std::string("scene '") + SceneKindName(o.kind) + "'";
+      error = GmshBuildScene(o, mshPath);
+    } else {
+      mesh.source = "file '" + o.file + "'";
+      const std::string ext = FileExtension(o.file);
+      if (!FileExists(o.file)) {
+        error = "-mesh_file " + o.file + ": no such file";
+      } else if (ext == "geo") {
+        error = GmshMeshGeoFile(o, o.file, mshPath);
+      } else if (ext == "msh") {
+        if (o.refine > 0 || o.order > 1) error = GmshMeshGeoFile(o, o.file, mshPath);  // gmsh refines/raises order
+        else readPath = o.file;
+      } else {
+        error = "-mesh_file " + o.file + ": unknown extension '." + ext + "' (expected .geo or .msh)";
+      }
+    }
+  }
+  PetscCall(BroadcastError(comm, error));
+  PetscCheck(error.empty(), comm, PETSC_ERR_USER_INPUT, "%s", error.c_str());
+  PetscCall(BroadcastError(comm, readPath));
+  PetscCall(BroadcastError(comm, mesh.source));
+  mesh.mshPath = readPath;
+
+  // 2. PETSc reads the .msh on rank 0: one label per physical name, vertices marked too.
+  PetscCall(DefaultOption("-dm_plex_gmsh_use_regions", "true"));
+  PetscCall(DefaultOption("-dm_plex_gmsh_mark_vertices", "true"));
+  DM serial = nullptr;
+  PetscCall(DMPlexCreateGmshFromFile(comm, readPath.c_str(), PETSC_TRUE, &serial));
+  PetscCall(PetscObjectSetName((PetscObject)serial, "mesh"));
+  mesh.labelNames = PhysicalLabelNames(serial);
+
+  // 3. Physical names of a user file mapped onto breakout's labels.
+  for (const auto& [canonical, name] : o.labelMap) {
+    PetscBool has;
+    PetscCall(DMHasLabel(serial, name.c_str(), &has));
+    PetscCheck(has, comm, PETSC_ERR_USER_INPUT,
+               "-mesh_label_%s %s: the mesh %s has no physical group '%s'. Its physical groups are: %s",
+               canonical.c_str(), name.c_str(), mesh.source.c_str(), name.c_str(), JoinNames(mesh.labelNames).c_str());
+    DMLabel label, copy;
+    PetscCall(DMGetLabel(serial, name.c_str(), &label));
+    PetscCall(DMLabelDuplicate(label, &copy));
+    PetscCall(PetscObjectSetName((PetscObject)copy, canonical.c_str()));
+    PetscCall(DMRemoveLabel(serial, canonical.c_str(), nullptr));
+    PetscCall(DMAddLabel(serial, copy));
+    PetscCall(DMLabelDestroy(&copy));
+  }
+
+  // gmsh marks the nodes of a physical curve's elements but not the nodes on its end points
+  // (geometric points): complete each label with the closure of its points.
+  for (const auto& name : PhysicalLabelNames(serial)) {
+    DMLabel label;
+    PetscCall(DMGetLabel(serial, name.c_str(), &label));
+    PetscCall(DMPlexLabelComplete(serial, label));
+  }
+
+  // 4. Natural numbering on the serial mesh (cells first, then vertices, in file order).
+  PetscInt counts[3] = {0, 0, 0}, cS, cE, vS, vE, pS, pE;
+  PetscCall(DMPlexGetHeightStratum(serial, 0, &cS, &cE));
+  PetscCall(DMPlexGetDepthStratum(serial, 0, &vS, &vE));
+  PetscCall(DMPlexGetChart(serial, &pS, &pE));
+  counts[0] = cE - cS;
+  counts[1] = vE - vS;
+  counts[2] = vS;
+  PetscCallMPI(MPI_Bcast(counts, 3, MPIU_INT, 0, comm));
+  mesh.globalCells = counts[0];
+  mesh.globalVertices = counts[1];
+  PetscCheck(mesh.globalCells > 0, comm, PETSC_ERR_USER_INPUT, "the mesh %s has no triangles",
+             mesh.source.c_str());
+
+  // 5. Distribute; the migration SF carries every point's serial number to its new place.
+  PetscPartitioner part;
+  PetscSF migration = nullptr;
+  DM dist = nullptr;
+  PetscCall(DMPlexGetPartitioner(serial, &part));
+  PetscCall(PetscPartitionerSetFromOptions(part));
+  PetscCall(DMPlexDistribute(serial, 0, &migration, &dist));
+  std::vector<PetscInt> serialId;
+  if (dist) {
+    std::vector<PetscInt> roots(pE - pS);
+    std::iota(roots.begin(), roots.end(), pS);
+    PetscInt lS, lE;
+    PetscCall(DMPlexGetChart(dist, &lS, &lE));
+    serialId.assign(lE - lS, -1);
+    PetscCall(PetscSFBcastBegin(migration, MPIU_INT, roots.data(), serialId.data(), MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(migration, MPIU_INT, roots.data(), serialId.data(), MPI_REPLACE));
+    PetscCall(PetscSFDestroy(&migration));
+    PetscCall(DMDestroy(&serial));
+    mesh.dm = dist;
+  } else {
+    serialId.resize(pE - pS);
+    std::iota(serialId.begin(), serialId.end(), pS);
+    mesh.dm = serial;
+  }
+  PetscCall(DMPlexGetHeightStratum(mesh.dm, 0, &cS, &cE));
+  PetscCall(DMPlexGetDepthStratum(mesh.dm, 0, &vS, &vE));
+  mesh.naturalCell.resize(cE - cS);
+  mesh.naturalVertex.resize(vE - vS);
+  for (PetscInt c = cS; c < cE; ++c) mesh.naturalCell[c - cS] = serialId[c];
+  for (PetscInt v = vS; v < vE; ++v) mesh.naturalVertex[v - vS] = serialId[v] - counts[2];
+  PetscCall(DMViewFromOptions(mesh.dm, nullptr, "-dm_view"));
+
+  PetscCall(ComputeVertexCoordinates(mesh));
+  PetscCall(ComputeStats(mesh));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PrintMeshStats(const Mesh& mesh) {
+  PetscFunctionBeginUser;
+  const auto& s = mesh.stats;
+  PetscCall(PetscPrintf(PetscObjectComm((PetscObject)mesh.dm),
+                        "mesh: %s: %" PetscInt_FMT " cells, %" PetscInt_FMT " vertices, edge %.4g..%.4g m, "
+                        "angles %.1f..%.1f deg, area %.6g m^2\n",
+                        mesh.source.c_str(), s.cells, s.vertices, s.minEdge, s.maxEdge, s.minAngleDeg,
+                        s.maxAngleDeg, s.area));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace breakout

@@ -1,0 +1,184 @@
+// Parametric scenes with the gmsh C++ API (built-in "geo" kernel, so entity tags are ours).
+// Element size: a background field graded linearly in the distance from the centre, from
+// h_well at the hole to h_outer at the outer boundary (report 3.5: 75 mm uniform; 5.2: 1.5 mm;
+// 6.1: D x 0.025 at the hole to D x 20 at the edge). Uniform refinement is done by gmsh, which
+// places new boundary nodes on the circles, so that refinement studies converge at full order.
+#include <gmsh.h>
+
+#include <cmath>
+#include <exception>
+#include <sstream>
+
+#include "breakout/mesh.hpp"
+
+namespace breakout {
+
+namespace {
+
+void EnsureGmsh() {
+  static bool initialized = false;
+  if (!initialized) {
+    gmsh::initialize(0, nullptr, false);
+    initialized = true;
+  }
+  gmsh::option::setNumber("General.Terminal", 0);
+  gmsh::option::setNumber("General.Verbosity", 2);  // errors and warnings only
+  gmsh::logger::start();
+}
+
+// Collects gmsh's error lines since logger::start().
+std::string GmshErrors() {
+  std::vector<std::string> log;
+  gmsh::logger::get(log);
+  gmsh::logger::stop();
+  std::string errors;
+  for (const auto& line : log)
+    if (line.rfind("Error", 0) == 0) errors += (errors.empty() ? "" : "; ") + line;
+  return errors;
+}
+
+void SetFileOptions(const MeshOptions& opts) {
+  gmsh::option::setNumber("Mesh.MshFileVersion", opts.format == "msh22" ? 2.2 : 4.1);
+  gmsh::option::setNumber("Mesh.Binary", opts.binary ? 1 : 0);
+  gmsh::option::setNumber("Mesh.SaveAll", 0);  // only elements of physical groups
+}
+
+// Refine, raise the order, write. Shared by scenes and user .geo files.
+void FinishAndWrite(const MeshOptions& opts, const std::string& mshPath) {
+  for (int i = 0; i < opts.refine; ++i) gmsh::model::mesh::refine();
+  if (opts.order > 1) gmsh::model::mesh::setOrder(opts.order);
+  SetFileOptions(opts);
+  gmsh::write(mshPath);
+}
+
+int AddPhysical(int dim, const std::vector<int>& tags, const std::string& name) {
+  int tag = gmsh::model::addPhysicalGroup(dim, tags);
+  gmsh::model::setPhysicalName(dim, tag, name);
+  return tag;
+}
+
+}  // namespace
+
+std::string GmshVersion() {
+  EnsureGmsh();
+  std::string v;
+  gmsh::option::getString("General.Version", v);
+  gmsh::logger::stop();
+  return v;
+}
+
+std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
+  try {
+    EnsureGmsh();
+    gmsh::clear();
+    gmsh::model::add("breakout_scene");
+    namespace geo = gmsh::model::geo;
+    auto P = [](double x, double y) { return geo::addPoint(x, y, 0.0); };
+    const int centre = P(0, 0);
+    const bool quarter = o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare;
+    const bool disc = o.kind == SceneKind::Disc || o.kind == SceneKind::QuarterDisc;
+    const double a = 0.5 * o.L;  // half edge of the square
+    std::vector<int> well, outer, left, right, top, bottom;
+    int surface = -1;
+    if (!quarter) {
+      // Circles as four arcs (gmsh arcs must be shorter than pi); the first point at angle 0.
+      int w[4], q[4];
+      for (int i = 0; i < 4; ++i) {
+        const double t = 0.5 * M_PI * i;
+        w[i] = P(o.R_w * std::cos(t), o.R_w * std::sin(t));
+      }
+      for (int i = 0; i < 4; ++i) well.push_back(geo::addCircleArc(w[i], centre, w[(i + 1) % 4]));
+      if (disc) {
+        for (int i = 0; i < 4; ++i) {
+          const double t = 0.5 * M_PI * i;
+          q[i] = P(o.R_o * std::cos(t), o.R_o * std::sin(t));
+        }
+        for (int i = 0; i < 4; ++i) outer.push_back(geo::addCircleArc(q[i], centre, q[(i + 1) % 4]));
+      } else {
+        int c0 = P(-a, -a), c1 = P(a, -a), c2 = P(a, a), c3 = P(-a, a);
+        bottom = {geo::addLine(c0, c1)};
+        right = {geo::addLine(c1, c2)};
+        top = {geo::addLine(c2, c3)};
+        left = {geo::addLine(c3, c0)};
+        outer = {bottom[0], right[0], top[0], left[0]};
+      }
+      const int outerLoop = geo::addCurveLoop(outer), wellLoop = geo::addCurveLoop(well);
+      surface = geo::addPlaneSurface({outerLoop, wellLoop});
+    } else {
+      // Quarter: x >= 0, y >= 0; symmetry lines are 'bottom' (y = 0) and 'left' (x = 0).
+      const int w0 = P(o.R_w, 0), w1 = P(0, o.R_w);
+      if (disc) {
+        const int q0 = P(o.R_o, 0), q1 = P(0, o.R_o);
+        bottom = {geo::addLine(w0, q0)};
+        outer = {geo::addCircleArc(q0, centre, q1)};
+        left = {geo::addLine(q1, w1)};
+        well = {geo::addCircleArc(w1, centre, w0)};
+        surface = geo::addPlaneSurface({geo::addCurveLoop({bottom[0], outer[0], left[0], well[0]})});
+      } else {
+        const int c0 = P(a, 0), c1 = P(a, a), c2 = P(0, a);
+        bottom = {geo::addLine(w0, c0)};
+        right = {geo::addLine(c0, c1)};
+        top = {geo::addLine(c1, c2)};
+        left = {geo::addLine(c2, w1)};
+        well = {geo::addCircleArc(w1, centre, w0)};
+        outer = {right[0], top[0]};
+        surface = geo::addPlaneSurface({geo::addCurveLoop({bottom[0], right[0], top[0], left[0], well[0]})});
+      }
+    }
+    geo::synchronize();
+    AddPhysical(1, well, "well");
+    AddPhysical(1, outer, "outer");
+    if (!left.empty()) AddPhysical(1, left, "left");
+    if (!right.empty()) AddPhysical(1, right, "right");
+    if (!top.empty()) AddPhysical(1, top, "top");
+    if (!bottom.empty()) AddPhysical(1, bottom, "bottom");
+    AddPhysical(2, {surface}, "rock");
+
+    // Size grows linearly with the distance from the hole: h_well at r = R_w, h_outer at the
+    // outer boundary (r = R_o for a disc, the edge midpoint a for a square), constant beyond.
+    const double span = (disc ? o.R_o : a) - o.R_w;
+    std::ostringstream f;
+    f.precision(17);
+    f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << o.R_w << ")/" << span
+      << "))";
+    const int field = gmsh::model::mesh::field::add("MathEval");
+    gmsh::model::mesh::field::setString(field, "F", f.str());
+    gmsh::model::mesh::field::setAsBackgroundMesh(field);
+    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+    gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay: well-shaped triangles
+    gmsh::model::mesh::generate(2);
+    FinishAndWrite(o, mshPath);
+  } catch (const std::exception& e) {
+    return std::string("gmsh failed: ") + e.what();
+  } catch (...) {
+    return "gmsh failed: " + GmshErrors();
+  }
+  return GmshErrors();
+}
+
+std::string GmshMeshGeoFile(const MeshOptions& o, const std::string& geoPath, const std::string& mshPath) {
+  try {
+    EnsureGmsh();
+    gmsh::clear();
+    gmsh::open(geoPath);
+    std::string errors = GmshErrors();
+    if (!errors.empty()) return "cannot read " + geoPath + " (-mesh_file): " + errors;
+    gmsh::logger::start();
+    std::vector<std::pair<int, int>> surfaces;
+    gmsh::model::getEntities(surfaces, 2);
+    if (surfaces.empty()) return geoPath + " (-mesh_file) defines no surface to mesh";
+    gmsh::model::mesh::generate(2);
+    FinishAndWrite(o, mshPath);
+    errors = GmshErrors();
+    if (!errors.empty()) return "gmsh could not mesh " + geoPath + " (-mesh_file): " + errors;
+  } catch (const std::exception& e) {
+    return "gmsh failed on " + geoPath + " (-mesh_file): " + e.what();
+  } catch (...) {
+    return "gmsh failed on " + geoPath + " (-mesh_file): " + GmshErrors();
+  }
+  return "";
+}
+
+}  // namespace breakout
