@@ -250,6 +250,11 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     versions.set("breakout", BREAKOUT_VERSION).set("petsc", petscVersion).set("gmsh", GmshVersion());
     Json meshJson;
     meshJson.set("source", mesh.source)
+        .set("geometry", SceneKindName(mesh.geometry.kind))
+        .set("R_w_m", mesh.geometry.R_w)
+        .set("R_o_m", mesh.geometry.R_o)
+        .set("L_m", mesh.geometry.L)
+        .set("sector", mesh.geometry.sector)
         .set("cells", static_cast<long>(mesh.stats.cells))
         .set("vertices", static_cast<long>(mesh.stats.vertices))
         .set("min_edge_m", mesh.stats.minEdge)
@@ -259,6 +264,9 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         .set("area_m2", mesh.stats.area);
     Json darcyJson;
     darcyJson.set("degree", darcyOpts.degree)
+        .set("P_w_Pa", darcyOpts.P_w)
+        .set("P_o_Pa", darcyOpts.P_o)
+        .set("mu_Pa_s", darcyOpts.mu)
         .set("unknowns", static_cast<long>(darcy.globalDofs()))
         .set("ksp_type", info.kspType)
         .set("pc_type", info.pcType)

@@ -158,11 +158,20 @@ PetscErrorCode ComputeVertexCoordinates(Mesh& mesh) {
     }
     PetscCall(VecRestoreArrayRead(coords, &x));
   } else {
-    // Reference triangle corners in PETSc's convention, in the order of the closure vertices.
-    const PetscReal corners[6] = {-1, -1, 1, -1, -1, 1};
+    // Higher-order coordinates: map the reference corners through each cell's geometry (the
+    // closure vertices are in the order of the reference corners).
+    PetscQuadrature corners;
+    PetscReal *points, *weights;
+    PetscCall(PetscMalloc1(6, &points));
+    PetscCall(PetscMalloc1(3, &weights));
+    const PetscReal ref[6] = {-1, -1, 1, -1, -1, 1};
+    for (int i = 0; i < 6; ++i) points[i] = ref[i];
+    for (int i = 0; i < 3; ++i) weights[i] = 2.0 / 3.0;
+    PetscCall(PetscQuadratureCreate(PETSC_COMM_SELF, &corners));
+    PetscCall(PetscQuadratureSetData(corners, 2, 1, 3, points, weights));
     for (PetscInt c = cStart; c < cEnd; ++c) {
-      PetscReal xy[6];
-      PetscCall(DMPlexReferenceToCoordinates(dm, c, 3, corners, xy));
+      PetscReal xy[6], J[12], invJ[12], detJ[3];
+      PetscCall(DMPlexComputeCellGeometryFEM(dm, c, corners, xy, J, invJ, detJ));
       PetscInt nclosure, *closure = nullptr, k = 0;
       PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &nclosure, &closure));
       for (PetscInt i = 0; i < nclosure; ++i) {
@@ -174,6 +183,7 @@ PetscErrorCode ComputeVertexCoordinates(Mesh& mesh) {
       }
       PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &nclosure, &closure));
     }
+    PetscCall(PetscQuadratureDestroy(&corners));
   }
   PetscFunctionReturn(0);
 }
@@ -283,9 +293,9 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   PetscCall(BroadcastError(comm, mesh.source));
   mesh.mshPath = readPath;
 
-  // 2. PETSc reads the .msh on rank 0: one label per physical name, vertices marked too.
+  // 2. PETSc reads the .msh on rank 0: one label per physical name (its edges or cells; the
+  // vertices are added below, which also works for second-order meshes).
   PetscCall(DefaultOption("-dm_plex_gmsh_use_regions", "true"));
-  PetscCall(DefaultOption("-dm_plex_gmsh_mark_vertices", "true"));
   DM serial = nullptr;
   PetscCall(DMPlexCreateGmshFromFile(comm, readPath.c_str(), PETSC_TRUE, &serial));
   PetscCall(PetscObjectSetName((PetscObject)serial, "mesh"));
@@ -307,8 +317,8 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
     PetscCall(DMLabelDestroy(&copy));
   }
 
-  // gmsh marks the nodes of a physical curve's elements but not the nodes on its end points
-  // (geometric points): complete each label with the closure of its points.
+  // Each label gets the closure of its points (the vertices of its edges, the edges and vertices
+  // of its cells), so that boundary conditions and flux sums see every node of a curve.
   for (const auto& name : PhysicalLabelNames(serial)) {
     DMLabel label;
     PetscCall(DMGetLabel(serial, name.c_str(), &label));

@@ -55,6 +55,9 @@ class DarcySolver {
   // (default: the constants P_w and P_o), and a volume source kernel f0 (default: none).
   void setDirichletFunction(PointFunction fn, void* ctx) { bcFunction_ = fn, bcContext_ = ctx; }
   void setSourceKernel(ResidualKernel f0) { source_ = f0; }
+  // Replace the flux kernels (f1 and its Jacobian g3), e.g. by ones that evaluate a smooth k(x)
+  // at the quadrature points instead of the per-cell auxiliary field (verification of P2).
+  void setFluxKernels(PetscPointFunc f1, PetscPointJac g3) { flux_ = f1, fluxJacobian_ = g3; }
 
   PetscErrorCode setup(const Mesh& mesh, const DarcyOptions& opts, const PermeabilityField& k);
   // Replace the permeability (same mesh): the matrix structure and the solver are kept.
@@ -90,6 +93,8 @@ class DarcySolver {
   PointFunction bcFunction_ = nullptr;
   void* bcContext_ = nullptr;
   ResidualKernel source_ = nullptr;
+  PetscPointFunc flux_ = nullptr;
+  PetscPointJac fluxJacobian_ = nullptr;
   double bcValues_[2] = {0, 0};
   DarcySolveInfo info_;
   std::vector<double> tensor_;  // local copy of the permeability tensor (3 per local cell)

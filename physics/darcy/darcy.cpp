@@ -75,6 +75,34 @@ PetscErrorCode GlobalLabelValues(DM dm, const char* name, std::vector<PetscInt>&
   PetscFunctionReturn(0);
 }
 
+// Reference coordinates of a point in a cell: Newton on x(xi) = x with the cell's geometry
+// (one step for straight cells). PETSc's DMPlexCoordinatesToReference searches the cell-type
+// label on every call, which made a profile on a large mesh quadratic.
+PetscErrorCode ReferenceCoordinates(DM dm, PetscInt cell, const PetscReal x[2], PetscReal xi[2]) {
+  PetscQuadrature q;
+  PetscReal *point, *weight;
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(2, &point));
+  PetscCall(PetscMalloc1(1, &weight));
+  point[0] = point[1] = -1.0 / 3.0;
+  weight[0] = 2.0;
+  PetscCall(PetscQuadratureCreate(PETSC_COMM_SELF, &q));
+  PetscCall(PetscQuadratureSetData(q, 2, 1, 1, point, weight));
+  xi[0] = xi[1] = -1.0 / 3.0;
+  for (int it = 0; it < 20; ++it) {
+    PetscReal v[2], J[4], invJ[4], detJ;
+    PetscCall(DMPlexComputeCellGeometryFEM(dm, cell, q, v, J, invJ, &detJ));
+    const PetscReal r[2] = {x[0] - v[0], x[1] - v[1]};
+    const PetscReal d0 = invJ[0] * r[0] + invJ[1] * r[1], d1 = invJ[2] * r[0] + invJ[3] * r[1];
+    xi[0] += d0;
+    xi[1] += d1;
+    point[0] = xi[0], point[1] = xi[1];  // the quadrature owns `point`: move it to the new guess
+    if (std::fabs(d0) + std::fabs(d1) < 1e-14) break;
+  }
+  PetscCall(PetscQuadratureDestroy(&q));
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 DarcySolver::~DarcySolver() {
@@ -100,8 +128,8 @@ PetscErrorCode DarcySolver::setupProblem(DM dm, bool essential) {
   PetscDS ds;
   PetscFunctionBeginUser;
   PetscCall(DMGetDS(dm, &ds));
-  PetscCall(PetscDSSetResidual(ds, 0, source_, darcy::f1_p));
-  PetscCall(PetscDSSetJacobian(ds, 0, 0, nullptr, nullptr, nullptr, darcy::g3_pp));
+  PetscCall(PetscDSSetResidual(ds, 0, source_, flux_ ? flux_ : darcy::f1_p));
+  PetscCall(PetscDSSetJacobian(ds, 0, 0, nullptr, nullptr, nullptr, fluxJacobian_ ? fluxJacobian_ : darcy::g3_pp));
   const PetscScalar constants[2] = {opts_.mu, opts_.flux};
   PetscCall(PetscDSSetConstants(ds, 2, const_cast<PetscScalar*>(constants)));
   if (essential) {
@@ -452,7 +480,7 @@ PetscErrorCode DarcySolver::evaluate(const std::vector<double>& xy, const std::v
     if (cells[i] < 0) continue;
     PetscReal xi[2];
     PetscTabulation T;
-    PetscCall(DMPlexCoordinatesToReference(dm_, cells[i], 1, &xy[2 * i], xi));
+    PetscCall(ReferenceCoordinates(dm_, cells[i], &xy[2 * i], xi));
     PetscCall(PetscFECreateTabulation(fe_, 1, 1, xi, 0, &T));
     PetscScalar* vals = nullptr;
     PetscInt n;
