@@ -13,3 +13,7 @@ function(breakout_test name)
 endfunction()
 
 breakout_test(test_darcy_thiem)
+breakout_test(test_darcy_mms)
+breakout_test(test_darcy_hard)
+breakout_test(test_mesh)
+target_compile_definitions(test_mesh PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
