@@ -162,6 +162,11 @@ std::string GmshMeshGeoFile(const MeshOptions& o, const std::string& geoPath, co
   try {
     EnsureGmsh();
     gmsh::clear();
+    // gmsh options outlive the model: undo what a scene set, so that the file's own sizes rule.
+    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 1);
+    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 1);
+    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+    gmsh::option::setNumber("Mesh.Algorithm", 6);
     gmsh::open(geoPath);
     std::string errors = GmshErrors();
     if (!errors.empty()) return "cannot read " + geoPath + " (-mesh_file): " + errors;

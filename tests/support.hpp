@@ -56,7 +56,7 @@ inline std::unique_ptr<Mesh> MakeMesh(MPI_Comm comm, const MeshOptions& o, const
   return mesh;
 }
 
-inline PermeabilityField Field(const Mesh& mesh, const PermeabilityOptions& o) {
+inline PermeabilityField MakePermeability(const Mesh& mesh, const PermeabilityOptions& o) {
   PermeabilityField k;
   EXPECT_EQ(BuildPermeability(mesh, o, k), 0);
   return k;

@@ -36,7 +36,7 @@ void Check(const char* name, const PermeabilityOptions& po) {
   mo.h_outer = 0.12;
   auto mesh = MakeMesh(PETSC_COMM_WORLD, mo, "hard");
   ASSERT_TRUE(mesh);
-  const auto k = Field(*mesh, po);
+  const auto k = MakePermeability(*mesh, po);
   double kmin = *std::min_element(k.scalar.begin(), k.scalar.end());
   double kmax = *std::max_element(k.scalar.begin(), k.scalar.end());
   const DarcyOptions defaults;

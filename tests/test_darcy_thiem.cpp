@@ -53,7 +53,7 @@ std::vector<Level> Study(int degree, int levels, double h0) {
     EXPECT_LT(MaxBoundaryDeviation(*mesh), 1e-12) << "refined boundary vertices must lie on the circles";
     PermeabilityOptions po;
     po.k = thiem.k;
-    auto k = Field(*mesh, po);
+    auto k = MakePermeability(*mesh, po);
     DarcyOptions o;
     o.degree = degree;
     DarcySolver darcy;

@@ -342,7 +342,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
       PetscCheck(t[0] > 0 && det > 0 && std::isfinite(det), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
                  "-darcy_k_file %s: permeability_tensor of cell %" PetscInt_FMT " (%g, %g, %g) is not positive definite",
                  o.file.c_str(), mesh.naturalCell[c], t[0], t[1], t[2]);
-      field.scalar[c] = std::sqrt(det);
+      // field.scalar keeps the file's /cell_fields/permeability (what breakout wrote there)
     } else {
       t[0] = k[c] * (ca * ca + r * sa * sa);
       t[1] = k[c] * (sa * sa + r * ca * ca);
