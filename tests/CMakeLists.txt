@@ -19,3 +19,18 @@ breakout_test(test_mesh)
 target_compile_definitions(test_mesh PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 breakout_test(test_permeability)
 target_compile_definitions(test_permeability PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# One rank against two: the test binary itself runs under mpiexec -n 2.
+find_program(MPIEXEC_EXE NAMES mpiexec REQUIRED)
+add_executable(test_mpi test_mpi.cpp)
+target_link_libraries(test_mpi PRIVATE breakout_test_main breakout_core GTest::gtest)
+target_include_directories(test_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToTolerance)
+  add_test(NAME TwoRanks.${t}
+           COMMAND ${MPIEXEC_EXE} --allow-run-as-root --oversubscribe -n 2 $<TARGET_FILE:test_mpi> --gtest_filter=TwoRanks.${t})
+  set_tests_properties(TwoRanks.${t} PROPERTIES PROCESSORS 2 TIMEOUT 300
+                       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endforeach()
+breakout_test(test_cli)
+target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_cli breakout)
