@@ -9,7 +9,7 @@ function(breakout_test name)
   target_link_libraries(${name} PRIVATE breakout_test_main breakout_core GTest::gtest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;BREAKOUT_EXE=$<TARGET_FILE:breakout>;BREAKOUT_SOURCE=${CMAKE_SOURCE_DIR}")
+    PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endfunction()
 
 breakout_test(test_darcy_thiem)
@@ -32,5 +32,5 @@ foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToToler
                        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endforeach()
 breakout_test(test_cli)
-target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>")
 add_dependencies(test_cli breakout)

@@ -27,7 +27,7 @@ std::string Env(const char* name, const char* fallback) {
 }
 
 RunResult Breakout(const std::string& args) {
-  const std::string cmd = Env("BREAKOUT_EXE", "./breakout") + " " + args + " 2>&1";
+  const std::string cmd = Env("BREAKOUT_EXE", BREAKOUT_EXE_PATH) + " " + args + " 2>&1";
   RunResult r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
