@@ -147,7 +147,8 @@ PetscErrorCode ComputeVertexCoordinates(Mesh& mesh) {
   PetscCall(DMGetCoordinatesLocal(dm, &coords));
   PetscInt vdof = 0;
   if (vEnd > vStart) PetscCall(PetscSectionGetDof(cs, vStart, &vdof));
-  if (vdof == 2 || vEnd == vStart) {
+  mesh.geometryOrder = (vdof == 2 || vEnd == vStart) ? 1 : 2;
+  if (mesh.geometryOrder == 1) {
     const PetscScalar* x;
     PetscCall(VecGetArrayRead(coords, &x));
     for (PetscInt v = vStart; v < vEnd; ++v) {

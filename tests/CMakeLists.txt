@@ -25,7 +25,8 @@ find_program(MPIEXEC_EXE NAMES mpiexec REQUIRED)
 add_executable(test_mpi test_mpi.cpp)
 target_link_libraries(test_mpi PRIVATE breakout_test_main breakout_core GTest::gtest)
 target_include_directories(test_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToTolerance)
+foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToTolerance
+          P1AssemblyOnTwoRanksMatchesPetscFeAssemblyOnOne)
   add_test(NAME TwoRanks.${t}
            COMMAND ${MPIEXEC_EXE} --allow-run-as-root --oversubscribe -n 2 $<TARGET_FILE:test_mpi> --gtest_filter=TwoRanks.${t})
   set_tests_properties(TwoRanks.${t} PROPERTIES PROCESSORS 2 TIMEOUT 300

@@ -54,6 +54,13 @@ void Check(const char* name, const PermeabilityOptions& po) {
               "p range [%.3e, %.6e] Pa\n",
               name, mesh->globalCells, kmin, kmax, kmax / kmin, direct.flux.intoWell, direct.flux.massBalance, pmin, pmax);
 
+  // breakout's P1 assembly (the default here) against PETSc's generic FE assembly.
+  const Result fem = Solve(*mesh, k, {{"-darcy_assembly", "fem"}});
+  double femDiff = 0;
+  for (size_t i = 0; i < fem.p.size(); ++i) femDiff = std::max(femDiff, std::fabs(fem.p[i] - direct.p[i]));
+  EXPECT_LT(femDiff / range, 1e-10) << name << ": P1 kernel against PetscFE assembly";
+  EXPECT_NEAR(fem.flux.intoWell / direct.flux.intoWell, 1.0, 1e-10);
+
   for (const char* pc : {"gamg", "hypre"}) {
     const Result it = Solve(*mesh, k, {{"-darcy_ksp_type", "cg"}, {"-darcy_pc_type", pc}, {"-darcy_ksp_rtol", "1e-12"}});
     EXPECT_GT(it.info.reason, 0) << name << " with CG + " << pc;

@@ -56,14 +56,15 @@ Solution SolveOn(MPI_Comm comm, const char* name, const std::vector<std::pair<st
   return s;
 }
 
-void Compare(const std::vector<std::pair<std::string, std::string>>& solver, double tol) {
+void Compare(const std::vector<std::pair<std::string, std::string>>& solver, double tol,
+             const std::vector<std::pair<std::string, std::string>>& serialSolver = {}) {
   int rank, size;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   ASSERT_EQ(size, 2) << "run with mpiexec -n 2";
   const Solution parallel = SolveOn(PETSC_COMM_WORLD, "mpi-parallel", solver);
   if (rank != 0) return;
-  const Solution serial = SolveOn(PETSC_COMM_SELF, "mpi-serial", solver);
+  const Solution serial = SolveOn(PETSC_COMM_SELF, "mpi-serial", serialSolver.empty() ? solver : serialSolver);
   ASSERT_EQ(parallel.p.size(), serial.p.size());
   double diff = 0;
   for (size_t i = 0; i < serial.p.size(); ++i) {
@@ -72,7 +73,7 @@ void Compare(const std::vector<std::pair<std::string, std::string>>& solver, dou
   }
   const double range = 1e6;
   std::printf("2 ranks vs 1 (%s): max |p_2 - p_1| / dP = %.2e, Q_well %.10g vs %.10g\n",
-              solver.empty() ? "MUMPS" : solver[1].second.c_str(), diff / range, parallel.intoWell, serial.intoWell);
+              solver.empty() ? "MUMPS" : (solver[0].first + " " + solver[0].second).c_str(), diff / range, parallel.intoWell, serial.intoWell);
   EXPECT_LT(diff / range, tol);
   EXPECT_NEAR(parallel.intoWell / serial.intoWell, 1.0, tol * 10);
 }
@@ -83,4 +84,8 @@ TEST(TwoRanks, DirectSolverGivesTheSerialSolution) { Compare({}, 1e-11); }
 
 TEST(TwoRanks, CgGamgGivesTheSerialSolutionToTolerance) {
   Compare({{"-darcy_ksp_type", "cg"}, {"-darcy_pc_type", "gamg"}, {"-darcy_ksp_rtol", "1e-12"}}, 1e-8);
+}
+
+TEST(TwoRanks, P1AssemblyOnTwoRanksMatchesPetscFeAssemblyOnOne) {
+  Compare({{"-darcy_assembly", "p1"}}, 1e-11, {{"-darcy_assembly", "fem"}});
 }

@@ -21,6 +21,7 @@ struct DarcyOptions {
   double P_o = 1e6;         // -darcy_P_o [Pa], on 'outer'
   std::string fluxLabel;    // -darcy_flux_label: natural condition instead of / besides Dirichlet
   double flux = 0.0;        // -darcy_flux [m/s], inflow per unit area on fluxLabel
+  std::string assembly = "auto";  // -darcy_assembly: auto | p1 | fem
 };
 PetscErrorCode DarcyOptionsFromOptions(MPI_Comm comm, DarcyOptions& opts);
 
@@ -82,6 +83,11 @@ class DarcySolver {
 
  private:
   PetscErrorCode setupProblem(DM dm, bool essential);
+  PetscErrorCode setupP1();
+  PetscErrorCode residualP1Local(Vec localSolution, Vec localResidual) const;
+  static PetscErrorCode ResidualP1(SNES, Vec x, Vec f, void* ctx);
+  static PetscErrorCode JacobianP1(SNES, Vec x, Mat J, Mat P, void* ctx);
+  PetscErrorCode localSolution(Vec& loc) const;  // caller returns it with DMRestoreLocalVector
   PetscErrorCode labelSum(DM dm, Vec globalResidual, const char* label, double& sum);
 
   const Mesh* mesh_ = nullptr;
@@ -98,6 +104,19 @@ class DarcySolver {
   double bcValues_[2] = {0, 0};
   DarcySolveInfo info_;
   std::vector<double> tensor_;  // local copy of the permeability tensor (3 per local cell)
+
+  // P1 fast path (straight cells): per-cell geometry and dof maps built once, the matrix
+  // preallocated once in COO form and refilled by MatSetValuesCOO at each assembly.
+  bool p1_ = false;
+  std::vector<double> grad_, area_;     // barycentric gradients (6 per cell), areas
+  std::vector<PetscInt> localDof_;      // 3 per cell: offsets in the local vector
+  std::vector<PetscScalar> cooValues_;  // 9 per cell
+  Mat matrix_ = nullptr;
+ public:
+  bool usesP1Assembly() const { return p1_; }
+  double matrixCreationSeconds() const { return matrixSeconds_; }
+ private:
+  double matrixSeconds_ = 0;
 };
 
 }  // namespace breakout

@@ -67,6 +67,7 @@ struct Mesh {
   PetscInt globalCells = 0, globalVertices = 0;
   // Vertex coordinates (x, y) per local vertex (index v - vStart), also for curved meshes.
   std::vector<double> vertexXY;
+  int geometryOrder = 1;   // 1: straight cells (coordinates at vertices), 2: curved
   MeshStats stats;
   std::vector<std::string> labelNames;  // physical names found in the file
 

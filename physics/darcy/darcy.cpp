@@ -15,7 +15,8 @@
 namespace breakout {
 
 PetscErrorCode DarcyOptionsFromOptions(MPI_Comm comm, DarcyOptions& o) {
-  PetscInt degree = o.degree;
+  static const char* assemblies[] = {"auto", "p1", "fem"};
+  PetscInt degree = o.degree, assembly = 0;
   char label[256] = "";
   PetscBool fluxSet = PETSC_FALSE;
   PetscFunctionBeginUser;
@@ -29,7 +30,12 @@ PetscErrorCode DarcyOptionsFromOptions(MPI_Comm comm, DarcyOptions& o) {
                                label, sizeof label, &fluxSet));
   PetscCall(PetscOptionsReal("-flux", "Inflow flux per unit area on -darcy_flux_label [m/s]", "", o.flux, &o.flux,
                              nullptr));
+  PetscCall(PetscOptionsEList("-assembly",
+                              "Matrix assembly: p1 (breakout's kernel for P1 on straight cells), fem (PETSc's generic "
+                              "PetscFE assembly), auto (p1 where it applies)",
+                              "", assemblies, 3, assemblies[0], &assembly, nullptr));
   PetscOptionsEnd();
+  o.assembly = assemblies[assembly];
   o.degree = static_cast<int>(degree);
   o.fluxLabel = fluxSet ? label : "";
   PetscCheck(o.degree == 1 || o.degree == 2, comm, PETSC_ERR_USER_INPUT, "-darcy_degree must be 1 or 2, got %d",
@@ -110,6 +116,7 @@ DarcySolver::~DarcySolver() {
   MPI_Finalized(&finalized);
   if (finalized) return;
   SNESDestroy(&snes_);
+  MatDestroy(&matrix_);
   VecDestroy(&solution_);
   VecDestroy(&aux_);
   PetscFEDestroy(&fe_);
@@ -231,6 +238,14 @@ PetscErrorCode DarcySolver::setup(const Mesh& mesh, const DarcyOptions& opts, co
   PetscCall(PCGetType(pc, &pcType));
   const bool direct = !std::strcmp(pcType, PCLU) || !std::strcmp(pcType, PCCHOLESKY);
   if (!std::strcmp(kspType, KSPPREONLY) && !direct) PetscCall(KSPSetType(ksp, KSPCG));
+
+  // Assembly: breakout's P1 kernel where it applies (P1, straight cells, the standard kernels,
+  // no natural condition), PETSc's generic FE assembly otherwise.
+  const bool p1Applies = opts.degree == 1 && mesh.geometryOrder == 1 && !flux_ && !source_ && opts.fluxLabel.empty();
+  PetscCheck(opts.assembly != "p1" || p1Applies, comm, PETSC_ERR_USER_INPUT,
+             "-darcy_assembly p1 needs -darcy_degree 1, straight cells (-mesh_order 1) and no -darcy_flux_label");
+  p1_ = opts.assembly == "p1" || (opts.assembly == "auto" && p1Applies);
+  if (p1_) PetscCall(setupP1());
   info_.setupSeconds = WallTime() - t0;
   PetscFunctionReturn(0);
 }
@@ -282,6 +297,133 @@ PetscErrorCode DarcySolver::solve() {
              "the Darcy solve did not converge: %s after %" PetscInt_FMT
              " iterations (-darcy_ksp_type %s -darcy_pc_type %s); try -darcy_ksp_monitor",
              KSPConvergedReasons[info_.reason], info_.iterations, kspType, pcType);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DarcySolver::setupP1() {
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm_);
+  PetscInt cStart, cEnd, vStart, vEnd;
+  PetscSection ls, gs;
+  PetscFunctionBeginUser;
+  const double t0 = WallTime();
+  PetscCall(DMPlexGetHeightStratum(dm_, 0, &cStart, &cEnd));
+  PetscCall(DMPlexGetDepthStratum(dm_, 0, &vStart, &vEnd));
+  PetscCall(DMGetLocalSection(dm_, &ls));
+  PetscCall(DMGetGlobalSection(dm_, &gs));
+  const PetscInt nc = cEnd - cStart;
+  grad_.resize(6 * nc);
+  area_.resize(nc);
+  localDof_.resize(3 * nc);
+  std::vector<PetscInt> globalDof(3 * nc), rows(9 * nc), cols(9 * nc);
+  for (PetscInt c = cStart; c < cEnd; ++c) {
+    PetscInt n, *closure = nullptr, k = 0, vs[3] = {0, 0, 0};
+    PetscCall(DMPlexGetTransitiveClosure(dm_, c, PETSC_TRUE, &n, &closure));
+    for (PetscInt i = 0; i < n; ++i)
+      if (closure[2 * i] >= vStart && closure[2 * i] < vEnd && k < 3) vs[k++] = closure[2 * i];
+    PetscCall(DMPlexRestoreTransitiveClosure(dm_, c, PETSC_TRUE, &n, &closure));
+    const PetscInt i = c - cStart;
+    double x[3], y[3];
+    for (int a = 0; a < 3; ++a) {
+      x[a] = mesh_->vertexXY[2 * (vs[a] - vStart)];
+      y[a] = mesh_->vertexXY[2 * (vs[a] - vStart) + 1];
+      PetscInt off, dof, cdof, goff;
+      PetscCall(PetscSectionGetOffset(ls, vs[a], &off));
+      localDof_[3 * i + a] = off;
+      PetscCall(PetscSectionGetDof(gs, vs[a], &dof));
+      PetscCall(PetscSectionGetConstraintDof(gs, vs[a], &cdof));
+      PetscCall(PetscSectionGetOffset(gs, vs[a], &goff));
+      if (dof < 0) dof = -(dof + 1), goff = -(goff + 1);  // owned by another rank
+      globalDof[3 * i + a] = dof - cdof > 0 ? goff : -1;  // -1: Dirichlet node, not an unknown
+    }
+    // Gradients of the barycentric coordinates: constant on a straight triangle.
+    const double twiceArea = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+    double* g = &grad_[6 * i];
+    g[0] = (y[1] - y[2]) / twiceArea, g[1] = (x[2] - x[1]) / twiceArea;
+    g[2] = (y[2] - y[0]) / twiceArea, g[3] = (x[0] - x[2]) / twiceArea;
+    g[4] = (y[0] - y[1]) / twiceArea, g[5] = (x[1] - x[0]) / twiceArea;
+    area_[i] = 0.5 * std::fabs(twiceArea);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        rows[9 * i + 3 * a + b] = globalDof[3 * i + a];
+        cols[9 * i + 3 * a + b] = globalDof[3 * i + b];
+      }
+  }
+  cooValues_.assign(9 * nc, 0.0);
+  PetscInt nLocal, nGlobal;
+  PetscCall(VecGetLocalSize(solution_, &nLocal));
+  PetscCall(VecGetSize(solution_, &nGlobal));
+  PetscCall(MatCreate(comm, &matrix_));
+  PetscCall(MatSetSizes(matrix_, nLocal, nLocal, nGlobal, nGlobal));
+  PetscCall(MatSetType(matrix_, MATAIJ));
+  PetscCall(MatSetOptionsPrefix(matrix_, "darcy_"));
+  PetscCall(MatSetFromOptions(matrix_));
+  PetscCall(MatSetPreallocationCOO(matrix_, 9 * nc, rows.data(), cols.data()));
+  PetscCall(MatSetOption(matrix_, MAT_SPD, PETSC_TRUE));
+  PetscCall(SNESSetFunction(snes_, nullptr, ResidualP1, this));
+  PetscCall(SNESSetJacobian(snes_, matrix_, matrix_, JacobianP1, this));
+  matrixSeconds_ = WallTime() - t0;
+  PetscFunctionReturn(0);
+}
+
+// Element residual r_e = K_e p_e with K_e,ab = |T| grad(l_a) . K grad(l_b) / mu (P1, eq. of
+// physics/darcy/kernels.hpp integrated exactly), added into a local vector of any layout that
+// shares dm_'s local section (dm_ or dmFree_).
+PetscErrorCode DarcySolver::residualP1Local(Vec localSolution, Vec localResidual) const {
+  const PetscScalar* p;
+  PetscScalar* f;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(localSolution, &p));
+  PetscCall(VecGetArray(localResidual, &f));
+  const double inv_mu = 1.0 / opts_.mu;
+  const size_t nc = area_.size();
+  for (size_t c = 0; c < nc; ++c) {
+    const double* g = &grad_[6 * c];
+    const double* K = &tensor_[3 * c];
+    const PetscInt* dof = &localDof_[3 * c];
+    // flux = K grad p / mu, grad p = sum_b p_b grad(l_b)
+    const double gx = p[dof[0]] * g[0] + p[dof[1]] * g[2] + p[dof[2]] * g[4];
+    const double gy = p[dof[0]] * g[1] + p[dof[1]] * g[3] + p[dof[2]] * g[5];
+    const double qx = (K[0] * gx + K[2] * gy) * inv_mu * area_[c], qy = (K[2] * gx + K[1] * gy) * inv_mu * area_[c];
+    for (int a = 0; a < 3; ++a) f[dof[a]] += qx * g[2 * a] + qy * g[2 * a + 1];
+  }
+  PetscCall(VecRestoreArray(localResidual, &f));
+  PetscCall(VecRestoreArrayRead(localSolution, &p));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DarcySolver::ResidualP1(SNES, Vec x, Vec f, void* ctx) {
+  auto* self = static_cast<DarcySolver*>(ctx);
+  Vec xl, fl;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(self->dm_, &xl));
+  PetscCall(DMGlobalToLocal(self->dm_, x, INSERT_VALUES, xl));
+  PetscCall(DMPlexInsertBoundaryValues(self->dm_, PETSC_TRUE, xl, 0.0, nullptr, nullptr, nullptr));
+  PetscCall(DMGetLocalVector(self->dm_, &fl));
+  PetscCall(VecZeroEntries(fl));
+  PetscCall(self->residualP1Local(xl, fl));
+  PetscCall(VecZeroEntries(f));
+  PetscCall(DMLocalToGlobal(self->dm_, fl, ADD_VALUES, f));  // drops the Dirichlet rows
+  PetscCall(DMRestoreLocalVector(self->dm_, &fl));
+  PetscCall(DMRestoreLocalVector(self->dm_, &xl));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DarcySolver::JacobianP1(SNES, Vec, Mat, Mat P, void* ctx) {
+  auto* self = static_cast<DarcySolver*>(ctx);
+  PetscFunctionBeginUser;
+  const double inv_mu = 1.0 / self->opts_.mu;
+  const size_t nc = self->area_.size();
+  PetscScalar* v = self->cooValues_.data();
+  for (size_t c = 0; c < nc; ++c) {
+    const double* g = &self->grad_[6 * c];
+    const double* K = &self->tensor_[3 * c];
+    const double s = self->area_[c] * inv_mu;
+    for (int a = 0; a < 3; ++a) {
+      const double kx = (K[0] * g[2 * a] + K[2] * g[2 * a + 1]) * s, ky = (K[2] * g[2 * a] + K[1] * g[2 * a + 1]) * s;
+      for (int b = 0; b < 3; ++b) v[9 * c + 3 * a + b] = kx * g[2 * b] + ky * g[2 * b + 1];
+    }
+  }
+  PetscCall(MatSetValuesCOO(P, v, INSERT_VALUES));
   PetscFunctionReturn(0);
 }
 
@@ -348,7 +490,8 @@ PetscErrorCode DarcySolver::computeFluxes(DarcyFluxes& f) {
   PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, loc, 0.0, nullptr, nullptr, nullptr));
   PetscCall(DMGetLocalVector(dmFree_, &Floc));
   PetscCall(VecZeroEntries(Floc));
-  PetscCall(DMPlexSNESComputeResidualFEM(dmFree_, loc, Floc, nullptr));
+  if (p1_) PetscCall(residualP1Local(loc, Floc));
+  else PetscCall(DMPlexSNESComputeResidualFEM(dmFree_, loc, Floc, nullptr));
   PetscCall(DMGetGlobalVector(dmFree_, &F));
   PetscCall(VecZeroEntries(F));
   PetscCall(DMLocalToGlobal(dmFree_, Floc, ADD_VALUES, F));
