@@ -171,3 +171,18 @@ TEST(CliBadInput, InconsistentGeometry) {
   ExpectFailure("bad-geometry", "-mesh_R_w 4 -mesh_R_o 3", "-mesh_R_o \\(3\\.?\\) must exceed -mesh_R_w \\(4\\.?\\)");
   ExpectFailure("bad-scene", "-mesh_geometry hexagon", "hexagon for -mesh_geometry");
 }
+
+TEST(Cli, EveryOptionIsDocumented) {
+  const RunResult r = Breakout("-help");
+  ASSERT_EQ(r.exitCode, 0);
+  const std::string doc = ReadFile(Source("docs/options.md"));
+  ASSERT_FALSE(doc.empty()) << "docs/options.md";
+  const std::regex option("\\n\\s+-((mesh|darcy|output)_\\w+)");
+  int count = 0;
+  for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), option); it != std::sregex_iterator(); ++it) {
+    ++count;
+    EXPECT_NE(doc.find("`-" + (*it)[1].str() + "`"), std::string::npos)
+        << "-" << (*it)[1] << " is missing from docs/options.md (regenerate: scripts/options_md.py)";
+  }
+  EXPECT_GT(count, 40);
+}

@@ -24,7 +24,7 @@ namespace {
 
 // The parameter is named as PetscOptionsBegin names its local, so the option macros work here.
 PetscErrorCode RealArrayOption(PetscOptionItems* PetscOptionsObject, const char* name, const char* help, std::vector<double>& out) {
-  PetscReal values[256];
+  PetscReal values[256] = {0};  // -help shows values[0] as the default: none given means empty
   PetscInt n = 256;
   PetscBool set = PETSC_FALSE;
   PetscFunctionBeginUser;
@@ -46,7 +46,7 @@ PetscErrorCode PermeabilityOptionsFromOptions(MPI_Comm comm, PermeabilityOptions
                                    "or the geometric mean of the log-normal field",
                              "", o.k, &o.k, nullptr));
   {
-    char* names[64];
+    char* names[64] = {nullptr};
     PetscInt n = 64;
     PetscBool set = PETSC_FALSE;
     PetscCall(PetscOptionsStringArray("-k_region_names", "Physical names of the regions with their own k (-darcy_k_field regions)",
