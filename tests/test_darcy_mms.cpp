@@ -64,6 +64,7 @@ void FluxJacobianPointwiseK(PetscInt dim, PetscInt, PetscInt, const PetscInt[], 
 std::vector<double> Study(int degree, bool pointwiseK, int levels) {
   std::vector<double> errors;
   for (int level = 0; level < levels; ++level) {
+    const double t0 = WallTime();
     auto mesh = MakeMesh(PETSC_COMM_WORLD, Annulus(0.4, level, degree), "mms");
     EXPECT_TRUE(mesh);
     if (!mesh) return errors;
@@ -86,9 +87,10 @@ std::vector<double> Study(int degree, bool pointwiseK, int levels) {
     double rel, norm;
     EXPECT_EQ(darcy.l2Error(Exact, nullptr, rel, norm), 0);
     errors.push_back(rel);
-    PetscPrintf(PETSC_COMM_WORLD, "MMS P%d (k %s): level %d, %" PetscInt_FMT " cells, L2 rel. error %.4e%s\n", degree,
-                pointwiseK ? "at quadrature points" : "per cell", level, mesh->globalCells, rel,
-                level ? (", order " + std::to_string(Order(errors[level - 1], rel))).c_str() : "");
+    PetscPrintf(PETSC_COMM_WORLD, "MMS P%d (k %s): level %d, %" PetscInt_FMT " cells, %" PetscInt_FMT
+                " dofs, L2 rel. error %.4e, order %s, %.2f s\n", degree, pointwiseK ? "at quadrature points" : "per cell",
+                level, mesh->globalCells, darcy.globalDofs(), rel,
+                level ? std::to_string(Order(errors[level - 1], rel)).substr(0, 4).c_str() : "-", WallTime() - t0);
   }
   return errors;
 }

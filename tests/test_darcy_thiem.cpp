@@ -93,3 +93,46 @@ TEST(Thiem, P2ConvergesAtThirdOrderOnCurvedCells) {
     EXPECT_NEAR(Order(levels[i - 1].l2, levels[i].l2), 3.0, 0.2) << "refinement " << i;
   EXPECT_LT(levels.back().flowError, 1e-4);
 }
+
+// Natural condition: an inflow flux q on 'outer' and p = P_w on 'well'. Radial exact solution
+//   p(r) = P_w + (q R_o mu / k) ln(r / R_w),   flow into the well Q = 2 pi R_o q.
+// The discrete inflow is q times the length of the straight outer edges, and it must reach the
+// well to the solver tolerance.
+namespace {
+struct RadialInflow {
+  double q = 1e-6, R_w = 0.5, R_o = 3.0, k = 1e-13, mu = 1e-3, P_w = 0;
+  static PetscErrorCode Pressure(PetscInt, PetscReal, const PetscReal x[], PetscInt, PetscScalar* u, void* ctx) {
+    const auto* s = static_cast<const RadialInflow*>(ctx);
+    u[0] = s->P_w + s->q * s->R_o * s->mu / s->k * std::log(std::hypot(x[0], x[1]) / s->R_w);
+    return 0;
+  }
+};
+}  // namespace
+
+TEST(Thiem, PrescribedInflowOnOuterBoundaryIsSecondOrderAndBalances) {
+  RadialInflow exact;
+  std::vector<double> errors;
+  for (int level = 0; level < 4; ++level) {
+    auto mesh = MakeMesh(PETSC_COMM_WORLD, Annulus(0.4, level), "inflow");
+    ASSERT_TRUE(mesh);
+    PermeabilityOptions po;
+    po.k = exact.k;
+    const auto k = MakePermeability(*mesh, po);
+    DarcyOptions o;
+    o.fluxLabel = "outer";
+    o.flux = exact.q;
+    DarcySolver darcy;
+    ASSERT_PETSC(darcy.setup(*mesh, o, k));
+    ASSERT_PETSC(darcy.solve());
+    DarcyFluxes f;
+    ASSERT_PETSC(darcy.computeFluxes(f));
+    double rel, norm;
+    ASSERT_PETSC(darcy.l2Error(RadialInflow::Pressure, &exact, rel, norm));
+    errors.push_back(rel);
+    PetscPrintf(PETSC_COMM_WORLD, "inflow on 'outer': level %d, L2 rel. error %.4e, Q_well %.8g, q|G| %.8g, 2 pi R_o q %.8g, "
+                "mass balance %.2e\n", level, rel, f.intoWell, f.inNeumann, 2 * M_PI * exact.R_o * exact.q, f.massBalance);
+    EXPECT_LT(f.massBalance, 1e-10);
+    EXPECT_NEAR(f.inNeumann / (2 * M_PI * exact.R_o * exact.q), 1.0, 0.01) << "polygon perimeter vs circle";
+  }
+  EXPECT_NEAR(Order(errors[2], errors[3]), 2.0, 0.15);
+}
