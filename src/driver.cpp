@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "breakout/darcy.hpp"
+#include "breakout/logging.hpp"
 #include "breakout/mesh.hpp"
 #include "breakout/output.hpp"
 #include "breakout/permeability.hpp"
@@ -216,11 +217,14 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     std::vector<Field> vfields = {{"p", 1, pv}};
     std::vector<Field> cfields = {{"permeability", 1, k.scalar}, {"velocity", 2, vel}};
     if (k.anisotropic) cfields.push_back({"permeability_tensor", 3, k.tensor});
+    PetscCall(PetscLogEventBegin(Events().writeFields, 0, 0, 0, 0));
     PetscCall(WriteHdf5Xdmf(mesh, vfields, cfields, stage.path("fields.h5"), stage.path("fields.xmf"), "fields.h5"));
+    PetscCall(PetscLogEventEnd(Events().writeFields, 0, 0, 0, 0));
     written.push_back("fields.xmf");
     written.push_back("fields.h5");
   }
   if (!out.profile.empty()) {
+    PetscCall(PetscLogEventBegin(Events().writeProfile, 0, 0, 0, 0));
     RayPoints ray;
     PetscCall(SampleRay(mesh, out.profileAngleDeg * M_PI / 180.0, out.profilePoints, ray));
     std::vector<double> p;
@@ -234,6 +238,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
       PetscCall(WriteTextFileAtomic(stage.path(out.profile), csv.str()));
     }
     written.push_back(out.profile);
+    PetscCall(PetscLogEventEnd(Events().writeProfile, 0, 0, 0, 0));
   }
   PetscCall(PetscLogStagePop());
   clock.add("output", WallTime() - t0);

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "breakout/logging.hpp"
 #include "breakout/util.hpp"
 
 namespace breakout {
@@ -269,6 +270,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
 
   // 1. gmsh on rank 0 (scene or .geo), or the user's .msh as it is.
   std::string error, readPath = mshPath;
+  PetscCall(PetscLogEventBegin(Events().gmsh, 0, 0, 0, 0));
   if (rank == 0) {
     if (o.kind != SceneKind::File) {
       mesh.source = std::string("scene '") + SceneKindName(o.kind) + "'";
@@ -288,6 +290,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
       }
     }
   }
+  PetscCall(PetscLogEventEnd(Events().gmsh, 0, 0, 0, 0));
   PetscCall(BroadcastError(comm, error));
   PetscCheck(error.empty(), comm, PETSC_ERR_USER_INPUT, "%s", error.c_str());
   PetscCall(BroadcastError(comm, readPath));
@@ -298,6 +301,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   // vertices are added below, which also works for second-order meshes).
   PetscCall(DefaultOption("-dm_plex_gmsh_use_regions", "true"));
   DM serial = nullptr;
+  PetscCall(PetscLogEventBegin(Events().meshLoad, 0, 0, 0, 0));
   PetscCall(DMPlexCreateGmshFromFile(comm, readPath.c_str(), PETSC_TRUE, &serial));
   PetscCall(PetscObjectSetName((PetscObject)serial, "mesh"));
   mesh.labelNames = PhysicalLabelNames(serial);
@@ -374,6 +378,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
 
   PetscCall(ComputeVertexCoordinates(mesh));
   PetscCall(ComputeStats(mesh));
+  PetscCall(PetscLogEventEnd(Events().meshLoad, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

@@ -284,3 +284,26 @@ PetscErrorCode OptionsInForce(std::vector<std::pair<std::string, std::string>>& 
 }
 
 }  // namespace breakout
+
+#include "breakout/logging.hpp"
+
+namespace breakout {
+
+const LogEvents& Events() {
+  static LogEvents events = [] {
+    LogEvents e{};
+    PetscClassId id;
+    PetscClassIdRegister("breakout", &id);
+    PetscLogEventRegister("BrkGmsh", id, &e.gmsh);
+    PetscLogEventRegister("BrkMeshLoad", id, &e.meshLoad);
+    PetscLogEventRegister("BrkPermeability", id, &e.permeability);
+    PetscLogEventRegister("BrkDarcyAssemble", id, &e.darcyAssemble);
+    PetscLogEventRegister("BrkDarcyFluxes", id, &e.darcyFluxes);
+    PetscLogEventRegister("BrkWriteFields", id, &e.writeFields);
+    PetscLogEventRegister("BrkWriteProfile", id, &e.writeProfile);
+    return e;
+  }();
+  return events;
+}
+
+}  // namespace breakout

@@ -111,6 +111,10 @@ class DarcySolver {
   std::vector<double> grad_, area_;     // barycentric gradients (6 per cell), areas
   std::vector<PetscInt> localDof_;      // 3 per cell: offsets in the local vector
   std::vector<PetscScalar> cooValues_;  // 9 per cell
+  // Dirichlet values at their local offsets, inserted by hand at each residual: PETSc's
+  // DMPlexInsertBoundaryValues re-projects the boundary functions every call (~1 us per cell).
+  std::vector<PetscInt> dirichletOffset_;
+  std::vector<PetscScalar> dirichletValue_;
   Mat matrix_ = nullptr;
  public:
   bool usesP1Assembly() const { return p1_; }

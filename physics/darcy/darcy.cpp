@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "breakout/logging.hpp"
 #include "breakout/util.hpp"
 #include "physics/darcy/kernels.hpp"
 
@@ -349,6 +350,24 @@ PetscErrorCode DarcySolver::setupP1() {
       }
   }
   cooValues_.assign(9 * nc, 0.0);
+  {
+    Vec xl;
+    const PetscScalar* a;
+    PetscCall(DMGetLocalVector(dm_, &xl));
+    PetscCall(VecZeroEntries(xl));
+    PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, xl, 0.0, nullptr, nullptr, nullptr));
+    PetscCall(VecGetArrayRead(xl, &a));
+    for (PetscInt v = vStart; v < vEnd; ++v) {
+      PetscInt cdof, off;
+      PetscCall(PetscSectionGetConstraintDof(ls, v, &cdof));
+      if (cdof <= 0) continue;
+      PetscCall(PetscSectionGetOffset(ls, v, &off));
+      dirichletOffset_.push_back(off);
+      dirichletValue_.push_back(a[off]);
+    }
+    PetscCall(VecRestoreArrayRead(xl, &a));
+    PetscCall(DMRestoreLocalVector(dm_, &xl));
+  }
   PetscInt nLocal, nGlobal;
   PetscCall(VecGetLocalSize(solution_, &nLocal));
   PetscCall(VecGetSize(solution_, &nGlobal));
@@ -397,7 +416,10 @@ PetscErrorCode DarcySolver::ResidualP1(SNES, Vec x, Vec f, void* ctx) {
   PetscFunctionBeginUser;
   PetscCall(DMGetLocalVector(self->dm_, &xl));
   PetscCall(DMGlobalToLocal(self->dm_, x, INSERT_VALUES, xl));
-  PetscCall(DMPlexInsertBoundaryValues(self->dm_, PETSC_TRUE, xl, 0.0, nullptr, nullptr, nullptr));
+  PetscScalar* a;
+  PetscCall(VecGetArray(xl, &a));
+  for (size_t i = 0; i < self->dirichletOffset_.size(); ++i) a[self->dirichletOffset_[i]] = self->dirichletValue_[i];
+  PetscCall(VecRestoreArray(xl, &a));
   PetscCall(DMGetLocalVector(self->dm_, &fl));
   PetscCall(VecZeroEntries(fl));
   PetscCall(self->residualP1Local(xl, fl));
@@ -414,6 +436,7 @@ PetscErrorCode DarcySolver::JacobianP1(SNES, Vec, Mat, Mat P, void* ctx) {
   const double inv_mu = 1.0 / self->opts_.mu;
   const size_t nc = self->area_.size();
   PetscScalar* v = self->cooValues_.data();
+  PetscCall(PetscLogEventBegin(Events().darcyAssemble, 0, 0, 0, 0));
   for (size_t c = 0; c < nc; ++c) {
     const double* g = &self->grad_[6 * c];
     const double* K = &self->tensor_[3 * c];
@@ -424,6 +447,7 @@ PetscErrorCode DarcySolver::JacobianP1(SNES, Vec, Mat, Mat P, void* ctx) {
     }
   }
   PetscCall(MatSetValuesCOO(P, v, INSERT_VALUES));
+  PetscCall(PetscLogEventEnd(Events().darcyAssemble, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -485,6 +509,7 @@ PetscErrorCode DarcySolver::labelSum(DM dm, Vec globalResidual, const char* name
 PetscErrorCode DarcySolver::computeFluxes(DarcyFluxes& f) {
   Vec loc, Floc, F;
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().darcyFluxes, 0, 0, 0, 0));
   PetscCall(DMGetLocalVector(dm_, &loc));
   PetscCall(DMGlobalToLocal(dm_, solution_, INSERT_VALUES, loc));
   PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, loc, 0.0, nullptr, nullptr, nullptr));
@@ -541,6 +566,7 @@ PetscErrorCode DarcySolver::computeFluxes(DarcyFluxes& f) {
   PetscCall(DMRestoreGlobalVector(dmFree_, &F));
   PetscCall(DMRestoreLocalVector(dmFree_, &Floc));
   PetscCall(DMRestoreLocalVector(dm_, &loc));
+  PetscCall(PetscLogEventEnd(Events().darcyFluxes, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

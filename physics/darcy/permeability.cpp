@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "breakout/logging.hpp"
 #include "breakout/util.hpp"
 
 namespace breakout {
@@ -251,6 +252,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscInt cStart, cEnd;
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().permeability, 0, 0, 0, 0));
   PetscCall(DMPlexGetHeightStratum(mesh.dm, 0, &cStart, &cEnd));
   const PetscInt nc = cEnd - cStart;
   const std::vector<double> centroid = CellCentroids(mesh);
@@ -350,6 +352,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
       field.scalar[c] = k[c] * std::sqrt(r);
     }
   }
+  PetscCall(PetscLogEventEnd(Events().permeability, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
