@@ -46,7 +46,9 @@ int main(int argc, char** argv) {
   PetscCall(PetscOptionsString("-dir", "Folder for the mesh and permeability files", "", dir, dir, sizeof dir, nullptr));
   PetscOptionsEnd();
   MakeDirs(dir);
-  const std::string tag = std::string(dir) + "/level" + std::to_string(level);
+  char h0name[32];
+  std::snprintf(h0name, sizeof h0name, "%g", h0);
+  const std::string tag = std::string(dir) + "/level" + std::to_string(level) + "-h" + h0name;
 
   double t0 = WallTime();
   MeshOptions mo;

@@ -7,8 +7,8 @@ from collections import defaultdict
 
 rows = list(csv.DictReader(open(sys.argv[1])))
 by = defaultdict(dict)
-for r in rows:
-    by[(int(r["level"]), r["solver"])][r["impl"]] = r
+for r in rows:  # one mesh = one cell count
+    by[(int(r["cells"]), r["solver"])][r["impl"]] = r
 levels = sorted({k[0] for k in by})
 solvers = ["mumps", "gamg", "hypre"]
 f = lambda r, k: float(r[k])
@@ -22,9 +22,9 @@ print("One core, one MPI rank. *breakout*: the P1 kernel with a COO-preallocated
       "(log-normal, sigma_lnk 1), assembly + preconditioner set-up + solve with the matrix kept; the figure the "
       "coupled runs repeat. Error: relative L2 error of p against Thiem (first solve, homogeneous k). "
       "CG runs to a relative residual of 1e-8.\n")
-print("| level | cells | unknowns | solver | matrix creation breakout / baseline | assembly breakout / baseline "
+print("| cells | unknowns | solver | matrix creation breakout / baseline | assembly breakout / baseline "
       "| solve | re-solve breakout / baseline | re-solve speed-up | iterations | L2 error | peak memory [B/unknown] |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for L in levels:
     for s in solvers:
         d = by.get((L, s), {})
@@ -32,8 +32,8 @@ for L in levels:
             continue
         b, base = d["breakout"], d.get("baseline")
         ratio = f(base, "resolve_s") / f(b, "resolve_s") if base else float("nan")
-        print("| %d | %s | %s | %s | %.3g / %s | %.3g / %s | %.3g | %.3g / %s | %.1f | %s | %.3e | %.0f |" % (
-            L, b["cells"], b["unknowns"], s,
+        print("| %s | %s | %s | %.3g / %s | %.3g / %s | %.3g | %.3g / %s | %.1f | %s | %.3e | %.0f |" % (
+            b["cells"], b["unknowns"], s,
             f(b, "matrix_s"), "%.3g" % f(base, "matrix_s") if base else "-",
             f(b, "assembly_s"), "%.3g" % f(base, "assembly_s") if base else "-",
             f(b, "solve_s"),
@@ -41,22 +41,26 @@ for L in levels:
             ratio, b["iterations"], f(b, "l2_error"), f(b, "rss_bytes_per_unknown")))
 
 print("\n## Scaling of the AMG solves\n")
-print("Log-log slope of the re-solve time (breakout) against the number of unknowns over the three largest "
-      "levels (1 = linear):\n")
+print("Log-log slope (least squares) of the re-solve time (breakout) against the number of unknowns over the "
+      "four largest meshes (1 = linear):\n")
 for s in ("gamg", "hypre"):
     pts = [(float(by[(L, s)]["breakout"]["unknowns"]), float(by[(L, s)]["breakout"]["resolve_s"]))
-           for L in levels if (L, s) in by and "breakout" in by[(L, s)]][-3:]
+           for L in levels if (L, s) in by and "breakout" in by[(L, s)]][-4:]
     if len(pts) >= 2:
         xs = [math.log(p[0]) for p in pts]
         ys = [math.log(p[1]) for p in pts]
         mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
         slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
         print("- CG + %s: slope %.2f (from %d to %d unknowns)" % (s, slope, pts[0][0], pts[-1][0]))
-top = levels[-1]
-print("\n## At the largest mesh (level %d)\n" % top)
-for s in solvers:
+near = min(levels, key=lambda c: abs(math.log(c / 1e6)))
+for top, title in ((near, "At about 1e6 cells"), (levels[-1], "At the largest mesh")):
+  print("\n## %s (%d cells)\n" % (title, top))
+  for s in solvers:
     d = by.get((top, s), {})
     if "breakout" in d and "baseline" in d:
-        print("- %s: re-solve %.3g s (baseline %.3g s, %.1fx faster), %s cells" % (
+        print("- %s: re-solve %.3g s (baseline %.3g s, %.1fx faster); first solve: matrix creation %.3g s "
+              "(baseline %.3g s), assembly %.3g s (baseline %.3g s); L2 error %.2e" % (
             s, f(d["breakout"], "resolve_s"), f(d["baseline"], "resolve_s"),
-            f(d["baseline"], "resolve_s") / f(d["breakout"], "resolve_s"), d["breakout"]["cells"]))
+            f(d["baseline"], "resolve_s") / f(d["breakout"], "resolve_s"),
+            f(d["breakout"], "matrix_s"), f(d["baseline"], "matrix_s"),
+            f(d["breakout"], "assembly_s"), f(d["baseline"], "assembly_s"), f(d["breakout"], "l2_error")))

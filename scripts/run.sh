@@ -11,12 +11,13 @@ NAME=$(basename "$CASE" .yaml)
 ./build/breakout -options_file "$CASE" "$@"
 OUT=output/$NAME
 for a in "$@"; do [ "${prev:-}" = "-output_dir" ] && OUT=$a; prev=$a; done
-if [ -f "$OUT/profile.csv" ]; then
-  /usr/bin/python3 scripts/plot_profile.py "$OUT"   # Debian's python3, which has matplotlib
-fi
+# Debian's python3, which has matplotlib and h5py (set up by scripts/setup.sh)
+[ -f "$OUT/profile.csv" ] && /usr/bin/python3 scripts/plot_profile.py "$OUT"
+[ -f "$OUT/fields.h5" ] && /usr/bin/python3 scripts/plot_fields.py "$OUT"
 echo
 echo "outputs of case '$NAME' in $OUT/:"
 echo "  fields (open in ParaView): $OUT/fields.xmf"
 [ -f "$OUT/profile.csv" ] && echo "  radial profile:            $OUT/profile.csv"
-[ -f "$OUT/profile.png" ] && echo "  plot:                      $OUT/profile.png"
+[ -f "$OUT/profile.png" ] && echo "  plot of p(r) vs Thiem:      $OUT/profile.png"
+[ -f "$OUT/fields.png" ] && echo "  map of p and k:            $OUT/fields.png"
 echo "  key figures:               $OUT/summary.json"

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(build-essential cmake pkg-config git
           petsc-dev libhdf5-openmpi-dev openmpi-bin libeigen3-dev libgmsh-dev gmsh libgtest-dev
-          python3 python3-matplotlib python3-numpy)
+          python3 python3-matplotlib python3-numpy python3-h5py)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

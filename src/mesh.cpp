@@ -131,6 +131,23 @@ std::string JoinNames(const std::vector<std::string>& names) {
   return s.empty() ? "(none)" : s;
 }
 
+PetscErrorCode ComputeCellVertices(Mesh& mesh) {
+  PetscInt vStart, vEnd, cStart, cEnd;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd));
+  PetscCall(DMPlexGetHeightStratum(mesh.dm, 0, &cStart, &cEnd));
+  mesh.cellVertices.assign(3 * (cEnd - cStart), -1);
+  for (PetscInt c = cStart; c < cEnd; ++c) {
+    PetscInt n, *closure = nullptr, k = 0;
+    PetscCall(DMPlexGetTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure));
+    for (PetscInt i = 0; i < n; ++i)
+      if (closure[2 * i] >= vStart && closure[2 * i] < vEnd && k < 3) mesh.cellVertices[3 * (c - cStart) + k++] = closure[2 * i] - vStart;
+    PetscCall(DMPlexRestoreTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure));
+    PetscCheck(k == 3, PETSC_COMM_SELF, PETSC_ERR_SUP, "cell %" PetscInt_FMT " is not a triangle (%" PetscInt_FMT " vertices)", c, k);
+  }
+  PetscFunctionReturn(0);
+}
+
 // Vertex coordinates for every local vertex, also when the coordinate field is of higher
 // order (then evaluated at the reference corners of each cell).
 PetscErrorCode ComputeVertexCoordinates(Mesh& mesh) {
@@ -174,16 +191,11 @@ PetscErrorCode ComputeVertexCoordinates(Mesh& mesh) {
     for (PetscInt c = cStart; c < cEnd; ++c) {
       PetscReal xy[6], J[12], invJ[12], detJ[3];
       PetscCall(DMPlexComputeCellGeometryFEM(dm, c, corners, xy, J, invJ, detJ));
-      PetscInt nclosure, *closure = nullptr, k = 0;
-      PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &nclosure, &closure));
-      for (PetscInt i = 0; i < nclosure; ++i) {
-        const PetscInt p = closure[2 * i];
-        if (p < vStart || p >= vEnd) continue;
-        mesh.vertexXY[2 * (p - vStart)] = xy[2 * k];
-        mesh.vertexXY[2 * (p - vStart) + 1] = xy[2 * k + 1];
-        ++k;
+      for (int k = 0; k < 3; ++k) {
+        const PetscInt v = mesh.cellVertices[3 * (c - cStart) + k];
+        mesh.vertexXY[2 * v] = xy[2 * k];
+        mesh.vertexXY[2 * v + 1] = xy[2 * k + 1];
       }
-      PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &nclosure, &closure));
     }
     PetscCall(PetscQuadratureDestroy(&corners));
   }
@@ -209,11 +221,7 @@ PetscErrorCode ComputeStats(Mesh& mesh) {
     maxs[0] = std::max(maxs[0], len);
   }
   for (PetscInt c = cStart; c < cEnd; ++c) {
-    PetscInt n, *closure = nullptr, vs[3], k = 0;
-    PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &n, &closure));
-    for (PetscInt i = 0; i < n; ++i)
-      if (closure[2 * i] >= vStart && closure[2 * i] < vEnd && k < 3) vs[k++] = closure[2 * i] - vStart;
-    PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &n, &closure));
+    const PetscInt* vs = &mesh.cellVertices[3 * (c - cStart)];
     for (int i = 0; i < 3; ++i) {
       const double* p = X + 2 * vs[i];
       const double* q = X + 2 * vs[(i + 1) % 3];
@@ -376,6 +384,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   for (PetscInt v = vS; v < vE; ++v) mesh.naturalVertex[v - vS] = serialId[v] - counts[2];
   PetscCall(DMViewFromOptions(mesh.dm, nullptr, "-dm_view"));
 
+  PetscCall(ComputeCellVertices(mesh));
   PetscCall(ComputeVertexCoordinates(mesh));
   PetscCall(ComputeStats(mesh));
   PetscCall(PetscLogEventEnd(Events().meshLoad, 0, 0, 0, 0));

@@ -97,16 +97,8 @@ PetscErrorCode WriteHdf5Xdmf(const Mesh& mesh, const std::vector<Field>& vertexF
   crec.reserve(static_cast<size_t>(nc) * cwidth);
   for (PetscInt c = cStart; c < cEnd; ++c) {
     crec.push_back(static_cast<double>(mesh.naturalCell[c - cStart]));
-    PetscInt n, *closure = nullptr, k = 0;
-    PetscCall(DMPlexGetTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure));
-    for (PetscInt i = 0; i < n; ++i) {
-      const PetscInt p = closure[2 * i];
-      if (p >= vStart && p < vEnd && k < 3) {
-        crec.push_back(static_cast<double>(mesh.naturalVertex[p - vStart]));
-        ++k;
-      }
-    }
-    PetscCall(DMPlexRestoreTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure));
+    for (int k = 0; k < 3; ++k)
+      crec.push_back(static_cast<double>(mesh.naturalVertex[mesh.cellVertices[3 * (c - cStart) + k]]));
     for (const auto& f : cellFields) {
       for (int j = 0; j < f.components; ++j)
         crec.push_back(f.values[static_cast<size_t>(c - cStart) * f.components + j]);
@@ -135,24 +127,23 @@ PetscErrorCode WriteHdf5Xdmf(const Mesh& mesh, const std::vector<Field>& vertexF
       const std::vector<double> conn = column(call, cwidth, NC, 0, 3);
       std::vector<long long> cells(conn.begin(), conn.end());
       ok &= WriteDataset(file, "/topology/cells", cells.data(), H5T_NATIVE_LLONG, NC, 3);
-      int col = 2;
-      for (const auto& f : vertexFields) {
-        const int pc = PaddedComponents(f.components);
-        const std::string path = "/vertex_fields/" + f.name;
-        ok &= WriteDataset(file, path, column(vall, vwidth, NV, col, pc).data(), H5T_NATIVE_DOUBLE, NV, pc);
-        attrs << "      <Attribute Name=\"" << f.name << "\" AttributeType=\"" << (pc == 3 ? "Vector" : "Scalar")
-              << "\" Center=\"Node\">\n        " << DataItem(h5NameInXmf, path, NV, pc, false) << "\n      </Attribute>\n";
-        col += pc;
-      }
-      col = 3;
-      for (const auto& f : cellFields) {
-        const int pc = PaddedComponents(f.components);
-        const std::string path = "/cell_fields/" + f.name;
-        ok &= WriteDataset(file, path, column(call, cwidth, NC, col, pc).data(), H5T_NATIVE_DOUBLE, NC, pc);
-        attrs << "      <Attribute Name=\"" << f.name << "\" AttributeType=\"" << (pc == 3 ? "Vector" : "Scalar")
-              << "\" Center=\"Cell\">\n        " << DataItem(h5NameInXmf, path, NC, pc, false) << "\n      </Attribute>\n";
-        col += pc;
-      }
+      // One dataset and one XDMF attribute per field; columns after the id and the coordinates
+      // (vertices: x, y) or the connectivity (cells: 3 vertices).
+      auto writeFields = [&](const std::vector<Field>& fields, const std::vector<double>& all, int width, hsize_t rows,
+                             int firstColumn, const char* group, const char* center) {
+        int col = firstColumn;
+        for (const auto& f : fields) {
+          const int pc = PaddedComponents(f.components);
+          const std::string path = std::string("/") + group + "/" + f.name;
+          ok &= WriteDataset(file, path, column(all, width, rows, col, pc).data(), H5T_NATIVE_DOUBLE, rows, pc);
+          attrs << "      <Attribute Name=\"" << f.name << "\" AttributeType=\"" << (pc == 3 ? "Vector" : "Scalar")
+                << "\" Center=\"" << center << "\">\n        " << DataItem(h5NameInXmf, path, rows, pc, false)
+                << "\n      </Attribute>\n";
+          col += pc;
+        }
+      };
+      writeFields(vertexFields, vall, vwidth, NV, 2, "vertex_fields", "Node");
+      writeFields(cellFields, call, cwidth, NC, 3, "cell_fields", "Cell");
       ok &= H5Fclose(file) >= 0;
     }
     if (ok) ok = std::rename(tmp.c_str(), h5Path.c_str()) == 0;
@@ -186,17 +177,11 @@ PetscErrorCode SampleRay(const Mesh& mesh, double angle, int count, RayPoints& r
   // Straight-sided triangles of the local cells.
   std::vector<double> tri(6 * (cEnd - cStart));
   for (PetscInt c = cStart; c < cEnd; ++c) {
-    PetscInt n, *closure = nullptr, k = 0;
-    PetscCall(DMPlexGetTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure));
-    for (PetscInt i = 0; i < n; ++i) {
-      const PetscInt p = closure[2 * i];
-      if (p >= vStart && p < vEnd && k < 3) {
-        tri[6 * (c - cStart) + 2 * k] = mesh.vertexXY[2 * (p - vStart)];
-        tri[6 * (c - cStart) + 2 * k + 1] = mesh.vertexXY[2 * (p - vStart) + 1];
-        ++k;
-      }
+    for (int k = 0; k < 3; ++k) {
+      const PetscInt v = mesh.cellVertices[3 * (c - cStart) + k];
+      tri[6 * (c - cStart) + 2 * k] = mesh.vertexXY[2 * v];
+      tri[6 * (c - cStart) + 2 * k + 1] = mesh.vertexXY[2 * v + 1];
     }
-    PetscCall(DMPlexRestoreTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure));
   }
   auto locate = [&](double x, double y) -> PetscInt {
     for (PetscInt c = 0; c < cEnd - cStart; ++c) {

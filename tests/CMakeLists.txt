@@ -1,4 +1,5 @@
 include(GoogleTest)
+find_program(MPIEXEC_EXE NAMES mpiexec REQUIRED)
 
 add_library(breakout_test_main OBJECT main.cpp)
 target_link_libraries(breakout_test_main PUBLIC breakout_core GTest::gtest)
@@ -21,7 +22,6 @@ breakout_test(test_permeability)
 target_compile_definitions(test_permeability PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # One rank against two: the test binary itself runs under mpiexec -n 2.
-find_program(MPIEXEC_EXE NAMES mpiexec REQUIRED)
 add_executable(test_mpi test_mpi.cpp)
 target_link_libraries(test_mpi PRIVATE breakout_test_main breakout_core GTest::gtest)
 target_include_directories(test_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -33,5 +33,6 @@ foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToToler
                        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endforeach()
 breakout_test(test_cli)
-target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>")
+target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>"
+                          MPIEXEC_PATH="${MPIEXEC_EXE}")
 add_dependencies(test_cli breakout)

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <fstream>
 #include <regex>
+#include <sstream>
+#include <algorithm>
 
 #include "support.hpp"
 
@@ -76,6 +78,44 @@ bool WriteCellDataset(const std::string& file, const std::vector<double>& values
   return ok;
 }
 
+// Every DataItem of the XDMF file points at a dataset of fields.h5 with the stated dimensions, and
+// the connectivity indexes existing vertices: what ParaView's XDMF reader needs.
+void ExpectXdmfMatchesHdf5(const std::string& dir) {
+  std::ifstream f(dir + "/fields.xmf");
+  const std::string xmf((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  ASSERT_NE(xmf.find("<Xdmf Version=\"3.0\">"), std::string::npos);
+  ASSERT_NE(xmf.find("TopologyType=\"Triangle\""), std::string::npos);
+  hid_t h5 = H5Fopen((dir + "/fields.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\"[^>]*>fields\\.h5:([^<]+)</DataItem>");
+  int items = 0;
+  for (auto it = std::sregex_iterator(xmf.begin(), xmf.end(), item); it != std::sregex_iterator(); ++it, ++items) {
+    std::istringstream dims((*it)[1].str());
+    std::vector<hsize_t> expected;
+    for (hsize_t d; dims >> d;) expected.push_back(d);
+    const std::string path = (*it)[2].str();
+    ASSERT_GT(H5Lexists(h5, path.c_str(), H5P_DEFAULT), 0) << path;
+    hid_t ds = H5Dopen2(h5, path.c_str(), H5P_DEFAULT), sp = H5Dget_space(ds);
+    std::vector<hsize_t> actual(H5Sget_simple_extent_ndims(sp));
+    H5Sget_simple_extent_dims(sp, actual.data(), nullptr);
+    EXPECT_EQ(actual, expected) << path;
+    H5Sclose(sp), H5Dclose(ds);
+  }
+  EXPECT_GE(items, 5) << "topology, geometry, p, permeability, velocity";
+  // Connectivity within [0, number of vertices).
+  hid_t g = H5Dopen2(h5, "/geometry/vertices", H5P_DEFAULT), gs = H5Dget_space(g);
+  hsize_t gd[2];
+  H5Sget_simple_extent_dims(gs, gd, nullptr);
+  hid_t t = H5Dopen2(h5, "/topology/cells", H5P_DEFAULT), ts = H5Dget_space(t);
+  hsize_t td[2];
+  H5Sget_simple_extent_dims(ts, td, nullptr);
+  std::vector<long long> cells(td[0] * td[1]);
+  H5Dread(t, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, cells.data());
+  EXPECT_EQ(*std::min_element(cells.begin(), cells.end()), 0);
+  EXPECT_EQ(*std::max_element(cells.begin(), cells.end()), static_cast<long long>(gd[0]) - 1);
+  H5Sclose(ts), H5Dclose(t), H5Sclose(gs), H5Dclose(g), H5Fclose(h5);
+}
+
 std::string JsonValue(const std::string& json, const std::string& key) {
   std::smatch m;
   std::regex_search(json, m, std::regex("\"" + key + "\": ([^,\\n]+)"));
@@ -110,6 +150,7 @@ TEST(Cli, RunWritesEverythingAndIsReproducibleFromItsOutputFolder) {
   EXPECT_EQ(JsonValue(summary, "case"), "\"thiem\"");
   EXPECT_FALSE(JsonValue(summary, "l2_relative_error").empty());
   EXPECT_EQ(ReadFile(dir + "/profile.csv").rfind("r,p\n", 0), 0u) << "profile header";
+  ExpectXdmfMatchesHdf5(dir);
 
   // Everything in force is in options.yaml: the same run again from there.
   const std::string again = TempDir() + "/cli-run-again";
@@ -185,4 +226,43 @@ TEST(Cli, EveryOptionIsDocumented) {
         << "-" << (*it)[1] << " is missing from docs/options.md (regenerate: scripts/options_md.py)";
   }
   EXPECT_GT(count, 40);
+}
+
+// The same case on two ranks writes the same fields, in the same (file) order.
+TEST(Cli, TwoRanksWriteTheSameOutputAsOne) {
+  const std::string one = TempDir() + "/cli-np1", two = TempDir() + "/cli-np2";
+  const std::string args = " -options_file " + Source("cases/heterogeneous/heterogeneous.yaml") + " " + kBase;
+  const RunResult r1 = Breakout(args + "-output_dir " + one);
+  ASSERT_EQ(r1.exitCode, 0) << r1.output;
+  const std::string cmd = std::string(MPIEXEC_PATH) + " --allow-run-as-root --oversubscribe -n 2 " +
+                          Env("BREAKOUT_EXE", BREAKOUT_EXE_PATH) + args + "-output_dir " + two + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_TRUE(p);
+  std::string out;
+  std::array<char, 4096> buf;
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  ASSERT_EQ(pclose(p), 0) << out;
+  ASSERT_NE(out.find("on 2 ranks"), std::string::npos) << out;
+  auto read = [](const std::string& file, const char* path) {
+    std::vector<double> v;
+    hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) return v;
+    hid_t d = H5Dopen2(f, path, H5P_DEFAULT), s = H5Dget_space(d);
+    v.resize(H5Sget_simple_extent_npoints(s));
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(s), H5Dclose(d), H5Fclose(f);
+    return v;
+  };
+  for (const char* path : {"/geometry/vertices", "/vertex_fields/p", "/cell_fields/permeability"}) {
+    const auto a = read(one + "/fields.h5", path), b = read(two + "/fields.h5", path);
+    ASSERT_EQ(a.size(), b.size()) << path;
+    ASSERT_FALSE(a.empty()) << path;
+    double scale = 0, diff = 0;
+    for (size_t i = 0; i < a.size(); ++i) scale = std::max(scale, std::fabs(a[i])), diff = std::max(diff, std::fabs(a[i] - b[i]));
+    EXPECT_LE(diff, 1e-12 * scale) << path;
+  }
+  const std::string s1 = ReadFile(one + "/summary.json"), s2 = ReadFile(two + "/summary.json");
+  EXPECT_NEAR(std::stod(JsonValue(s2, "flow_rate_into_well_m2_per_s")) / std::stod(JsonValue(s1, "flow_rate_into_well_m2_per_s")),
+              1.0, 1e-12);
+  EXPECT_EQ(JsonValue(s2, "ranks"), "2");
 }

@@ -67,6 +67,9 @@ struct Mesh {
   PetscInt globalCells = 0, globalVertices = 0;
   // Vertex coordinates (x, y) per local vertex (index v - vStart), also for curved meshes.
   std::vector<double> vertexXY;
+  // The three vertices (index v - vStart) of each local cell, in closure order (the order of the
+  // reference corners): built once, so that loops over cells need no DMPlex closure.
+  std::vector<PetscInt> cellVertices;
   int geometryOrder = 1;   // 1: straight cells (coordinates at vertices), 2: curved
   MeshStats stats;
   std::vector<std::string> labelNames;  // physical names found in the file

@@ -317,12 +317,9 @@ PetscErrorCode DarcySolver::setupP1() {
   localDof_.resize(3 * nc);
   std::vector<PetscInt> globalDof(3 * nc), rows(9 * nc), cols(9 * nc);
   for (PetscInt c = cStart; c < cEnd; ++c) {
-    PetscInt n, *closure = nullptr, k = 0, vs[3] = {0, 0, 0};
-    PetscCall(DMPlexGetTransitiveClosure(dm_, c, PETSC_TRUE, &n, &closure));
-    for (PetscInt i = 0; i < n; ++i)
-      if (closure[2 * i] >= vStart && closure[2 * i] < vEnd && k < 3) vs[k++] = closure[2 * i];
-    PetscCall(DMPlexRestoreTransitiveClosure(dm_, c, PETSC_TRUE, &n, &closure));
     const PetscInt i = c - cStart;
+    PetscInt vs[3];
+    for (int a = 0; a < 3; ++a) vs[a] = mesh_->cellVertices[3 * i + a] + vStart;
     double x[3], y[3];
     for (int a = 0; a < 3; ++a) {
       x[a] = mesh_->vertexXY[2 * (vs[a] - vStart)];

@@ -160,22 +160,14 @@ double LogNormalField::lnK(double x, double y) const {
 double LogNormalField::operator()(double x, double y) const { return std::exp(lnK(x, y)); }
 
 std::vector<double> CellCentroids(const Mesh& mesh) {
-  PetscInt cStart, cEnd, vStart, vEnd;
-  DMPlexGetHeightStratum(mesh.dm, 0, &cStart, &cEnd);
-  DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd);
-  std::vector<double> xy(2 * (cEnd - cStart), 0.0);
-  for (PetscInt c = cStart; c < cEnd; ++c) {
-    PetscInt n, *closure = nullptr, k = 0;
-    DMPlexGetTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure);
-    for (PetscInt i = 0; i < n; ++i) {
-      const PetscInt p = closure[2 * i];
-      if (p < vStart || p >= vEnd) continue;
-      xy[2 * (c - cStart)] += mesh.vertexXY[2 * (p - vStart)] / 3.0;
-      xy[2 * (c - cStart) + 1] += mesh.vertexXY[2 * (p - vStart) + 1] / 3.0;
-      ++k;
+  const size_t nc = mesh.cellVertices.size() / 3;
+  std::vector<double> xy(2 * nc, 0.0);
+  for (size_t c = 0; c < nc; ++c)
+    for (int k = 0; k < 3; ++k) {
+      const PetscInt v = mesh.cellVertices[3 * c + k];
+      xy[2 * c] += mesh.vertexXY[2 * v] / 3.0;
+      xy[2 * c + 1] += mesh.vertexXY[2 * v + 1] / 3.0;
     }
-    DMPlexRestoreTransitiveClosure(mesh.dm, c, PETSC_TRUE, &n, &closure);
-  }
   return xy;
 }
 
