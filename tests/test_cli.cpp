@@ -2,6 +2,7 @@
 // the output folder, and bad input. Each bad input must give a clear message that names the
 // option or file, a non-zero exit, and leave no output file behind.
 #include <dirent.h>
+#include <unistd.h>
 #include <hdf5.h>
 
 #include <array>
@@ -234,7 +235,14 @@ TEST(Cli, TwoRanksWriteTheSameOutputAsOne) {
   const std::string args = " -options_file " + Source("cases/heterogeneous/heterogeneous.yaml") + " " + kBase;
   const RunResult r1 = Breakout(args + "-output_dir " + one);
   ASSERT_EQ(r1.exitCode, 0) << r1.output;
-  const std::string cmd = std::string(MPIEXEC_PATH) + " --allow-run-as-root --oversubscribe -n 2 " +
+  // This test process is an MPI singleton: its OMPI_/PMIX_ variables would confuse a nested mpiexec.
+  std::string clean = "env";
+  for (char** e = environ; *e; ++e) {
+    const std::string kv = *e, name = kv.substr(0, kv.find('='));
+    if ((name.rfind("OMPI_", 0) == 0 || name.rfind("PMIX_", 0) == 0) && name.rfind("OMPI_ALLOW_RUN_AS_ROOT", 0) != 0)
+      clean += " -u " + name;
+  }
+  const std::string cmd = clean + " " + std::string(MPIEXEC_PATH) + " --allow-run-as-root --oversubscribe -n 2 " +
                           Env("BREAKOUT_EXE", BREAKOUT_EXE_PATH) + args + "-output_dir " + two + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_TRUE(p);
