@@ -36,3 +36,4 @@ breakout_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>"
                           MPIEXEC_PATH="${MPIEXEC_EXE}")
 add_dependencies(test_cli breakout)
+breakout_test(test_analytic)
