@@ -1,0 +1,221 @@
+// Unit tests of the FDEM constant-strain triangle (report 3.4) and its explicit update, on small
+// structured meshes built here (no gmsh): patch test, rigid rotation, energy conservation,
+// P-wave speed, and the computed stability limit.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "physics/analytic/elasticity.hpp"
+#include "physics/fdem/explicit.hpp"
+
+using namespace breakout;
+using namespace breakout::fdem;
+
+namespace {
+
+struct Grid {
+  std::vector<double> nodes;
+  std::vector<std::int32_t> tris;
+  int nx, ny;
+  int id(int i, int j) const { return j * (nx + 1) + i; }
+};
+
+// nx x ny rectangles of size Lx x Ly, each cut into two counter-clockwise triangles, diagonals
+// alternating so that the mesh has no preferred direction.
+Grid MakeGrid(int nx, int ny, double Lx, double Ly) {
+  Grid g{{}, {}, nx, ny};
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) g.nodes.insert(g.nodes.end(), {Lx * i / nx, Ly * j / ny});
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = g.id(i, j), b = g.id(i + 1, j), c = g.id(i + 1, j + 1), d = g.id(i, j + 1);
+      if ((i + j) % 2) g.tris.insert(g.tris.end(), {a, b, c, a, c, d});
+      else g.tris.insert(g.tris.end(), {a, b, d, b, c, d});
+    }
+  return g;
+}
+
+CstMaterial Rock(double damping = 0) {
+  analytic::Elastic e;  // E 4.7 GPa, nu 0.26 (report Table 3.2.3.1)
+  return {e.G(), e.lambda(), damping};
+}
+
+}  // namespace
+
+// A uniform deformation gradient is reproduced exactly: every element has the stress of F, and
+// the internal forces cancel at every interior node.
+TEST(FdemCst, PatchTestUniformStrainIsReproduced) {
+  Grid g = MakeGrid(6, 5, 1.0, 0.8);
+  ExplicitContinuum model;
+  ASSERT_EQ(model.init(g.nodes, g.tris, Rock(), 2580), "");
+  Mat2 F;
+  F << 1.012, 0.004, -0.003, 0.991;  // strains ~1e-2: position rounding (1e-16 m) stays < 1e-13 of them
+  auto& x = model.positions();
+  for (size_t n = 0; n < model.nodes(); ++n) {
+    const Vec2 p = F * Vec2(g.nodes[2 * n], g.nodes[2 * n + 1]);
+    x[2 * n] = p[0], x[2 * n + 1] = p[1];
+  }
+  ASSERT_TRUE(model.computeForces());
+  const auto m = Rock();
+  const Mat2 E = 0.5 * (F * F.transpose() - Mat2::Identity());
+  const Mat2 T = 2 * m.G * E + m.lambda * E.trace() * Mat2::Identity();
+  // Every element carries the stress of F, to 1e-12 (positions are absolute: their rounding,
+  // 1e-16 m, is 1e-14 of the displacement differences here).
+  const CstMaterial mat = Rock();
+  std::vector<CstReference> refs(g.tris.size() / 3);
+  for (size_t e = 0; e < refs.size(); ++e) {
+    const int a = g.tris[3 * e], b = g.tris[3 * e + 1], c = g.tris[3 * e + 2];
+    ASSERT_TRUE(MakeReference(&g.nodes[2 * a], &g.nodes[2 * b], &g.nodes[2 * c], refs[e]));
+    const double zero[2] = {0, 0};
+    const Mat2 Te = CstStress(mat, refs[e], &x[2 * a], &x[2 * b], &x[2 * c], zero, zero, zero, nullptr);
+    EXPECT_LT((Te - T).norm() / T.norm(), 1e-12) << "element " << e;
+  }
+  // Interior nodes: the six element forces cancel.
+  const double h = 1.0 / 6, scale = T.norm() * h;  // a typical nodal force
+  double worst = 0;
+  for (int j = 1; j < g.ny; ++j)
+    for (int i = 1; i < g.nx; ++i) {
+      const int n = g.id(i, j);
+      worst = std::max(worst, std::hypot(model.forces()[2 * n], model.forces()[2 * n + 1]) / scale);
+    }
+  EXPECT_LT(worst, 1e-12) << "interior nodes of a uniformly strained patch carry no net force";
+  // Boundary forces equal the traction of T on the deformed boundary: the right edge x = 1 has
+  // outward normal F^{-T} e_x scaled by the deformed length; the total force on it is T n_c l_c.
+  Vec2 total(0, 0);
+  for (int j = 0; j <= g.ny; ++j) total += Vec2(model.forces()[2 * g.id(g.nx, j)], model.forces()[2 * g.id(g.nx, j) + 1]);
+  const Vec2 edge = F * Vec2(0, 0.8);  // the deformed right edge, bottom to top
+  const Vec2 normalTimesLength(edge[1], -edge[0]);
+  const Vec2 expected = -(T * normalTimesLength);  // internal force = minus the applied traction
+  EXPECT_LT((total - expected).norm() / expected.norm(), 1e-12);
+}
+
+TEST(FdemCst, RigidRotationBy90DegreesGivesNoStress) {
+  Grid g = MakeGrid(4, 4, 1.0, 1.0);
+  ExplicitContinuum model;
+  ASSERT_EQ(model.init(g.nodes, g.tris, Rock(), 2580), "");
+  auto& x = model.positions();
+  for (size_t n = 0; n < model.nodes(); ++n) x[2 * n] = -g.nodes[2 * n + 1] + 2.0, x[2 * n + 1] = g.nodes[2 * n] - 1.0;
+  ASSERT_TRUE(model.computeForces());
+  const double scale = Rock().G * 1e-3 * 0.25;  // force of a 1e-3 strain on a 0.25 m edge
+  double worst = 0;
+  for (double f : model.forces()) worst = std::max(worst, std::fabs(f));
+  EXPECT_LT(worst / scale, 1e-12);
+  EXPECT_LT(model.strainEnergy(), 1e-20);
+}
+
+// Undamped, free, small vibration at 0.5 dt_crit: the discrete energy of the leapfrog scheme,
+// 1/2 v_{n-1/2} M v_{n+1/2} + W(x_n), is conserved; its drift over 1e4 steps stays below 1e-6.
+TEST(FdemCst, UndampedMeshConservesEnergy) {
+  Grid g = MakeGrid(6, 6, 1.0, 1.0);
+  ExplicitContinuum model;
+  ASSERT_EQ(model.init(g.nodes, g.tris, Rock(), 2580), "");
+  const double dt = 0.5 * model.criticalTimeStep();
+  auto& v = model.velocities();
+  // Strains about 1e-6: large enough that rounding the absolute positions (1e-16 m on 1 m) is
+  // negligible, small enough that the geometric nonlinearity is.
+  for (size_t i = 0; i < v.size(); ++i) v[i] = 1e-2 * std::sin(0.7 + 3.1 * i);
+  // Remove rigid translation so that the energy is all vibration.
+  double px = 0, py = 0, m = 0;
+  for (size_t n = 0; n < model.nodes(); ++n) px += model.masses()[n] * v[2 * n], py += model.masses()[n] * v[2 * n + 1], m += model.masses()[n];
+  for (size_t n = 0; n < model.nodes(); ++n) v[2 * n] -= px / m, v[2 * n + 1] -= py / m;
+  auto discreteEnergy = [&](const std::vector<double>& vOld) {
+    double K = 0;
+    for (size_t i = 0; i < v.size(); ++i) K += 0.5 * model.masses()[i / 2] * vOld[i] * v[i];
+    return K;
+  };
+  double first = 0, last = 0;
+  std::vector<double> vOld = v;
+  const double W0 = model.strainEnergy();
+  for (int s = 0; s < 10000; ++s) {
+    vOld = v;
+    const double W = model.strainEnergy();
+    ASSERT_TRUE(model.step(dt));
+    const double H = discreteEnergy(vOld) + W;  // v_{n-1/2}, v_{n+1/2}, x_n
+    if (s == 0) first = H;
+    last = H;
+  }
+  (void)W0;
+  EXPECT_LT(std::fabs(last - first) / first, 1e-6) << "energy " << first << " -> " << last;
+}
+
+// A plane-strain P-wave in a bar with its lateral motion blocked travels at c_p = sqrt(M / rho).
+TEST(FdemCst, PWaveSpeedInABarWithinOnePercent) {
+  const double L = 4.0, H = 0.04;
+  Grid g = MakeGrid(400, 2, L, H);
+  ExplicitContinuum model;
+  const double rho = 2580;
+  ASSERT_EQ(model.init(g.nodes, g.tris, Rock(), rho), "");
+  for (size_t n = 0; n < model.nodes(); ++n) model.fix(n, 1);  // lateral rollers everywhere
+  const analytic::Elastic e;
+  const double cp = std::sqrt(e.M() / rho), dt = 0.5 * model.criticalTimeStep();
+  // A smooth velocity pulse imposed at x = 0 (half-sine, 20 element transits long).
+  const double duration = 20 * (L / 400) / cp;
+  auto arrival = [&](int column, const std::vector<double>& u) { return u[column]; };
+  std::vector<double> crossing(2, -1.0);
+  const int probes[2] = {100, 300};  // x = 1 m and x = 3 m
+  double t = 0;
+  auto& x = model.positions();
+  auto& v = model.velocities();
+  std::vector<double> disp(2);
+  const double amplitude = 1e-3;  // m/s
+  const double finalDisp = amplitude * duration * 2 / M_PI;
+  while (t < 3.5 / cp && (crossing[0] < 0 || crossing[1] < 0)) {
+    const double vin = t < duration ? amplitude * std::sin(M_PI * t / duration) : 0.0;
+    for (int j = 0; j <= g.ny; ++j) v[2 * g.id(0, j)] = vin;
+    ASSERT_TRUE(model.step(dt));
+    for (int j = 0; j <= g.ny; ++j) x[2 * g.id(0, j)] = model.referencePositions()[2 * g.id(0, j)] + (t < duration ? amplitude * duration / M_PI * (1 - std::cos(M_PI * (t + dt) / duration)) : finalDisp);
+    t += dt;
+    for (int k = 0; k < 2; ++k) {
+      const int n = g.id(probes[k], 1);
+      disp[k] = x[2 * n] - model.referencePositions()[2 * n];
+      if (crossing[k] < 0 && arrival(k, disp) > 0.5 * finalDisp) crossing[k] = t;
+    }
+  }
+  ASSERT_GT(crossing[0], 0);
+  ASSERT_GT(crossing[1], 0);
+  const double measured = 2.0 / (crossing[1] - crossing[0]);
+  EXPECT_NEAR(measured / cp, 1.0, 0.01) << "measured " << measured << " m/s, expected " << cp;
+}
+
+// 0.9 dt_crit stays bounded over 1e5 steps; 1.5 dt_crit grows without bound, which the run
+// detects (energy beyond 1e6 times its start) instead of crashing.
+TEST(FdemCst, StabilityLimitIsTheComputedOne) {
+  Grid g = MakeGrid(5, 5, 1.0, 1.0);
+  for (double factor : {0.9, 1.5}) {
+    ExplicitContinuum model;
+    ASSERT_EQ(model.init(g.nodes, g.tris, Rock(), 2580), "");
+    const double dtc = model.criticalTimeStep();
+    auto& v = model.velocities();
+    for (size_t i = 0; i < v.size(); ++i) v[i] = 1e-6 * std::sin(1.3 + 7.7 * i);
+    const double E0 = model.kineticEnergy();
+    long unstableAt = -1;
+    for (long s = 0; s < 100000; ++s) {
+      std::size_t bad = 0;
+      if (!model.step(factor * dtc, &bad)) {
+        unstableAt = s;
+        break;
+      }
+      if (s % 100 == 0) {
+        const double Ek = model.kineticEnergy() + model.strainEnergy();
+        if (!std::isfinite(Ek) || Ek > 1e6 * E0) {
+          unstableAt = s;
+          break;
+        }
+      }
+    }
+    if (factor < 1) EXPECT_EQ(unstableAt, -1) << "0.9 dt_crit must stay bounded";
+    else EXPECT_GE(unstableAt, 0) << "1.5 dt_crit must be detected as unstable";
+    std::printf("dt = %.1f dt_crit (%.3e s): %s\n", factor, factor * dtc,
+                unstableAt < 0 ? "bounded over 1e5 steps" : ("unstable, detected at step " + std::to_string(unstableAt)).c_str());
+  }
+}
+
+TEST(FdemCst, InvertedElementIsReportedWithItsIndexAndCoordinates) {
+  Grid g = MakeGrid(2, 2, 1.0, 1.0);
+  std::swap(g.tris[3 * 5 + 1], g.tris[3 * 5 + 2]);  // element 5 clockwise
+  ExplicitContinuum model;
+  const std::string error = model.init(g.nodes, g.tris, Rock(), 2580);
+  EXPECT_NE(error.find("element 5 is inverted"), std::string::npos) << error;
+  EXPECT_NE(error.find("(0.000000, 0.500000), (0.000000, 1.000000), (0.500000, 1.000000)"), std::string::npos) << error;
+}
