@@ -225,6 +225,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   }
   if (!out.profile.empty()) {
     PetscCall(PetscLogEventBegin(Events().writeProfile, 0, 0, 0, 0));
+    PetscErrorCode profileError = 0;  // written on rank 0: every rank must learn whether it worked
     RayPoints ray;
     PetscCall(SampleRay(mesh, out.profileAngleDeg * M_PI / 180.0, out.profilePoints, ray));
     std::vector<double> p;
@@ -235,8 +236,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
       csv.precision(12);
       csv << "r,p\n";
       for (size_t i = 0; i < p.size(); ++i) csv << ray.r[i] << "," << p[i] << "\n";
-      PetscCall(WriteTextFileAtomic(stage.path(out.profile), csv.str()));
+      profileError = WriteTextFileAtomic(stage.path(out.profile), csv.str());
     }
+    PetscCallMPI(MPI_Bcast(&profileError, 1, MPI_INT, 0, comm));
+    PetscCheck(!profileError, comm, PETSC_ERR_FILE_WRITE, "cannot write the profile %s", stage.path(out.profile).c_str());
     written.push_back(out.profile);
     PetscCall(PetscLogEventEnd(Events().writeProfile, 0, 0, 0, 0));
   }
@@ -244,7 +247,9 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   clock.add("output", WallTime() - t0);
   clock.add("total", WallTime() - tStart);
 
-  if (rank == 0) {
+  PetscErrorCode summaryError = 0;
+  if (rank == 0) summaryError = [&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
     std::vector<std::pair<std::string, std::string>> options;
     PetscCall(OptionsInForce(options));
     Json opts;
@@ -305,7 +310,11 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     summary.set("files", files);
     PetscCall(WriteTextFileAtomic(stage.path("summary.json"), summary.str() + "\n"));
     PetscCall(WriteTextFileAtomic(stage.path("options.yaml"), OptionsYaml(options)));
-  }
+    PetscFunctionReturn(0);
+  }();
+  PetscCallMPI(MPI_Bcast(&summaryError, 1, MPI_INT, 0, comm));
+  PetscCheck(!summaryError, comm, PETSC_ERR_FILE_WRITE, "cannot write summary.json / options.yaml in %s",
+             stage.path("").c_str());
   PetscCall(stage.commit());
   PetscCall(PetscPrintf(comm, "done in %.2f s; output in %s/ (", WallTime() - tStart, out.dir.c_str()));
   for (size_t i = 0; i < written.size(); ++i)

@@ -32,6 +32,14 @@ int main(int argc, char** argv) {
   std::string optionsFile;
   for (int i = 1; i + 1 < argc; ++i)
     if (!std::strcmp(argv[i], "-options_file")) optionsFile = argv[i + 1];
+  if (!optionsFile.empty()) {  // before PETSc reads it, so that a typo gets one clear line
+    std::FILE* f = std::fopen(optionsFile.c_str(), "r");
+    if (!f) {
+      std::fprintf(stderr, "breakout: error: -options_file %s: cannot open it\n", optionsFile.c_str());
+      return 1;
+    }
+    std::fclose(f);
+  }
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(PetscPushErrorHandler(ErrorHandler, nullptr));
   PetscCall(PetscLogDefaultBegin());  // stage and event times for summary.json (and -log_view)

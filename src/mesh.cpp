@@ -89,6 +89,9 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",
              o.refine);
   PetscCheck(o.order == 1 || o.order == 2, comm, PETSC_ERR_USER_INPUT, "-mesh_order must be 1 or 2, got %d", o.order);
+  if (o.kind != SceneKind::File && 2 * M_PI * o.R_w / (o.h_well / std::pow(2.0, o.refine)) < 12)
+    PetscCall(PetscPrintf(comm, "breakout: warning: -mesh_h_well %g gives fewer than 12 segments on the hole (radius %g): "
+                                "expect a coarse answer\n", o.h_well, o.R_w));
   PetscFunctionReturn(0);
 }
 
@@ -286,13 +289,20 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
     } else {
       mesh.source = "file '" + o.file + "'";
       const std::string ext = FileExtension(o.file);
-      if (!FileExists(o.file)) {
-        error = "-mesh_file " + o.file + ": no such file";
+      if (!RegularFileExists(o.file)) {
+        error = "-mesh_file " + o.file + (FileExists(o.file) ? ": not a regular file" : ": no such file");
       } else if (ext == "geo") {
         error = GmshMeshGeoFile(o, o.file, mshPath);
       } else if (ext == "msh") {
-        if (o.refine > 0 || o.order > 1) error = GmshMeshGeoFile(o, o.file, mshPath);  // gmsh refines/raises order
-        else readPath = o.file;
+        if (o.refine > 0 || o.order > 1) {
+          // gmsh refines / raises the order of the stored mesh, without the CAD curves: new boundary
+          // nodes stay on the straight edges (use the .geo for a refinement study).
+          std::fprintf(stderr, "breakout: warning: -mesh_file %s is a mesh without geometry: -mesh_refine / -mesh_order "
+                       "put new boundary nodes on straight edges, not on the curves\n", o.file.c_str());
+          error = GmshMeshGeoFile(o, o.file, mshPath);
+        } else {
+          readPath = o.file;
+        }
       } else {
         error = "-mesh_file " + o.file + ": unknown extension '." + ext + "' (expected .geo or .msh)";
       }
@@ -312,12 +322,21 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   PetscCall(PetscLogEventBegin(Events().meshLoad, 0, 0, 0, 0));
   PetscCall(DMPlexCreateGmshFromFile(comm, readPath.c_str(), PETSC_TRUE, &serial));
   PetscCall(PetscObjectSetName((PetscObject)serial, "mesh"));
-  mesh.labelNames = PhysicalLabelNames(serial);
+  // Rank 0 read the file: its label names are the mesh's, and every rank gets the same labels.
+  {
+    std::string joined;
+    if (rank == 0)
+      for (const auto& n : PhysicalLabelNames(serial)) joined += n + "\n";
+    PetscCall(BroadcastError(comm, joined));
+    mesh.labelNames.clear();
+    for (const auto& n : SplitString(joined, '\n'))
+      if (!n.empty()) mesh.labelNames.push_back(n);
+    for (const auto& n : mesh.labelNames) PetscCall(DMCreateLabel(serial, n.c_str()));  // no-op where it exists
+  }
 
   // 3. Physical names of a user file mapped onto breakout's labels.
   for (const auto& [canonical, name] : o.labelMap) {
-    PetscBool has;
-    PetscCall(DMHasLabel(serial, name.c_str(), &has));
+    const bool has = std::find(mesh.labelNames.begin(), mesh.labelNames.end(), name) != mesh.labelNames.end();
     PetscCheck(has, comm, PETSC_ERR_USER_INPUT,
                "-mesh_label_%s %s: the mesh %s has no physical group '%s'. Its physical groups are: %s",
                canonical.c_str(), name.c_str(), mesh.source.c_str(), name.c_str(), JoinNames(mesh.labelNames).c_str());
@@ -332,7 +351,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
 
   // Each label gets the closure of its points (the vertices of its edges, the edges and vertices
   // of its cells), so that boundary conditions and flux sums see every node of a curve.
-  for (const auto& name : PhysicalLabelNames(serial)) {
+  for (const auto& name : PhysicalLabelNames(serial)) {  // the same list on every rank now
     DMLabel label;
     PetscCall(DMGetLabel(serial, name.c_str(), &label));
     PetscCall(DMPlexLabelComplete(serial, label));

@@ -136,7 +136,9 @@ PetscErrorCode WriteHdf5Xdmf(const Mesh& mesh, const std::vector<Field>& vertexF
           const int pc = PaddedComponents(f.components);
           const std::string path = std::string("/") + group + "/" + f.name;
           ok &= WriteDataset(file, path, column(all, width, rows, col, pc).data(), H5T_NATIVE_DOUBLE, rows, pc);
-          attrs << "      <Attribute Name=\"" << f.name << "\" AttributeType=\"" << (pc == 3 ? "Vector" : "Scalar")
+          // 2-component fields are padded vectors; 3 components are a symmetric tensor (xx, yy, xy).
+          const char* type = f.components == 2 ? "Vector" : (f.components == 1 ? "Scalar" : "Matrix");
+          attrs << "      <Attribute Name=\"" << f.name << "\" AttributeType=\"" << type
                 << "\" Center=\"" << center << "\">\n        " << DataItem(h5NameInXmf, path, rows, pc, false)
                 << "\n      </Attribute>\n";
           col += pc;

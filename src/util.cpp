@@ -128,6 +128,11 @@ bool FileExists(const std::string& path) {
   return stat(path.c_str(), &st) == 0;
 }
 
+bool RegularFileExists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
 std::string FileExtension(const std::string& path) {
   auto slash = path.find_last_of('/');
   auto dot = path.find_last_of('.');
@@ -216,8 +221,14 @@ PetscErrorCode OutputStage::open(MPI_Comm comm, const std::string& finalDir) {
   std::string parent = slash == std::string::npos ? "." : final_.substr(0, slash);
   std::string leaf = slash == std::string::npos ? final_ : final_.substr(slash + 1);
   staging_ = parent + "/." + leaf + ".partial-" + std::to_string(pid);
-  int err = 0;
-  if (rank == 0) err = MakeDirs(staging_);
+  int err = 0, notDir = 0;
+  if (rank == 0) {
+    struct stat st;
+    notDir = stat(final_.c_str(), &st) == 0 && !S_ISDIR(st.st_mode);
+    if (!notDir) err = MakeDirs(staging_);
+  }
+  PetscCallMPI(MPI_Bcast(&notDir, 1, MPI_INT, 0, comm));
+  PetscCheck(!notDir, comm, PETSC_ERR_USER_INPUT, "-output_dir %s exists and is not a folder", final_.c_str());
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
   PetscCheck(err == 0, comm, PETSC_ERR_FILE_OPEN, "cannot create the output folder %s (-output_dir %s)",
              staging_.c_str(), final_.c_str());
@@ -232,19 +243,19 @@ PetscErrorCode OutputStage::commit() {
   int err = 0;
   std::string failed;
   if (rank == 0) {
-    err = MakeDirs(final_);
-    if (DIR* d = err ? nullptr : opendir(staging_.c_str())) {
-      while (dirent* e = readdir(d)) {
-        if (!std::strcmp(e->d_name, ".") || !std::strcmp(e->d_name, "..")) continue;
-        const std::string from = staging_ + "/" + e->d_name, to = final_ + "/" + e->d_name;
-        if (std::rename(from.c_str(), to.c_str()) != 0) {
-          err = errno;
-          failed = to;
-        }
-      }
-      closedir(d);
+    // The staging folder becomes the output folder in one rename; a folder of an earlier run is
+    // moved aside first and removed after, so no file of it survives next to the new ones.
+    const std::string old = staging_ + ".previous";
+    const bool existed = FileExists(final_);
+    const auto slash = final_.find_last_of('/');
+    if (slash != std::string::npos) err = MakeDirs(final_.substr(0, slash));
+    if (!err && existed && std::rename(final_.c_str(), old.c_str()) != 0) err = errno, failed = final_;
+    if (!err && std::rename(staging_.c_str(), final_.c_str()) != 0) {
+      err = errno, failed = final_;
+      if (existed) std::rename(old.c_str(), final_.c_str());  // put the earlier run back
     }
-    RemoveTree(staging_);
+    if (existed) RemoveTree(old);
+    if (err) RemoveTree(staging_);
   }
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm_));
   PetscCheck(err == 0, comm_, PETSC_ERR_FILE_WRITE, "cannot move output into %s (%s)", final_.c_str(),

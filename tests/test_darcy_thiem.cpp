@@ -87,8 +87,8 @@ TEST(Thiem, P1ConvergesAtSecondOrderAndFlowRateMatches) {
 }
 
 TEST(Thiem, P2ConvergesAtThirdOrderOnCurvedCells) {
-  const auto levels = Study(2, 4, 0.4);
-  ASSERT_EQ(levels.size(), 4u);
+  const auto levels = Study(2, 5, 0.6);  // 4 refinements
+  ASSERT_EQ(levels.size(), 5u);
   for (size_t i = 2; i < levels.size(); ++i)
     EXPECT_NEAR(Order(levels[i - 1].l2, levels[i].l2), 3.0, 0.2) << "refinement " << i;
   EXPECT_LT(levels.back().flowError, 1e-4);

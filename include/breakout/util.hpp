@@ -66,6 +66,7 @@ class OutputStage {
 PetscErrorCode WriteTextFileAtomic(const std::string& path, const std::string& text);
 
 bool FileExists(const std::string& path);
+bool RegularFileExists(const std::string& path);
 std::string FileExtension(const std::string& path);  // lower case, without the dot
 std::string BaseName(const std::string& path);        // file name without folder and extension
 std::string FormatReal(double v);                     // shortest round-trip decimal form

@@ -183,6 +183,9 @@ PetscErrorCode DarcySolver::setup(const Mesh& mesh, const DarcyOptions& opts, co
   PetscCall(RequireLabel(mesh, "well", "the well pressure (-darcy_P_w)"));
   PetscCall(RequireLabel(mesh, "outer", "the outer pressure (-darcy_P_o)"));
   if (!opts.fluxLabel.empty()) PetscCall(RequireLabel(mesh, opts.fluxLabel, "-darcy_flux_label"));
+  PetscCheck(opts.fluxLabel.empty() || mesh.geometryOrder == 1, comm, PETSC_ERR_USER_INPUT,
+             "-darcy_flux_label %s needs straight cells: add -mesh_order 1 (a natural condition on curved cells is not "
+             "supported yet)", opts.fluxLabel.c_str());
 
   // The pressure field. Quadrature of order 2 * degree: exact stiffness on straight P1/P2 cells
   // with a constant K; also used by the error norms.

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <climits>
 #include <cmath>
 #include <random>
 
@@ -311,9 +312,9 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
     const bool ok = std::isfinite(k[c]) && k[c] > 0;
     if (!ok && (bad < 0 || mesh.naturalCell[c] < mesh.naturalCell[bad])) bad = c;
   }
-  long badNatural = bad < 0 ? -1 : mesh.naturalCell[bad], first = badNatural;
-  PetscCallMPI(MPI_Allreduce(&badNatural, &first, 1, MPI_LONG, MPI_MAX, comm));
-  if (first >= 0) {
+  long badNatural = bad < 0 ? LONG_MAX : mesh.naturalCell[bad], first = badNatural;
+  PetscCallMPI(MPI_Allreduce(&badNatural, &first, 1, MPI_LONG, MPI_MIN, comm));
+  if (first != LONG_MAX) {
     double info[3] = {0, 0, 0}, ginfo[3];
     if (bad >= 0 && badNatural == first) info[0] = k[bad], info[1] = centroid[2 * bad], info[2] = centroid[2 * bad + 1];
     PetscCallMPI(MPI_Allreduce(info, ginfo, 3, MPI_DOUBLE, MPI_SUM, comm));
@@ -326,6 +327,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
   field.tensor.resize(3 * nc);
   field.scalar = k;
   field.anisotropic = o.anisotropy != 1.0 || !tensorFromFile.empty();
+  long badTensor = LONG_MAX, firstBadTensor;
   const double a = o.angleDeg * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a), r = o.anisotropy;
   for (PetscInt c = 0; c < nc; ++c) {
     double* t = &field.tensor[3 * c];
@@ -333,9 +335,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
       const double* f = &tensorFromFile[3 * mesh.naturalCell[c]];
       t[0] = f[0], t[1] = f[1], t[2] = f[2];
       const double det = t[0] * t[1] - t[2] * t[2];
-      PetscCheck(t[0] > 0 && det > 0 && std::isfinite(det), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
-                 "-darcy_k_file %s: permeability_tensor of cell %" PetscInt_FMT " (%g, %g, %g) is not positive definite",
-                 o.file.c_str(), mesh.naturalCell[c], t[0], t[1], t[2]);
+      if (!(t[0] > 0 && det > 0 && std::isfinite(det)) && badTensor == LONG_MAX) badTensor = mesh.naturalCell[c];
       // field.scalar keeps the file's /cell_fields/permeability (what breakout wrote there)
     } else {
       t[0] = k[c] * (ca * ca + r * sa * sa);
@@ -344,6 +344,10 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
       field.scalar[c] = k[c] * std::sqrt(r);
     }
   }
+  PetscCallMPI(MPI_Allreduce(&badTensor, &firstBadTensor, 1, MPI_LONG, MPI_MIN, comm));
+  PetscCheck(firstBadTensor == LONG_MAX, comm, PETSC_ERR_USER_INPUT,
+             "-darcy_k_file %s: /cell_fields/permeability_tensor of cell %ld is not positive definite", o.file.c_str(),
+             firstBadTensor);
   PetscCall(PetscLogEventEnd(Events().permeability, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
