@@ -23,8 +23,9 @@ print("One core, one MPI rank. *breakout*: the P1 kernel with a COO-preallocated
       "(log-normal, sigma_lnk 1), assembly + preconditioner set-up + solve with the matrix kept; the figure the "
       "coupled runs repeat. *assembly*: matrix and residual of the first solve. *meshing*: gmsh (scene, uniform "
       "refinement, .msh written) and its DMPlex (read, labels, distribution). Error: relative L2 error of p against "
-      "Thiem (first solve, homogeneous k). CG runs to a relative residual of 1e-8. Peak memory: the breakout "
-      "process's maximum resident size over the unknowns (gmsh's model included).\n")
+      "Thiem (first solve, homogeneous k). CG runs to a relative residual of 1e-8. Peak memory: the maximum "
+      "resident size of the breakout process, which meshes once and then runs the three solvers in turn, over the "
+      "unknowns: one figure per mesh (gmsh's model and MUMPS's factors included), not per solver.\n")
 print("| cells | unknowns | solver | meshing (gmsh + DMPlex) | matrix creation breakout / baseline | assembly breakout / baseline "
       "| solve | re-solve breakout / baseline | re-solve speed-up | iterations | L2 error | peak memory [B/unknown] |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")

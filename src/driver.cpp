@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "breakout/darcy.hpp"
 #include "breakout/logging.hpp"
@@ -74,13 +77,31 @@ PetscErrorCode PrintHelp(MPI_Comm comm) {
 
 namespace {
 
-std::string OptionsYaml(const std::vector<std::pair<std::string, std::string>>& options) {
-  std::string y = "# Every option in force in this run: breakout -options_file <this file> reproduces it.\n";
-  for (const auto& [name, value] : options) {
+// `replace`: options whose value points at a copy of an input file inside the output folder.
+std::string OptionsYaml(const std::vector<std::pair<std::string, std::string>>& options,
+                        const std::vector<std::pair<std::string, std::string>>& replace) {
+  std::string y = "# Every option in force in this run: breakout -options_file <this file> reproduces it\n"
+                  "# (input files point at their copies in this folder).\n";
+  for (auto [name, value] : options) {
     if (name == "options_file") continue;
+    for (const auto& [key, copy] : replace)
+      if (key == name) value = copy;
     y += name + ":" + (value.empty() ? "" : " " + value) + "\n";
   }
   return y;
+}
+
+std::string AbsolutePath(const std::string& path) {
+  if (!path.empty() && path[0] == '/') return path;
+  char cwd[PETSC_MAX_PATH_LEN];
+  return std::string(getcwd(cwd, sizeof cwd) ? cwd : ".") + "/" + path;
+}
+
+bool CopyFile(const std::string& from, const std::string& to) {
+  std::ifstream in(from, std::ios::binary);
+  std::ofstream out(to, std::ios::binary);
+  out << in.rdbuf();
+  return in.good() && out.good();
 }
 
 PetscErrorCode EventTime(PetscLogStage stage, const char* event, double& seconds) {
@@ -212,6 +233,22 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
 
   // Output files (into the staging folder).
   std::vector<std::string> written = {"summary.json", "options.yaml"};
+  // Input files are copied into the output folder, so that the folder alone reproduces the run.
+  std::vector<std::pair<std::string, std::string>> inputCopies;
+  {
+    std::vector<std::pair<std::string, std::string>> inputs;  // option, file
+    if (meshOpts.kind == SceneKind::File) inputs.emplace_back("mesh_file", meshOpts.file);
+    if (permOpts.kind == PermeabilityKind::Hdf5) inputs.emplace_back("darcy_k_file", permOpts.file);
+    int ok = 1;
+    for (const auto& [option, file] : inputs) {
+      const std::string name = "input-" + BaseName(file) + "." + FileExtension(file);
+      if (rank == 0) ok &= CopyFile(file, stage.path(name));
+      inputCopies.emplace_back(option, AbsolutePath(stage.finalPath(name)));
+      written.push_back(name);
+    }
+    PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+    PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot copy the input files into %s", out.dir.c_str());
+  }
   if (mesh.mshPath == stage.path("mesh.msh")) written.push_back("mesh.msh");
   if (out.fields) {
     std::vector<Field> vfields = {{"p", 1, pv}};
@@ -309,7 +346,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     for (const auto& f : written) files.set(f, stage.finalPath(f));
     summary.set("files", files);
     PetscCall(WriteTextFileAtomic(stage.path("summary.json"), summary.str() + "\n"));
-    PetscCall(WriteTextFileAtomic(stage.path("options.yaml"), OptionsYaml(options)));
+    PetscCall(WriteTextFileAtomic(stage.path("options.yaml"), OptionsYaml(options, inputCopies)));
     PetscFunctionReturn(0);
   }();
   PetscCallMPI(MPI_Bcast(&summaryError, 1, MPI_INT, 0, comm));
