@@ -219,3 +219,152 @@ TEST(FdemCst, InvertedElementIsReportedWithItsIndexAndCoordinates) {
   EXPECT_NE(error.find("element 5 is inverted"), std::string::npos) << error;
   EXPECT_NE(error.find("(0.000000, 0.500000), (0.000000, 1.000000), (0.500000, 1.000000)"), std::string::npos) << error;
 }
+
+// ---- intact joints ----
+#include <Eigen/Dense>
+#include <map>
+
+#include "physics/fdem/joint.hpp"
+
+namespace {
+
+// Every triangle of the grid with its own three nodes, and a joint on every interior edge.
+struct Jointed {
+  std::vector<double> nodes;
+  std::vector<std::int32_t> tris;
+  std::vector<Joint> joints;
+  std::vector<std::int32_t> original;  // grid node of each split node
+};
+
+Jointed Split(const Grid& g) {
+  Jointed s;
+  const size_t ne = g.tris.size() / 3;
+  std::map<std::pair<int, int>, std::pair<size_t, int>> edges;  // (min,max) grid nodes -> (element, local edge)
+  for (size_t e = 0; e < ne; ++e)
+    for (int k = 0; k < 3; ++k) {
+      const int n = g.tris[3 * e + k];
+      s.nodes.insert(s.nodes.end(), {g.nodes[2 * n], g.nodes[2 * n + 1]});
+      s.tris.push_back(static_cast<std::int32_t>(3 * e + k));
+      s.original.push_back(n);
+    }
+  auto area = [&](size_t e) {
+    const double* a = &g.nodes[2 * g.tris[3 * e]];
+    const double* b = &g.nodes[2 * g.tris[3 * e + 1]];
+    const double* c = &g.nodes[2 * g.tris[3 * e + 2]];
+    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+  };
+  for (size_t e = 0; e < ne; ++e)
+    for (int k = 0; k < 3; ++k) {
+      const int p = g.tris[3 * e + k], q = g.tris[3 * e + (k + 1) % 3];
+      const auto key = std::make_pair(std::min(p, q), std::max(p, q));
+      auto it = edges.find(key);
+      if (it == edges.end()) {
+        edges[key] = {e, k};
+        continue;
+      }
+      const size_t e1 = it->second.first;
+      const int k1 = it->second.second;
+      const std::int32_t a1 = static_cast<std::int32_t>(3 * e1 + k1), b1 = static_cast<std::int32_t>(3 * e1 + (k1 + 1) % 3);
+      // In triangle 2 the shared edge runs the other way: q -> p is a1 -> b1 reversed.
+      const std::int32_t b2 = static_cast<std::int32_t>(3 * e + k), a2 = static_cast<std::int32_t>(3 * e + (k + 1) % 3);
+      const double h = 0.5 * (std::sqrt(2 * area(e1)) + std::sqrt(2 * area(e)));
+      s.joints.push_back({a1, b1, a2, b2, h});
+    }
+  return s;
+}
+
+// Static equilibrium of the linearised model K u = f_ext (K by finite differences of the
+// internal force about the reference state), with the left edge clamped.
+template <class Force>
+Eigen::VectorXd Equilibrium(const std::vector<double>& x0, const std::vector<bool>& fixed, const Eigen::VectorXd& fext,
+                            Force internal) {
+  const int n = static_cast<int>(x0.size());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n);
+  // Central differences with a step of 1e-6 m: positions are absolute, so a smaller step would
+  // drown in their rounding (1e-16 m relative to the step), a larger one in the geometry's curvature.
+  std::vector<double> x = x0, f0(n), f1(n);
+  const double eps = 1e-6;
+  for (int j = 0; j < n; ++j) {
+    x[j] = x0[j] + eps;
+    internal(x, f1);
+    x[j] = x0[j] - eps;
+    internal(x, f0);
+    x[j] = x0[j];
+    for (int i = 0; i < n; ++i) K(i, j) = -(f1[i] - f0[i]) / (2 * eps);
+  }
+  for (int i = 0; i < n; ++i)
+    if (fixed[i]) K.row(i).setZero(), K.col(i).setZero(), K(i, i) = 1.0;
+  Eigen::VectorXd rhs = fext;
+  for (int i = 0; i < n; ++i)
+    if (fixed[i]) rhs[i] = 0;
+  return K.ldlt().solve(rhs);
+}
+
+}  // namespace
+
+// A cantilever 2 m x 0.5 m, clamped on the left, pulled and sheared on the right end. Intact
+// joints add a compliance of about E/p per element layer (the joint law's stiffness is p/h, an
+// element layer's E/h), so the end displacement differs from the shared-node continuum by a
+// relative amount proportional to E/p_n: measured here at p_n = 50, 200 and 500 E (p_t = 10 p_n,
+// the report's ratio). The difference must fall as 1/p_n (difference x p_n constant within 10 %)
+// and be below 1 % from p_n = 200 E on. Measured: 2.74 % at 50 E, 0.69 % at 200 E, 0.27 % at 500 E.
+TEST(FdemJoints, IntactJointsConvergeToTheSharedNodeContinuumAsOneOverPenalty) {
+  const Grid g = MakeGrid(8, 2, 2.0, 0.5);
+  const CstMaterial mat = Rock();
+  const analytic::Elastic e;
+  const Jointed s = Split(g);
+  ASSERT_EQ(s.joints.size(), 38u);  // interior edges of an 8 x 2 grid: 7*2 vertical + 8 horizontal + 16 diagonals
+  std::vector<CstReference> gref(g.tris.size() / 3), sref(s.tris.size() / 3);
+  for (size_t k = 0; k < gref.size(); ++k) {
+    MakeReference(&g.nodes[2 * g.tris[3 * k]], &g.nodes[2 * g.tris[3 * k + 1]], &g.nodes[2 * g.tris[3 * k + 2]], gref[k]);
+    MakeReference(&s.nodes[2 * s.tris[3 * k]], &s.nodes[2 * s.tris[3 * k + 1]], &s.nodes[2 * s.tris[3 * k + 2]], sref[k]);
+  }
+  const double load = 1e6 * 0.5;  // 1 MPa on the 0.5 m end
+  // The same nodal loads in both models: each right-end grid node's share is split equally among
+  // its copies in the jointed model.
+  auto endLoad = [&](const std::vector<double>& nodes, const std::vector<std::int32_t>* original, std::vector<bool>& fixed) {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(nodes.size());
+    std::map<int, int> copies;
+    const int rightNodes = g.ny + 1;
+    for (size_t n = 0; n < nodes.size() / 2; ++n) {
+      if (nodes[2 * n] < 1e-12) fixed[2 * n] = fixed[2 * n + 1] = true;
+      if (nodes[2 * n] > 2.0 - 1e-12) ++copies[original ? (*original)[n] : static_cast<int>(n)];
+    }
+    for (size_t n = 0; n < nodes.size() / 2; ++n) {
+      if (nodes[2 * n] <= 2.0 - 1e-12) continue;
+      const double share = 1.0 / (rightNodes * copies[original ? (*original)[n] : static_cast<int>(n)]);
+      f[2 * n] += load * share, f[2 * n + 1] += 0.1 * load * share;
+    }
+    return f;
+  };
+  std::vector<bool> gfix(g.nodes.size(), false), sfix(s.nodes.size(), false);
+  const Eigen::VectorXd gf = endLoad(g.nodes, nullptr, gfix), sf = endLoad(s.nodes, &s.original, sfix);
+  const std::vector<double> zeroG(g.nodes.size(), 0.0), zeroS(s.nodes.size(), 0.0);
+  const Eigen::VectorXd ug = Equilibrium(g.nodes, gfix, gf, [&](const std::vector<double>& x, std::vector<double>& f) {
+    std::fill(f.begin(), f.end(), 0.0);
+    CstForces(0, gref.size(), g.tris.data(), gref.data(), mat, x.data(), zeroG.data(), f.data(), nullptr);
+  });
+  std::vector<double> diff;
+  for (double ratio : {50.0, 200.0, 500.0}) {
+    const JointMaterial jm{ratio * e.E, 10 * ratio * e.E, 1e30};  // strength out of reach: pre-peak linear regime
+    const Eigen::VectorXd us = Equilibrium(s.nodes, sfix, sf, [&](const std::vector<double>& x, std::vector<double>& f) {
+      std::fill(f.begin(), f.end(), 0.0);
+      CstForces(0, sref.size(), s.tris.data(), sref.data(), mat, x.data(), zeroS.data(), f.data(), nullptr);
+      JointForces(0, s.joints.size(), s.joints.data(), jm, x.data(), f.data());
+    });
+    double worst = 0, scale = 0;  // at the right end: every split copy against its grid node
+    for (size_t n = 0; n < s.original.size(); ++n) {
+      const int o = s.original[n];
+      if (g.nodes[2 * o] < 2.0 - 1e-12) continue;
+      scale = std::max(scale, std::hypot(ug[2 * o], ug[2 * o + 1]));
+      worst = std::max(worst, std::hypot(us[2 * n] - ug[2 * o], us[2 * n + 1] - ug[2 * o + 1]));
+    }
+    diff.push_back(worst / scale);
+    std::printf("intact joints, p_n = %3.0f E: end displacement differs from the continuum by %.3f %%\n", ratio,
+                100 * worst / scale);
+  }
+  EXPECT_NEAR(diff[1] * 200 / (diff[0] * 50), 1.0, 0.1) << "difference proportional to E/p_n";
+  EXPECT_NEAR(diff[2] * 500 / (diff[0] * 50), 1.0, 0.1);
+  EXPECT_LT(diff[1], 0.01);
+  EXPECT_LT(diff[0], 0.05);
+}

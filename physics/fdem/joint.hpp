@@ -1,0 +1,61 @@
+// Joint (cohesive) elements between the coincident edges of two neighbouring triangles, intact
+// pre-peak law of DESIGN.md (Munjiza 2004; Mahabadi et al. 2012):
+//   opening delta >= 0:  sigma = f_t [2 delta/delta_t - (delta/delta_t)^2],  delta_t = 2 h f_t / p_n
+//                        (initial stiffness p_n / h); held at f_t past delta_t (softening and
+//                        breakage belong to the fracture law, issue 4)
+//   closing delta < 0:   sigma = p_n delta / h (the normal penalty resists interpenetration)
+//   slip s:              tau = p_t s / h (intact: no shear strength limit yet)
+// h is the joint's characteristic length (here the mean size of its two triangles). The opening
+// and slip are evaluated at the two ends of the joint and integrated with the trapezoidal rule
+// (each end carries half of the current edge length), which for the linear penalty regime gives
+// node-to-node springs of stiffness p L / (2h).
+#pragma once
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace breakout::fdem {
+
+struct JointMaterial {
+  double pn = 0, pt = 0, ft = 0;  // normal and tangential penalties [Pa], tensile strength [Pa]
+};
+
+// Per joint: nodes a1, b1 (the edge a->b of triangle 1, counter-clockwise in triangle 1), then the
+// coincident nodes a2, b2 of triangle 2 (a2 at a1, b2 at b1); and its characteristic length h.
+struct Joint {
+  std::int32_t a1, b1, a2, b2;
+  double h;
+};
+
+inline double JointNormalStress(const JointMaterial& m, double h, double delta) {
+  if (delta < 0) return m.pn * delta / h;
+  const double dt = 2.0 * h * m.ft / m.pn;
+  if (delta >= dt) return m.ft;
+  const double r = delta / dt;
+  return m.ft * (2.0 * r - r * r);
+}
+
+// Adds the joint forces of joints [begin, end) to f (2 per node).
+inline void JointForces(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& m, const double* x,
+                        double* f) {
+  for (std::size_t j = begin; j < end; ++j) {
+    const Joint& J = joints[j];
+    // Current edge direction: the mean of the two coincident edges.
+    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
+    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
+    const double L = std::hypot(tx, ty), ux = tx / L, uy = ty / L;
+    const double nx = uy, ny = -ux;  // outward normal of triangle 1's edge: towards triangle 2
+    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+    for (int k = 0; k < 2; ++k) {
+      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+      const double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
+      const double sigma = JointNormalStress(m, J.h, delta), tau = m.pt * slip / J.h;
+      const double w = 0.5 * L;  // trapezoidal weight of this end
+      const double fx = w * (sigma * nx + tau * ux), fy = w * (sigma * ny + tau * uy);
+      f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy;  // pulled towards triangle 2 when open
+      f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
+    }
+  }
+}
+
+}  // namespace breakout::fdem
