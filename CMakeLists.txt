@@ -46,11 +46,14 @@ target_link_libraries(breakout PRIVATE breakout_core)
 # Benchmarks (never timed tests): `cmake --build build --target bench`.
 add_executable(darcy_bench bench/darcy_bench.cpp)
 target_link_libraries(darcy_bench PRIVATE breakout_core)
+add_executable(fdem_bench bench/fdem_bench.cpp)
+target_link_libraries(fdem_bench PRIVATE breakout_core)
 add_executable(darcy_baseline bench/darcy_baseline.cpp)
 target_link_libraries(darcy_baseline PRIVATE breakout_core)
 add_custom_target(bench
   COMMAND ${CMAKE_SOURCE_DIR}/bench/run_darcy_bench.sh ${CMAKE_BINARY_DIR}
-  DEPENDS darcy_bench darcy_baseline WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+  COMMAND ${CMAKE_BINARY_DIR}/fdem_bench
+  DEPENDS darcy_bench darcy_baseline fdem_bench WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
 
 enable_testing()
 add_subdirectory(tests)

@@ -43,7 +43,7 @@ inline void JointForces(std::size_t begin, std::size_t end, const Joint* joints,
     // Current edge direction: the mean of the two coincident edges.
     const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
     const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
-    const double L = std::hypot(tx, ty), ux = tx / L, uy = ty / L;
+    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L;  // (std::hypot is 3x slower here)
     const double nx = uy, ny = -ux;  // outward normal of triangle 1's edge: towards triangle 2
     const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
     for (int k = 0; k < 2; ++k) {

@@ -1,0 +1,128 @@
+// Bonded FDEM throughput (one core): constant-strain triangles, every interior edge an intact
+// joint, explicit central-difference update, on structured meshes of 1e4, 1e5 and 1e6 triangles.
+// Prints triangle-steps per second, the bytes the kernel streams per triangle-step, the same
+// machine's STREAM-triad bandwidth measured in this run, and a bare CST-only loop for reference.
+// Usage: fdem_bench [max_triangles]   (default 1e6)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <vector>
+
+#include "physics/analytic/elasticity.hpp"
+#include "physics/fdem/cst.hpp"
+#include "physics/fdem/joint.hpp"
+
+using namespace breakout;
+using namespace breakout::fdem;
+
+namespace {
+
+double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+struct Model {
+  std::vector<double> x, v, f, invMass;
+  std::vector<std::int32_t> conn;
+  std::vector<CstReference> ref;
+  std::vector<Joint> joints;
+};
+
+// n x n squares, two triangles each, every triangle with its own nodes, joints on interior edges.
+Model Build(int n, double h) {
+  Model m;
+  std::map<std::pair<long, long>, std::pair<std::int32_t, std::int32_t>> edges;
+  auto id = [n](int i, int j) { return static_cast<long>(j) * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const long q[4] = {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)};
+      const long tri[2][3] = {{q[0], q[1], q[2]}, {q[0], q[2], q[3]}};
+      for (const auto& t : tri) {
+        const std::int32_t base = static_cast<std::int32_t>(m.x.size() / 2);
+        for (int k = 0; k < 3; ++k) {
+          const long g = t[k];
+          m.x.push_back(h * (g % (n + 1)));
+          m.x.push_back(h * (g / (n + 1)));
+          m.conn.push_back(base + k);
+        }
+        for (int k = 0; k < 3; ++k) {
+          const long p = t[k], r = t[(k + 1) % 3];
+          const auto key = std::make_pair(std::min(p, r), std::max(p, r));
+          auto it = edges.find(key);
+          if (it == edges.end()) {
+            edges[key] = {base + k, base + (k + 1) % 3};
+          } else {
+            m.joints.push_back({it->second.first, it->second.second, base + (k + 1) % 3, base + k, h});
+            edges.erase(it);
+          }
+        }
+      }
+    }
+  const size_t ne = m.conn.size() / 3;
+  m.ref.resize(ne);
+  std::vector<double> mass(m.x.size() / 2, 0.0);
+  for (size_t e = 0; e < ne; ++e)
+    MakeReference(&m.x[2 * m.conn[3 * e]], &m.x[2 * m.conn[3 * e + 1]], &m.x[2 * m.conn[3 * e + 2]], m.ref[e]);
+  CstLumpedMass(ne, m.conn.data(), m.ref.data(), 2580, mass.data());
+  m.invMass.resize(mass.size());
+  for (size_t i = 0; i < mass.size(); ++i) m.invMass[i] = 1.0 / mass[i];
+  m.v.assign(m.x.size(), 0.0);
+  for (size_t i = 0; i < m.v.size(); ++i) m.v[i] = 1e-4 * std::sin(0.1 * i);
+  m.f.assign(m.x.size(), 0.0);
+  return m;
+}
+
+double Triad(size_t n) {
+  std::vector<double> a(n, 1.0), b(n, 2.0), c(n, 3.0);
+  double best = 1e30;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = Now();
+    for (size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
+    best = std::min(best, Now() - t0);
+  }
+  std::printf("# (triad check %.1f)\n", a[n / 2]);
+  return 3.0 * 8.0 * n / best;  // bytes per second (write-allocate not counted)
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const long maxTriangles = argc > 1 ? std::atol(argv[1]) : 1000000;
+  const analytic::Elastic e;
+  const CstMaterial mat{e.G(), e.lambda(), 0.0};
+  const JointMaterial jm{2.35e11, 2.35e12, 0.81e6};  // report 3.5 penalties, Table 3.2.3.1 f_t
+  const double bw = Triad(1 << 24);
+  std::printf("STREAM triad (this run): %.1f GB/s\n", bw / 1e9);
+  std::printf("triangles,joints,nodes,steps,cst_only_tri_steps_per_s,bonded_tri_steps_per_s,bytes_per_tri_step,"
+              "fraction_of_triad,bytes_per_triangle\n");
+  for (long target : {10000L, 100000L, 1000000L}) {
+    if (target > maxTriangles) break;
+    const int n = static_cast<int>(std::lround(std::sqrt(target / 2.0)));
+    Model m = Build(n, 0.01);
+    const size_t ne = m.ref.size(), nj = m.joints.size(), nn = m.x.size() / 2;
+    const double dt = 1e-8;
+    const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
+    double tCst = 0, tAll = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      const double t0 = Now();
+      for (long s = 0; s < steps; ++s) {
+        std::fill(m.f.begin(), m.f.end(), 0.0);
+        CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr);
+        if (pass == 1) JointForces(0, nj, m.joints.data(), jm, m.x.data(), m.f.data());
+        for (size_t i = 0; i < 2 * nn; ++i) {
+          m.v[i] += dt * m.f[i] * m.invMass[i / 2];
+          m.x[i] += dt * m.v[i];
+        }
+      }
+      (pass ? tAll : tCst) = Now() - t0;
+    }
+    // Streamed per step: conn 12 B + reference 40 B per triangle; per node x, v, f (read+write)
+    // and 1/m; per joint 24 B.
+    const double bytes = 52.0 * ne + nn * (16 + 16 + 16 + 16 + 16 + 16 + 8) + 24.0 * nj;
+    const double triSteps = static_cast<double>(ne) * steps;
+    const double memory = 52.0 * ne + nn * (16 + 16 + 16 + 8) + 24.0 * nj;
+    std::printf("%zu,%zu,%zu,%ld,%.4g,%.4g,%.0f,%.3f,%.0f\n", ne, nj, nn, steps, triSteps / tCst, triSteps / tAll,
+                bytes / ne, (bytes * steps / tAll) / bw, memory / ne);
+  }
+  return 0;
+}
