@@ -34,6 +34,7 @@ add_library(breakout_core
   src/util.cpp
   physics/darcy/darcy.cpp
   physics/darcy/permeability.cpp
+  physics/elasticity/static_fe.cpp
 )
 target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR})
 target_compile_definitions(breakout_core PUBLIC BREAKOUT_VERSION="${PROJECT_VERSION}"

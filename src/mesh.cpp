@@ -253,6 +253,36 @@ PetscErrorCode ComputeStats(Mesh& mesh) {
 
 }  // namespace
 
+// The values of a label over all ranks (a rank may hold none of its points).
+PetscErrorCode LabelValuesAllRanks(DM dm, const char* name, std::vector<PetscInt>& values) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
+  DMLabel label;
+  IS is;
+  PetscInt n;
+  const PetscInt* v;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm, name, &label));
+  std::vector<PetscInt> local;
+  if (label) {
+    PetscCall(DMLabelGetValueIS(label, &is));
+    PetscCall(ISGetLocalSize(is, &n));
+    PetscCall(ISGetIndices(is, &v));
+    local.assign(v, v + n);
+    PetscCall(ISRestoreIndices(is, &v));
+    PetscCall(ISDestroy(&is));
+  }
+  PetscMPIInt size, count = static_cast<PetscMPIInt>(n);
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  std::vector<PetscMPIInt> counts(size), displs(size, 0);
+  PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
+  for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  values.resize(displs[size - 1] + counts[size - 1]);
+  PetscCallMPI(MPI_Allgatherv(local.data(), count, MPIU_INT, values.data(), counts.data(), displs.data(), MPIU_INT, comm));
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  PetscFunctionReturn(0);
+}
+
 bool HasLabel(const Mesh& mesh, const std::string& label) {
   PetscBool has = PETSC_FALSE;
   DMHasLabel(mesh.dm, label.c_str(), &has);

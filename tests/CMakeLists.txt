@@ -38,3 +38,4 @@ target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_
 add_dependencies(test_cli breakout)
 breakout_test(test_analytic)
 breakout_test(test_fdem_cst)
+breakout_test(test_elasticity_fe)

@@ -87,6 +87,8 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& opts, const std::str
 // Fails with a message that names the label, the file and how to map another physical name.
 PetscErrorCode RequireLabel(const Mesh& mesh, const std::string& label, const std::string& neededFor);
 bool HasLabel(const Mesh& mesh, const std::string& label);
+// The values of a label over all ranks, sorted (a rank may hold none of its points); collective.
+PetscErrorCode LabelValuesAllRanks(DM dm, const char* name, std::vector<PetscInt>& values);
 
 PetscErrorCode PrintMeshStats(const Mesh& mesh);
 

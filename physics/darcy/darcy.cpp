@@ -55,33 +55,6 @@ PetscErrorCode ConstantValue(PetscInt, PetscReal, const PetscReal[], PetscInt, P
   return 0;
 }
 
-// The values of a label over all ranks (a rank may hold none of its points).
-PetscErrorCode GlobalLabelValues(DM dm, const char* name, std::vector<PetscInt>& values) {
-  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
-  DMLabel label;
-  IS is;
-  PetscInt n;
-  const PetscInt* v;
-  PetscFunctionBeginUser;
-  PetscCall(DMGetLabel(dm, name, &label));
-  PetscCall(DMLabelGetValueIS(label, &is));
-  PetscCall(ISGetLocalSize(is, &n));
-  PetscCall(ISGetIndices(is, &v));
-  std::vector<PetscInt> local(v, v + n);
-  PetscCall(ISRestoreIndices(is, &v));
-  PetscCall(ISDestroy(&is));
-  PetscMPIInt size, count = static_cast<PetscMPIInt>(n);
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  std::vector<PetscMPIInt> counts(size), displs(size, 0);
-  PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
-  for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-  values.resize(displs[size - 1] + counts[size - 1]);
-  PetscCallMPI(MPI_Allgatherv(local.data(), count, MPIU_INT, values.data(), counts.data(), displs.data(), MPIU_INT, comm));
-  std::sort(values.begin(), values.end());
-  values.erase(std::unique(values.begin(), values.end()), values.end());
-  PetscFunctionReturn(0);
-}
-
 // Reference coordinates of a point in a cell: Newton on x(xi) = x with the cell's geometry
 // (one step for straight cells). PETSc's DMPlexCoordinatesToReference searches the cell-type
 // label on every call, which made a profile on a large mesh quadratic.
@@ -148,7 +121,7 @@ PetscErrorCode DarcySolver::setupProblem(DM dm, bool essential) {
       DMLabel label;
       std::vector<PetscInt> values;
       PetscCall(DMGetLabel(dm, names[i], &label));
-      PetscCall(GlobalLabelValues(dm, names[i], values));
+      PetscCall(LabelValuesAllRanks(dm, names[i], values));
       PointFunction fn = bcFunction_ ? bcFunction_ : ConstantValue;
       void* ctx = bcFunction_ ? bcContext_ : static_cast<void*>(&bcValues_[i]);
       PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, names[i], label, static_cast<PetscInt>(values.size()),
@@ -161,7 +134,7 @@ PetscErrorCode DarcySolver::setupProblem(DM dm, bool essential) {
     PetscInt bd;
     PetscWeakForm wf;
     PetscCall(DMGetLabel(dm, opts_.fluxLabel.c_str(), &label));
-    PetscCall(GlobalLabelValues(dm, opts_.fluxLabel.c_str(), values));
+    PetscCall(LabelValuesAllRanks(dm, opts_.fluxLabel.c_str(), values));
     PetscCall(DMAddBoundary(dm, DM_BC_NATURAL, "inflow", label, static_cast<PetscInt>(values.size()), values.data(), 0,
                             0, nullptr, nullptr, nullptr, nullptr, &bd));
     PetscCall(PetscDSGetBoundary(ds, bd, &wf, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,

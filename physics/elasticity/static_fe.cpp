@@ -1,0 +1,206 @@
+#include <petscds.h>
+
+#include <cmath>
+
+#include "breakout/elasticity.hpp"
+#include "physics/elasticity/kernels.hpp"
+
+namespace breakout {
+
+namespace {
+
+PetscErrorCode Zero(PetscInt, PetscReal, const PetscReal[], PetscInt Nc, PetscScalar* u, void*) {
+  for (PetscInt c = 0; c < Nc; ++c) u[c] = 0;
+  return 0;
+}
+
+PetscErrorCode ExactDisplacement(PetscInt, PetscReal, const PetscReal x[], PetscInt, PetscScalar* u, void* ctx) {
+  const auto* c = static_cast<const analytic::PoroCylinder*>(ctx);
+  const double r = std::hypot(x[0], x[1]), ur = c->u_r(r);
+  u[0] = ur * x[0] / r;
+  u[1] = ur * x[1] / r;
+  return 0;
+}
+
+}  // namespace
+
+StaticElasticity::~StaticElasticity() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (finalized) return;
+  SNESDestroy(&snes_);
+  VecDestroy(&solution_);
+  PetscFEDestroy(&fe_);
+  DMDestroy(&dmFree_);
+  DMDestroy(&dm_);
+}
+
+PetscInt StaticElasticity::globalDofs() const {
+  PetscInt n = 0;
+  if (solution_) VecGetSize(solution_, &n);
+  return n;
+}
+
+PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const ElasticityProblem& p) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
+  PetscFunctionBeginUser;
+  mesh_ = &mesh;
+  degree_ = degree;
+  problem_ = p;
+  PetscCheck(p.material.E > 0, comm, PETSC_ERR_USER_INPUT, "E must be > 0, got %g", p.material.E);
+  PetscCheck(p.material.nu > -1 && p.material.nu < 0.5, comm, PETSC_ERR_USER_INPUT,
+             "Poisson's ratio must lie in (-1, 0.5), got %g", p.material.nu);
+  for (const char* l : {"well", "outer"}) PetscCall(RequireLabel(mesh, l, "the boundary pressures"));
+  // PETSc 3.18 crashes integrating boundary terms on curved (second-order coordinate) cells.
+  PetscCheck(mesh.geometryOrder == 1, comm, PETSC_ERR_USER_INPUT,
+             "the static FE path applies boundary pressures, which needs straight cells: use -mesh_order 1");
+  for (const auto& r : p.rollers) PetscCall(RequireLabel(mesh, r.first, "a roller"));
+
+  PetscCall(PetscFECreateLagrange(comm, 2, 2, PETSC_TRUE, degree, 2 * degree, &fe_));
+  PetscCall(PetscObjectSetName((PetscObject)fe_, "u"));
+  PetscCall(DMClone(mesh.dm, &dm_));
+  PetscCall(DMSetField(dm_, 0, nullptr, (PetscObject)fe_));
+  PetscCall(DMCreateDS(dm_));
+  PetscDS ds;
+  PetscCall(DMGetDS(dm_, &ds));
+  const bool wet = p.flow.P_o != 0 || p.flow.P_w != 0;
+  PetscCall(PetscDSSetResidual(ds, 0, wet ? elasticity::f0_u_thiem : nullptr, elasticity::f1_u));
+  PetscCall(PetscDSSetJacobian(ds, 0, 0, nullptr, nullptr, nullptr, elasticity::g3_uu));
+  // Effective pressures: what the solid skeleton sees on each boundary (analytic/elasticity.hpp).
+  const bool total = p.convention == analytic::TractionConvention::Total;
+  PetscScalar c[elasticity::kNumConstants];
+  c[elasticity::kG] = p.material.G();
+  c[elasticity::kLambda] = p.material.lambda();
+  c[elasticity::kAlpha] = p.alpha;
+  c[elasticity::kPo] = p.flow.P_o;
+  c[elasticity::kPw] = p.flow.P_w;
+  c[elasticity::kRw] = p.flow.R_w;
+  c[elasticity::kRo] = p.flow.R_o;
+  c[elasticity::kWellTraction] = p.wellPressure - (total ? p.alpha * p.flow.P_w : 0.0);
+  c[elasticity::kOuterTraction] = p.confinement - (total ? p.alpha * p.flow.P_o : 0.0);
+  PetscCall(PetscDSSetConstants(ds, elasticity::kNumConstants, c));
+  for (const auto& [name, component] : p.rollers) {
+    DMLabel label;
+    std::vector<PetscInt> values;
+    PetscCall(DMGetLabel(dm_, name.c_str(), &label));
+    PetscCall(LabelValuesAllRanks(dm_, name.c_str(), values));
+    const PetscInt comp = component;
+    PetscCall(DMAddBoundary(dm_, DM_BC_ESSENTIAL, name.c_str(), label, static_cast<PetscInt>(values.size()),
+                            values.data(), 0, 1, &comp, (void (*)(void))Zero, nullptr, nullptr, nullptr));
+  }
+  const char* names[2] = {"well", "outer"};
+  for (int i = 0; i < 2; ++i) {
+    DMLabel label;
+    std::vector<PetscInt> values;
+    PetscInt bd;
+    PetscWeakForm wf;
+    PetscCall(DMGetLabel(dm_, names[i], &label));
+    PetscCall(LabelValuesAllRanks(dm_, names[i], values));
+    PetscCall(DMAddBoundary(dm_, DM_BC_NATURAL, names[i], label, static_cast<PetscInt>(values.size()), values.data(), 0,
+                            0, nullptr, nullptr, nullptr, nullptr, &bd));
+    PetscCall(PetscDSGetBoundary(ds, bd, &wf, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+                                 nullptr, nullptr, nullptr));
+    for (PetscInt v : values)
+      PetscCall(PetscWeakFormSetIndexBdResidual(wf, label, v, 0, 0, 0,
+                                                i == 0 ? elasticity::f0_bd_pressure<elasticity::kWellTraction>
+                                                       : elasticity::f0_bd_pressure<elasticity::kOuterTraction>,
+                                                0, nullptr));
+  }
+  PetscCall(DMClone(mesh.dm, &dmFree_));
+  PetscCall(DMSetField(dmFree_, 0, nullptr, (PetscObject)fe_));
+  PetscCall(DMCreateDS(dmFree_));
+
+  PetscCall(DMCreateGlobalVector(dm_, &solution_));
+  PetscCall(PetscObjectSetName((PetscObject)solution_, "u"));
+  PetscCall(VecZeroEntries(solution_));
+  KSP ksp;
+  PC pc;
+  PetscCall(SNESCreate(comm, &snes_));
+  PetscCall(SNESSetOptionsPrefix(snes_, "mech_"));
+  PetscCall(SNESSetDM(snes_, dm_));
+  PetscCall(DMPlexSetSNESLocalFEM(dm_, nullptr, nullptr, nullptr));
+  PetscCall(SNESSetType(snes_, SNESKSPONLY));
+  PetscCall(SNESGetKSP(snes_, &ksp));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCLU));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  PetscCall(SNESSetFromOptions(snes_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StaticElasticity::solve() {
+  PetscFunctionBeginUser;
+  PetscCall(SNESSolve(snes_, nullptr, solution_));
+  SNESConvergedReason reason;
+  PetscCall(SNESGetConvergedReason(snes_, &reason));
+  PetscCheck(reason > 0, PetscObjectComm((PetscObject)snes_), PETSC_ERR_NOT_CONVERGED,
+             "the static elasticity solve did not converge (%s)", SNESConvergedReasons[reason]);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StaticElasticity::errors(const analytic::PoroCylinder& exact, double& uError, double& hoopError) {
+  PetscFunctionBeginUser;
+  PetscErrorCode (*funcs[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*) = {ExactDisplacement};
+  void* ctxs[1] = {const_cast<analytic::PoroCylinder*>(&exact)};
+  PetscReal err, norm;
+  PetscCall(DMComputeL2Diff(dm_, 0.0, funcs, ctxs, solution_, &err));
+  Vec zero;
+  PetscCall(DMGetGlobalVector(dmFree_, &zero));
+  PetscCall(VecZeroEntries(zero));
+  PetscCall(DMComputeL2Diff(dmFree_, 0.0, funcs, ctxs, zero, &norm));
+  PetscCall(DMRestoreGlobalVector(dmFree_, &zero));
+  uError = err / norm;
+
+  // Hoop effective stress of P1 on straight cells: constant per cell, against the exact stress
+  // at the three edge midpoints (a rule exact for quadratics).
+  hoopError = NAN;
+  if (degree_ == 1 && mesh_->geometryOrder == 1) {
+    Vec loc;
+    PetscSection s;
+    PetscInt cStart, cEnd, vStart, vEnd;
+    const PetscScalar* a;
+    PetscCall(DMGetLocalVector(dm_, &loc));
+    PetscCall(DMGlobalToLocal(dm_, solution_, INSERT_VALUES, loc));
+    PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, loc, 0.0, nullptr, nullptr, nullptr));
+    PetscCall(DMGetLocalSection(dm_, &s));
+    PetscCall(DMPlexGetHeightStratum(dm_, 0, &cStart, &cEnd));
+    PetscCall(DMPlexGetDepthStratum(dm_, 0, &vStart, &vEnd));
+    PetscCall(VecGetArrayRead(loc, &a));
+    const double G = problem_.material.G(), L = problem_.material.lambda();
+    double e2 = 0, n2 = 0;
+    for (PetscInt c = cStart; c < cEnd; ++c) {
+      const PetscInt* vs = &mesh_->cellVertices[3 * (c - cStart)];
+      double x[3], y[3], ux[3], uy[3];
+      for (int k = 0; k < 3; ++k) {
+        PetscInt off;
+        PetscCall(PetscSectionGetOffset(s, vs[k] + vStart, &off));
+        x[k] = mesh_->vertexXY[2 * vs[k]], y[k] = mesh_->vertexXY[2 * vs[k] + 1];
+        ux[k] = PetscRealPart(a[off]), uy[k] = PetscRealPart(a[off + 1]);
+      }
+      const double t2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+      const double gx[3] = {(y[1] - y[2]) / t2, (y[2] - y[0]) / t2, (y[0] - y[1]) / t2};
+      const double gy[3] = {(x[2] - x[1]) / t2, (x[0] - x[2]) / t2, (x[1] - x[0]) / t2};
+      double exx = 0, eyy = 0, exy = 0;
+      for (int k = 0; k < 3; ++k) exx += ux[k] * gx[k], eyy += uy[k] * gy[k], exy += 0.5 * (ux[k] * gy[k] + uy[k] * gx[k]);
+      const double sxx = L * (exx + eyy) + 2 * G * exx, syy = L * (exx + eyy) + 2 * G * eyy, sxy = 2 * G * exy;
+      const double area = 0.5 * std::fabs(t2);
+      for (int k = 0; k < 3; ++k) {
+        const double px = 0.5 * (x[k] + x[(k + 1) % 3]), py = 0.5 * (y[k] + y[(k + 1) % 3]);
+        const double r = std::hypot(px, py), cs = px / r, sn = py / r;
+        const double hoop = sxx * sn * sn + syy * cs * cs - 2 * sxy * sn * cs;
+        const double want = exact.effectiveStress(r).tt;
+        e2 += area / 3 * (hoop - want) * (hoop - want);
+        n2 += area / 3 * want * want;
+      }
+    }
+    PetscCall(VecRestoreArrayRead(loc, &a));
+    PetscCall(DMRestoreLocalVector(dm_, &loc));
+    double local[2] = {e2, n2}, global[2];
+    PetscCallMPI(MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)dm_)));
+    hoopError = std::sqrt(global[0] / global[1]);
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace breakout
