@@ -124,3 +124,43 @@ TEST(StaticFE, BadMaterialIsRefusedWithTheValue) {
   StaticElasticity fe;
   EXPECT_NE(fe.setup(*mesh, 1, p), 0);
 }
+
+// Kirsch (report 6.1 rock and far-field stresses, hole radius 0.1 m) on a quarter plate of half
+// edge 0.5 m with the exact Kirsch traction on its outer sides and rollers on the symmetry lines:
+// the finite plate then has the infinite plate's solution. P1: u order 2, hoop stress order 1.
+TEST(StaticFE, KirschWithExactTractionsConverges) {
+  analytic::Kirsch exact;
+  exact.m.E = 19.5e9;
+  exact.m.nu = 0.265;
+  std::vector<double> u, s;
+  for (int level = 0; level < 4; ++level) {
+    MeshOptions mo;
+    mo.kind = SceneKind::QuarterSquare;
+    mo.R_w = exact.a;
+    mo.L = 1.0;
+    mo.h_well = 0.02;
+    mo.h_outer = 0.1;
+    mo.refine = level;
+    auto mesh = MakeMesh(PETSC_COMM_WORLD, mo, "kirsch");
+    ASSERT_TRUE(mesh);
+    ElasticityProblem p;
+    p.material = exact.m;
+    p.flow.P_o = p.flow.P_w = 0;
+    p.flow.R_w = exact.a;
+    p.outerLoad = ElasticityProblem::OuterLoad::KirschExact;
+    p.S_x = exact.S_x;
+    p.S_y = exact.S_y;
+    p.rollers = {{"bottom", 1}, {"left", 0}};
+    StaticElasticity fe;
+    ASSERT_PETSC(fe.setup(*mesh, 1, p));
+    ASSERT_PETSC(fe.solve());
+    double eu, es;
+    ASSERT_PETSC(fe.errors(exact, eu, es));
+    u.push_back(eu);
+    s.push_back(es);
+    PetscPrintf(PETSC_COMM_WORLD, "Kirsch, exact tractions, P1: level %d, %" PetscInt_FMT " cells, u L2 rel. error %.4e, "
+                "hoop stress L2 rel. error %.4e\n", level, mesh->globalCells, eu, es);
+  }
+  EXPECT_NEAR(Order(u[2], u[3]), 2.0, 0.2);
+  EXPECT_NEAR(Order(s[2], s[3]), 1.0, 0.2);
+}

@@ -23,6 +23,10 @@ struct ElasticityProblem {
   double confinement = 0.0;           // pressure on 'outer' [Pa]
   analytic::TractionConvention convention = analytic::TractionConvention::Effective;
   std::vector<std::pair<std::string, int>> rollers;  // label, fixed displacement component
+  // What acts on 'outer': the confinement pressure, the exact Kirsch traction (a finite plate
+  // that reproduces the infinite one), or far-field stresses S_x, S_y as side tractions.
+  enum class OuterLoad { Pressure, KirschExact, FarField } outerLoad = OuterLoad::Pressure;
+  double S_x = 0, S_y = 0;  // far-field stresses, tension-positive [Pa]
 };
 
 class StaticElasticity {
@@ -37,9 +41,13 @@ class StaticElasticity {
   // Relative L2 errors against the poroelastic-cylinder solution of the same problem: the
   // displacement, and (straight P1 cells) the hoop effective stress s'_tt.
   PetscErrorCode errors(const analytic::PoroCylinder& exact, double& uError, double& hoopError);
+  PetscErrorCode errors(const analytic::Kirsch& exact, double& uError, double& hoopError);
   PetscInt globalDofs() const;
 
  private:
+  using DisplacementFn = PetscErrorCode (*)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*);
+  using HoopFn = double (*)(double x, double y, const void* ctx);
+  PetscErrorCode computeErrors(DisplacementFn u, HoopFn hoop, const void* ctx, double& uError, double& hoopError);
   const Mesh* mesh_ = nullptr;
   int degree_ = 1;
   ElasticityProblem problem_;

@@ -12,7 +12,11 @@
 
 namespace breakout::elasticity {
 
-enum Constant { kG = 0, kLambda, kAlpha, kPo, kPw, kRw, kRo, kWellTraction, kOuterTraction, kNumConstants };
+enum Constant {
+  kG = 0, kLambda, kAlpha, kPo, kPw, kRw, kRo, kWellTraction, kOuterTraction,
+  kSx, kSy, kHole,  // Kirsch: far-field stresses (tension-positive) and hole radius
+  kNumConstants
+};
 
 inline void f1_u(PetscInt dim, PetscInt, PetscInt, const PetscInt[], const PetscInt uOff_x[], const PetscScalar[],
                  const PetscScalar[], const PetscScalar u_x[], const PetscInt[], const PetscInt[], const PetscScalar[],
@@ -59,6 +63,35 @@ inline void f0_bd_pressure(PetscInt dim, PetscInt, PetscInt, const PetscInt[], c
                            const PetscScalar[], const PetscScalar[], const PetscScalar[], PetscReal, const PetscReal[],
                            const PetscReal n[], PetscInt, const PetscScalar c[], PetscScalar f0[]) {
   for (PetscInt d = 0; d < dim; ++d) f0[d] = c[Which] * n[d];
+}
+
+// Exact Kirsch traction t = s(x) n on the outer boundary (hole pressure: kWellTraction), so that a
+// finite plate reproduces the infinite-plate solution: f0 = -t.
+inline void f0_bd_kirsch(PetscInt, PetscInt, PetscInt, const PetscInt[], const PetscInt[], const PetscScalar[],
+                         const PetscScalar[], const PetscScalar[], const PetscInt[], const PetscInt[],
+                         const PetscScalar[], const PetscScalar[], const PetscScalar[], PetscReal, const PetscReal x[],
+                         const PetscReal n[], PetscInt, const PetscScalar c[], PetscScalar f0[]) {
+  const double Sx = PetscRealPart(c[kSx]), Sy = PetscRealPart(c[kSy]), a = PetscRealPart(c[kHole]);
+  const double Pi = PetscRealPart(c[kWellTraction]);
+  const double r2 = x[0] * x[0] + x[1] * x[1], q = a * a / r2, t = std::atan2(x[1], x[0]);
+  const double Sm = 0.5 * (Sx + Sy), Sd = 0.5 * (Sx - Sy), c2 = std::cos(2 * t), s2 = std::sin(2 * t);
+  const double rr = Sm * (1 - q) + Sd * (1 - 4 * q + 3 * q * q) * c2 - Pi * q;
+  const double tt = Sm * (1 + q) - Sd * (1 + 3 * q * q) * c2 + Pi * q;
+  const double rt = -Sd * (1 + 2 * q - 3 * q * q) * s2;
+  const double cs = std::cos(t), sn = std::sin(t);
+  const double sxx = rr * cs * cs + tt * sn * sn - 2 * rt * sn * cs, syy = rr * sn * sn + tt * cs * cs + 2 * rt * sn * cs;
+  const double sxy = (rr - tt) * sn * cs + rt * (cs * cs - sn * sn);
+  f0[0] = -(sxx * n[0] + sxy * n[1]);
+  f0[1] = -(sxy * n[0] + syy * n[1]);
+}
+
+// Far-field stresses as tractions on the sides of a square: t = diag(S_x, S_y) n.
+inline void f0_bd_farfield(PetscInt, PetscInt, PetscInt, const PetscInt[], const PetscInt[], const PetscScalar[],
+                           const PetscScalar[], const PetscScalar[], const PetscInt[], const PetscInt[],
+                           const PetscScalar[], const PetscScalar[], const PetscScalar[], PetscReal, const PetscReal[],
+                           const PetscReal n[], PetscInt, const PetscScalar c[], PetscScalar f0[]) {
+  f0[0] = -c[kSx] * n[0];
+  f0[1] = -c[kSy] * n[1];
 }
 
 }  // namespace breakout::elasticity

@@ -78,6 +78,9 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
   c[elasticity::kRo] = p.flow.R_o;
   c[elasticity::kWellTraction] = p.wellPressure - (total ? p.alpha * p.flow.P_w : 0.0);
   c[elasticity::kOuterTraction] = p.confinement - (total ? p.alpha * p.flow.P_o : 0.0);
+  c[elasticity::kSx] = p.S_x;
+  c[elasticity::kSy] = p.S_y;
+  c[elasticity::kHole] = p.flow.R_w;
   PetscCall(PetscDSSetConstants(ds, elasticity::kNumConstants, c));
   for (const auto& [name, component] : p.rollers) {
     DMLabel label;
@@ -103,7 +106,11 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
     for (PetscInt v : values)
       PetscCall(PetscWeakFormSetIndexBdResidual(wf, label, v, 0, 0, 0,
                                                 i == 0 ? elasticity::f0_bd_pressure<elasticity::kWellTraction>
-                                                       : elasticity::f0_bd_pressure<elasticity::kOuterTraction>,
+                                                : p.outerLoad == ElasticityProblem::OuterLoad::KirschExact
+                                                    ? elasticity::f0_bd_kirsch
+                                                : p.outerLoad == ElasticityProblem::OuterLoad::FarField
+                                                    ? elasticity::f0_bd_farfield
+                                                    : elasticity::f0_bd_pressure<elasticity::kOuterTraction>,
                                                 0, nullptr));
   }
   PetscCall(DMClone(mesh.dm, &dmFree_));
@@ -140,9 +147,34 @@ PetscErrorCode StaticElasticity::solve() {
 }
 
 PetscErrorCode StaticElasticity::errors(const analytic::PoroCylinder& exact, double& uError, double& hoopError) {
+  return computeErrors(ExactDisplacement,
+                       [](double x, double y, const void* ctx) {
+                         return static_cast<const analytic::PoroCylinder*>(ctx)->effectiveStress(std::hypot(x, y)).tt;
+                       },
+                       &exact, uError, hoopError);
+}
+
+PetscErrorCode StaticElasticity::errors(const analytic::Kirsch& exact, double& uError, double& hoopError) {
+  return computeErrors(
+      [](PetscInt, PetscReal, const PetscReal x[], PetscInt, PetscScalar* u, void* ctx) -> PetscErrorCode {
+        const auto* k = static_cast<const analytic::Kirsch*>(ctx);
+        const double r = std::hypot(x[0], x[1]), t = std::atan2(x[1], x[0]);
+        const analytic::Polar d = k->displacement(r, t);
+        u[0] = d.rr * std::cos(t) - d.tt * std::sin(t);
+        u[1] = d.rr * std::sin(t) + d.tt * std::cos(t);
+        return 0;
+      },
+      [](double x, double y, const void* ctx) {
+        return static_cast<const analytic::Kirsch*>(ctx)->stress(std::hypot(x, y), std::atan2(y, x)).tt;
+      },
+      &exact, uError, hoopError);
+}
+
+PetscErrorCode StaticElasticity::computeErrors(DisplacementFn exactU, HoopFn exactHoop, const void* ctx, double& uError,
+                                               double& hoopError) {
   PetscFunctionBeginUser;
-  PetscErrorCode (*funcs[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*) = {ExactDisplacement};
-  void* ctxs[1] = {const_cast<analytic::PoroCylinder*>(&exact)};
+  PetscErrorCode (*funcs[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*) = {exactU};
+  void* ctxs[1] = {const_cast<void*>(ctx)};
   PetscReal err, norm;
   PetscCall(DMComputeL2Diff(dm_, 0.0, funcs, ctxs, solution_, &err));
   Vec zero;
@@ -189,7 +221,7 @@ PetscErrorCode StaticElasticity::errors(const analytic::PoroCylinder& exact, dou
         const double px = 0.5 * (x[k] + x[(k + 1) % 3]), py = 0.5 * (y[k] + y[(k + 1) % 3]);
         const double r = std::hypot(px, py), cs = px / r, sn = py / r;
         const double hoop = sxx * sn * sn + syy * cs * cs - 2 * sxy * sn * cs;
-        const double want = exact.effectiveStress(r).tt;
+        const double want = exactHoop(px, py, ctx);
         e2 += area / 3 * (hoop - want) * (hoop - want);
         n2 += area / 3 * want * want;
       }
