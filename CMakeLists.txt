@@ -32,6 +32,7 @@ add_library(breakout_core
   src/output.cpp
   src/driver.cpp
   src/util.cpp
+  src/linear_solver.cpp
   physics/darcy/darcy.cpp
   physics/darcy/permeability.cpp
   physics/elasticity/static_fe.cpp

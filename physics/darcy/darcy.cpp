@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "breakout/linear_solver.hpp"
 #include "breakout/logging.hpp"
 #include "breakout/util.hpp"
 #include "physics/darcy/kernels.hpp"
@@ -194,27 +195,7 @@ PetscErrorCode DarcySolver::setup(const Mesh& mesh, const DarcyOptions& opts, co
   PetscCall(VecSet(solution_, 0.5 * (opts.P_w + opts.P_o)));
 
   // Linear problem: one Newton step (KSPONLY). MUMPS LU unless the options say otherwise.
-  KSP ksp;
-  PC pc;
-  PetscCall(SNESCreate(comm, &snes_));
-  PetscCall(SNESSetOptionsPrefix(snes_, "darcy_"));
-  PetscCall(SNESSetDM(snes_, dm_));
-  PetscCall(DMPlexSetSNESLocalFEM(dm_, nullptr, nullptr, nullptr));
-  PetscCall(SNESSetType(snes_, SNESKSPONLY));
-  PetscCall(SNESGetKSP(snes_, &ksp));
-  PetscCall(KSPSetType(ksp, KSPPREONLY));
-  PetscCall(KSPGetPC(ksp, &pc));
-  PetscCall(PCSetType(pc, PCLU));
-  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  PetscCall(KSPSetTolerances(ksp, 1e-10, 1e-50, PETSC_DEFAULT, 10000));
-  PetscCall(SNESSetFromOptions(snes_));
-  // An iterative preconditioner chosen without a Krylov method: CG (the operator is SPD).
-  KSPType kspType;
-  PCType pcType;
-  PetscCall(KSPGetType(ksp, &kspType));
-  PetscCall(PCGetType(pc, &pcType));
-  const bool direct = !std::strcmp(pcType, PCLU) || !std::strcmp(pcType, PCCHOLESKY);
-  if (!std::strcmp(kspType, KSPPREONLY) && !direct) PetscCall(KSPSetType(ksp, KSPCG));
+  PetscCall(CreateLinearSnes(dm_, "darcy_", &snes_));
 
   // Assembly: breakout's P1 kernel where it applies (P1, straight cells, the standard kernels,
   // no natural condition), PETSc's generic FE assembly otherwise.

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "breakout/elasticity.hpp"
+#include "breakout/linear_solver.hpp"
 #include "physics/elasticity/kernels.hpp"
 
 namespace breakout {
@@ -120,19 +121,7 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
   PetscCall(DMCreateGlobalVector(dm_, &solution_));
   PetscCall(PetscObjectSetName((PetscObject)solution_, "u"));
   PetscCall(VecZeroEntries(solution_));
-  KSP ksp;
-  PC pc;
-  PetscCall(SNESCreate(comm, &snes_));
-  PetscCall(SNESSetOptionsPrefix(snes_, "mech_"));
-  PetscCall(SNESSetDM(snes_, dm_));
-  PetscCall(DMPlexSetSNESLocalFEM(dm_, nullptr, nullptr, nullptr));
-  PetscCall(SNESSetType(snes_, SNESKSPONLY));
-  PetscCall(SNESGetKSP(snes_, &ksp));
-  PetscCall(KSPSetType(ksp, KSPPREONLY));
-  PetscCall(KSPGetPC(ksp, &pc));
-  PetscCall(PCSetType(pc, PCLU));
-  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  PetscCall(SNESSetFromOptions(snes_));
+  PetscCall(CreateLinearSnes(dm_, "mech_", &snes_));
   PetscFunctionReturn(0);
 }
 

@@ -1,0 +1,34 @@
+#include "breakout/linear_solver.hpp"
+
+#include <petscdmplex.h>
+
+#include <cstring>
+
+namespace breakout {
+
+PetscErrorCode CreateLinearSnes(DM dm, const char* prefix, SNES* snes) {
+  KSP ksp;
+  PC pc;
+  PetscFunctionBeginUser;
+  PetscCall(SNESCreate(PetscObjectComm((PetscObject)dm), snes));
+  PetscCall(SNESSetOptionsPrefix(*snes, prefix));
+  PetscCall(SNESSetDM(*snes, dm));
+  PetscCall(DMPlexSetSNESLocalFEM(dm, nullptr, nullptr, nullptr));
+  PetscCall(SNESSetType(*snes, SNESKSPONLY));
+  PetscCall(SNESGetKSP(*snes, &ksp));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCLU));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  PetscCall(KSPSetTolerances(ksp, 1e-10, 1e-50, PETSC_DEFAULT, 10000));
+  PetscCall(SNESSetFromOptions(*snes));
+  KSPType kspType;
+  PCType pcType;
+  PetscCall(KSPGetType(ksp, &kspType));
+  PetscCall(PCGetType(pc, &pcType));
+  const bool direct = !std::strcmp(pcType, PCLU) || !std::strcmp(pcType, PCCHOLESKY);
+  if (!std::strcmp(kspType, KSPPREONLY) && !direct) PetscCall(KSPSetType(ksp, KSPCG));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace breakout
