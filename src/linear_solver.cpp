@@ -31,4 +31,21 @@ PetscErrorCode CreateLinearSnes(DM dm, const char* prefix, SNES* snes) {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode RelativeL2Error(DM dm, DM dmFree, ExactFunction exact, void* ctx, Vec solution, double& relError,
+                               double& normExact) {
+  PetscFunctionBeginUser;
+  ExactFunction funcs[1] = {exact};
+  void* ctxs[1] = {ctx};
+  PetscReal err, norm;
+  PetscCall(DMComputeL2Diff(dm, 0.0, funcs, ctxs, solution, &err));
+  Vec zero;
+  PetscCall(DMGetGlobalVector(dmFree, &zero));
+  PetscCall(VecZeroEntries(zero));
+  PetscCall(DMComputeL2Diff(dmFree, 0.0, funcs, ctxs, zero, &norm));
+  PetscCall(DMRestoreGlobalVector(dmFree, &zero));
+  normExact = norm;
+  relError = norm > 0 ? err / norm : err;
+  PetscFunctionReturn(0);
+}
+
 }  // namespace breakout

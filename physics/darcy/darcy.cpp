@@ -619,20 +619,7 @@ PetscErrorCode DarcySolver::evaluate(const std::vector<double>& xy, const std::v
 }
 
 PetscErrorCode DarcySolver::l2Error(PointFunction exact, void* ctx, double& relError, double& normExact) {
-  PetscFunctionBeginUser;
-  PetscErrorCode (*funcs[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*) = {exact};
-  void* ctxs[1] = {ctx};
-  PetscReal err, norm;
-  PetscCall(DMComputeL2Diff(dm_, 0.0, funcs, ctxs, solution_, &err));
-  // ||p|| on the unconstrained copy of the field (a zero vector gets no boundary values there).
-  Vec zero;
-  PetscCall(DMGetGlobalVector(dmFree_, &zero));
-  PetscCall(VecZeroEntries(zero));
-  PetscCall(DMComputeL2Diff(dmFree_, 0.0, funcs, ctxs, zero, &norm));
-  PetscCall(DMRestoreGlobalVector(dmFree_, &zero));
-  normExact = norm;
-  relError = norm > 0 ? err / norm : err;
-  PetscFunctionReturn(0);
+  return RelativeL2Error(dm_, dmFree_, exact, ctx, solution_, relError, normExact);
 }
 
 }  // namespace breakout

@@ -162,16 +162,8 @@ PetscErrorCode StaticElasticity::errors(const analytic::Kirsch& exact, double& u
 PetscErrorCode StaticElasticity::computeErrors(DisplacementFn exactU, HoopFn exactHoop, const void* ctx, double& uError,
                                                double& hoopError) {
   PetscFunctionBeginUser;
-  PetscErrorCode (*funcs[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*) = {exactU};
-  void* ctxs[1] = {const_cast<void*>(ctx)};
-  PetscReal err, norm;
-  PetscCall(DMComputeL2Diff(dm_, 0.0, funcs, ctxs, solution_, &err));
-  Vec zero;
-  PetscCall(DMGetGlobalVector(dmFree_, &zero));
-  PetscCall(VecZeroEntries(zero));
-  PetscCall(DMComputeL2Diff(dmFree_, 0.0, funcs, ctxs, zero, &norm));
-  PetscCall(DMRestoreGlobalVector(dmFree_, &zero));
-  uError = err / norm;
+  double normExact;
+  PetscCall(RelativeL2Error(dm_, dmFree_, exactU, const_cast<void*>(ctx), solution_, uError, normExact));
 
   // Hoop effective stress of P1 on straight cells: constant per cell, against the exact stress
   // at the three edge midpoints (a rule exact for quadratics).
