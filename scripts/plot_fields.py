@@ -12,6 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plotsave import save_png  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -35,11 +36,7 @@ def main(out):
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
     fig.suptitle(os.path.basename(os.path.normpath(out)))
-    fig.tight_layout()
-    tmp = os.path.join(out, ".fields.png.tmp")
-    fig.savefig(tmp, dpi=110, format="png")
-    os.replace(tmp, os.path.join(out, "fields.png"))
-    print("plot: %s" % os.path.join(out, "fields.png"))
+    save_png(fig, out, "fields.png", 110)
 
 
 if __name__ == "__main__":

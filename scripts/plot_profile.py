@@ -16,6 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plotsave import save_png  # noqa: E402
 
 
 def main(out):
@@ -47,11 +48,7 @@ def main(out):
     ax2.set_ylabel("(p - Thiem) / (P_o - P_w)")
     ax2.set_xlabel("r [m]  (ray at %s deg)" % s["options"].get("output_profile_angle", "0"))
     ax2.grid(alpha=0.3)
-    fig.tight_layout()
-    tmp = os.path.join(out, ".profile.png.tmp")
-    fig.savefig(tmp, dpi=120, format="png")
-    os.replace(tmp, os.path.join(out, "profile.png"))
-    print("plot: %s" % os.path.join(out, "profile.png"))
+    save_png(fig, out, "profile.png", 120)
 
 
 if __name__ == "__main__":
