@@ -36,6 +36,10 @@ add_library(breakout_core
   physics/darcy/darcy.cpp
   physics/darcy/permeability.cpp
   physics/elasticity/static_fe.cpp
+  physics/fdem/model.cpp
+  physics/fdem/system.cpp
+  physics/fdem/loads.cpp
+  src/mechanics.cpp
 )
 target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR})
 target_compile_definitions(breakout_core PUBLIC BREAKOUT_VERSION="${PROJECT_VERSION}"

@@ -14,6 +14,7 @@
 
 #include "breakout/darcy.hpp"
 #include "breakout/logging.hpp"
+#include "breakout/mechanics.hpp"
 #include "breakout/mesh.hpp"
 #include "breakout/output.hpp"
 #include "breakout/permeability.hpp"
@@ -67,10 +68,15 @@ PetscErrorCode PrintHelp(MPI_Comm comm) {
   PetscCall(DarcyOptionsFromOptions(comm, darcy));
   PetscCall(MeshOptionsFromOptions(comm, darcy.degree, mesh));
   PetscCall(PermeabilityOptionsFromOptions(comm, perm));
+  MechanicsOptions mech;
+  FdemOptions fdem;
+  PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mech));
+  PetscCall(FdemOptionsFromOptions(comm, mech, fdem));
   PetscCall(PetscPrintf(comm,
                         "\nThe Darcy linear solver takes PETSc's options with the prefix darcy_, e.g.\n"
                         "  -darcy_ksp_type cg -darcy_pc_type gamg    (default: -darcy_ksp_type preonly -darcy_pc_type lu,\n"
                         "  -darcy_pc_type hypre                        MUMPS), -darcy_ksp_monitor, -darcy_ksp_rtol 1e-10\n"
+                        "The static FE mechanics (-mech fe) takes them with the prefix mech_ (-mech_ksp_type ...).\n"
                         "See docs/options.md.\n"));
   PetscFunctionReturn(0);
 }
@@ -119,7 +125,7 @@ PetscErrorCode EventTime(PetscLogStage stage, const char* event, double& seconds
 
 PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscMPIInt rank, size;
-  PetscLogStage stageMesh, stageSetup, stageSolve, stageOutput;
+  PetscLogStage stageMesh, stageSetup, stageSolve, stageMech, stageOutput;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   PetscCallMPI(MPI_Comm_size(comm, &size));
@@ -128,6 +134,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(PetscLogStageRegister("breakout: mesh", &stageMesh));
   PetscCall(PetscLogStageRegister("breakout: setup", &stageSetup));
   PetscCall(PetscLogStageRegister("breakout: solve", &stageSolve));
+  PetscCall(PetscLogStageRegister("breakout: mechanics", &stageMech));
   PetscCall(PetscLogStageRegister("breakout: output", &stageOutput));
 
   // Options, all read and checked before anything is computed or written.
@@ -139,6 +146,12 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(DarcyOptionsFromOptions(comm, darcyOpts));
   PetscCall(MeshOptionsFromOptions(comm, darcyOpts.degree, meshOpts));
   PetscCall(PermeabilityOptionsFromOptions(comm, permOpts));
+  MechanicsOptions mechOpts;
+  FdemOptions fdemOpts;
+  PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mechOpts));
+  PetscCall(FdemOptionsFromOptions(comm, mechOpts, fdemOpts));
+  const bool mech = mechOpts.kind != MechKind::None;
+  const bool runDarcy = !mech || mechOpts.flow == "darcy_once";
   PetscCall(PetscPrintf(comm, "breakout %s: case '%s' on %d rank%s, output to %s\n", BREAKOUT_VERSION,
                         out.caseName.c_str(), size, size > 1 ? "s" : "", out.dir.c_str()));
 
@@ -151,6 +164,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   Mesh mesh;
   PetscCall(CreateMesh(comm, meshOpts, stage.path("mesh.msh"), mesh));
   PetscCall(PrintMeshStats(mesh));
+  if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist
   PetscCall(PetscLogStagePop());
   clock.add("mesh", WallTime() - t0);
 
@@ -167,13 +181,13 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(PetscPrintf(comm, "permeability: %s, k %.4g..%.4g m^2%s\n", k.description.c_str(), gRange[0], gRange[1],
                         k.anisotropic ? " (anisotropic)" : ""));
   DarcySolver darcy;
-  PetscCall(darcy.setup(mesh, darcyOpts, k));
+  if (runDarcy) PetscCall(darcy.setup(mesh, darcyOpts, k));
   PetscCall(PetscLogStagePop());
   clock.add("setup", WallTime() - t0);
 
   t0 = WallTime();
   PetscCall(PetscLogStagePush(stageSolve));
-  PetscCall(darcy.solve());
+  if (runDarcy) PetscCall(darcy.solve());
   PetscCall(PetscLogStagePop());
   clock.add("solve", WallTime() - t0);
   double assembly = 0, residual = 0, linear = 0;
@@ -181,6 +195,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(EventTime(stageSolve, "SNESFunctionEval", residual));
   PetscCall(EventTime(stageSolve, "KSPSolve", linear));
   const auto& info = darcy.info();
+  if (runDarcy)
   PetscCall(PetscPrintf(comm, "darcy: P%d, %" PetscInt_FMT " unknowns, %s/%s%s%s: %" PetscInt_FMT
                         " iterations (%s); assembly %.3g s, linear solve %.3g s\n",
                         darcyOpts.degree, darcy.globalDofs(), info.kspType.c_str(), info.pcType.c_str(),
@@ -191,22 +206,29 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   t0 = WallTime();
   PetscCall(PetscLogStagePush(stageOutput));
   DarcyFluxes flux;
-  PetscCall(darcy.computeFluxes(flux));
   std::vector<double> pv, vel;
-  PetscCall(darcy.vertexPressure(pv));
-  PetscCall(darcy.cellVelocity(vel));
+  // The analytic Thiem field of the scene (the mechanics' pore pressure under -couple_flow thiem).
+  analytic::Thiem thiem{mesh.geometry.R_w, mesh.geometry.R_o, darcyOpts.P_w, darcyOpts.P_o, permOpts.k, darcyOpts.mu};
+  if (runDarcy) {
+    PetscCall(darcy.computeFluxes(flux));
+    PetscCall(darcy.vertexPressure(pv));
+    PetscCall(darcy.cellVelocity(vel));
+  } else {
+    pv.resize(mesh.vertexXY.size() / 2);
+    for (size_t v = 0; v < pv.size(); ++v) pv[v] = thiem.pressure(std::hypot(mesh.vertexXY[2 * v], mesh.vertexXY[2 * v + 1]));
+  }
   double pr[2] = {PETSC_MAX_REAL, PETSC_MAX_REAL}, gpr[2];
   for (double v : pv) pr[0] = std::min(pr[0], v), pr[1] = std::min(pr[1], -v);
   PetscCallMPI(MPI_Allreduce(pr, gpr, 2, MPI_DOUBLE, MPI_MIN, comm));
   const double pMin = gpr[0], pMax = -gpr[1];
+  if (runDarcy)
   PetscCall(PetscPrintf(comm, "flow: into the well %.6g m^2/s per unit thickness, in through 'outer' %.6g; "
                         "mass balance %.3g; p %.6g..%.6g Pa\n",
                         flux.intoWell, flux.inOuter, flux.massBalance, pMin, pMax));
 
   // Thiem reference: homogeneous isotropic k on a disc (or quarter disc), Dirichlet on both walls.
-  const bool thiemScene = mesh.geometry.circularOuter() && permOpts.kind == PermeabilityKind::Constant &&
+  const bool thiemScene = runDarcy && mesh.geometry.circularOuter() && permOpts.kind == PermeabilityKind::Constant &&
                           permOpts.inclusionK.empty() && !k.anisotropic && darcyOpts.fluxLabel.empty();
-  analytic::Thiem thiem{mesh.geometry.R_w, mesh.geometry.R_o, darcyOpts.P_w, darcyOpts.P_o, permOpts.k, darcyOpts.mu};
   Json thiemJson;
   if (thiemScene) {
     double relL2, normExact;
@@ -231,6 +253,35 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         .set("R_o_m", thiem.R_o);
   }
 
+  PetscCall(PetscLogStagePop());
+  clock.add("output", WallTime() - t0);
+
+  // Mechanics: static FE or explicit FDEM, with the Thiem or the Darcy pore pressure.
+  MechanicsResult mechResult;
+  if (mech) {
+    t0 = WallTime();
+    PetscCall(PetscLogStagePush(stageMech));
+    ElasticityProblem& problem = mechOpts.problem;
+    problem.flow = thiem;
+    if (mechOpts.flow == "darcy_once") problem.vertexPressure = pv;
+    PetscCall(PetscPrintf(comm, "mechanics: %s, traction convention %s%s, pore pressure %s\n",
+                          mechOpts.kind == MechKind::Fe ? "static FE" : "explicit FDEM",
+                          problem.convention == analytic::TractionConvention::Total ? "total" : "effective",
+                          mechOpts.conventionGiven ? "" : " (default; state -load_convention in the case file)",
+                          mechOpts.flow == "thiem" ? (darcyOpts.P_o == 0 && darcyOpts.P_w == 0 ? "none (dry)" : "analytic Thiem")
+                                                   : "Darcy (one solve)"));
+    if (mechOpts.kind == MechKind::Fe) PetscCall(RunStaticFe(mesh, mechOpts, mechResult));
+    else PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult));
+    if (!mechResult.reference.empty())
+      PetscCall(PetscPrintf(comm, "mechanics: against the %s solution, relative L2 error of u %.4e, of the hoop "
+                            "effective stress %.4e\n",
+                            mechResult.reference.c_str(), mechResult.uError, mechResult.hoopError));
+    PetscCall(PetscLogStagePop());
+    clock.add("mechanics", WallTime() - t0);
+  }
+  t0 = WallTime();
+  PetscCall(PetscLogStagePush(stageOutput));
+
   // Output files (into the staging folder).
   std::vector<std::string> written = {"summary.json", "options.yaml"};
   // Input files are copied into the output folder, so that the folder alone reproduces the run.
@@ -252,8 +303,27 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (mesh.mshPath == stage.path("mesh.msh")) written.push_back("mesh.msh");
   if (out.fields) {
     std::vector<Field> vfields = {{"p", 1, pv}};
-    std::vector<Field> cfields = {{"permeability", 1, k.scalar}, {"velocity", 2, vel}};
+    std::vector<Field> cfields = {{"permeability", 1, k.scalar}};
+    if (runDarcy) cfields.push_back({"velocity", 2, vel});
     if (k.anisotropic) cfields.push_back({"permeability_tensor", 3, k.tensor});
+    if (mech) {
+      // Stresses tension-positive; unsuffixed ones are total (sigma = sigma_eff - alpha p I).
+      vfields.push_back({"displacement", 2, mechResult.vertexDisplacement});
+      const size_t nc = mechResult.cellPressure.size();
+      const double alpha = mechOpts.problem.alpha;
+      const char* names[] = {"sigma_eff_xx", "sigma_eff_yy", "sigma_eff_xy", "sigma_eff_1", "sigma_eff_2",
+                             "sigma_xx", "sigma_yy", "sigma_xy", "sigma_1", "sigma_2", "p_cell"};
+      std::vector<std::vector<double>> f(11, std::vector<double>(nc));
+      for (size_t c = 0; c < nc; ++c) {
+        const double* t = &mechResult.cellStress[3 * c];
+        const double ap = alpha * mechResult.cellPressure[c];
+        const double m = 0.5 * (t[0] + t[1]), R = std::hypot(0.5 * (t[0] - t[1]), t[2]);
+        const double v[11] = {t[0], t[1], t[2], m + R, m - R, t[0] - ap, t[1] - ap, t[2], m + R - ap, m - R - ap,
+                              mechResult.cellPressure[c]};
+        for (int i = 0; i < 11; ++i) f[i][c] = v[i];
+      }
+      for (int i = 0; i < 11; ++i) cfields.push_back({names[i], 1, f[i]});
+    }
     PetscCall(PetscLogEventBegin(Events().writeFields, 0, 0, 0, 0));
     PetscCall(WriteHdf5Xdmf(mesh, vfields, cfields, stage.path("fields.h5"), stage.path("fields.xmf"), "fields.h5"));
     PetscCall(PetscLogEventEnd(Events().writeFields, 0, 0, 0, 0));
@@ -266,13 +336,52 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     RayPoints ray;
     PetscCall(SampleRay(mesh, out.profileAngleDeg * M_PI / 180.0, out.profilePoints, ray));
     std::vector<double> p;
-    PetscCall(darcy.evaluate(ray.xy, ray.cell, p));
+    if (runDarcy) {
+      PetscCall(darcy.evaluate(ray.xy, ray.cell, p));
+    } else {
+      p.assign(ray.r.size(), 0.0);
+      for (size_t i = 0; i < p.size(); ++i)
+        if (ray.cell[i] >= 0) p[i] = thiem.pressure(ray.r[i]);
+    }
     PetscCall(ReduceRayValues(comm, ray, p));
+    // Mechanics columns: u_r from the cell's vertex displacements (linear), the cell's stress.
+    std::vector<std::vector<double>> m(5, std::vector<double>(ray.r.size(), 0.0));
+    if (mech) {
+      for (size_t i = 0; i < ray.r.size(); ++i) {
+        const PetscInt c = ray.cell[i];
+        if (c < 0) continue;
+        const PetscInt* vs = &mesh.cellVertices[3 * c];
+        const double* X = mesh.vertexXY.data();
+        const double px = ray.xy[2 * i], py = ray.xy[2 * i + 1];
+        const double det = (X[2 * vs[1]] - X[2 * vs[0]]) * (X[2 * vs[2] + 1] - X[2 * vs[0] + 1]) -
+                           (X[2 * vs[2]] - X[2 * vs[0]]) * (X[2 * vs[1] + 1] - X[2 * vs[0] + 1]);
+        const double l1 = ((px - X[2 * vs[0]]) * (X[2 * vs[2] + 1] - X[2 * vs[0] + 1]) -
+                           (X[2 * vs[2]] - X[2 * vs[0]]) * (py - X[2 * vs[0] + 1])) / det;
+        const double l2 = ((X[2 * vs[1]] - X[2 * vs[0]]) * (py - X[2 * vs[0] + 1]) -
+                           (px - X[2 * vs[0]]) * (X[2 * vs[1] + 1] - X[2 * vs[0] + 1])) / det;
+        const double w[3] = {1 - l1 - l2, l1, l2};
+        double ux = 0, uy = 0;
+        for (int q = 0; q < 3; ++q)
+          ux += w[q] * mechResult.vertexDisplacement[2 * vs[q]], uy += w[q] * mechResult.vertexDisplacement[2 * vs[q] + 1];
+        const double cs = px / ray.r[i], sn = py / ray.r[i];
+        const double* t = &mechResult.cellStress[3 * c];
+        const double ap = mechOpts.problem.alpha * (runDarcy ? mechResult.cellPressure[c] : thiem.pressure(ray.r[i]));
+        const double rr = t[0] * cs * cs + t[1] * sn * sn + 2 * t[2] * sn * cs;
+        const double tt = t[0] * sn * sn + t[1] * cs * cs - 2 * t[2] * sn * cs;
+        m[0][i] = ux * cs + uy * sn, m[1][i] = rr - ap, m[2][i] = tt - ap, m[3][i] = rr, m[4][i] = tt;
+      }
+      for (auto& col : m) PetscCall(ReduceRayValues(comm, ray, col));
+    }
     if (rank == 0) {
       std::ostringstream csv;
       csv.precision(12);
-      csv << "r,p\n";
-      for (size_t i = 0; i < p.size(); ++i) csv << ray.r[i] << "," << p[i] << "\n";
+      csv << (mech ? "r,p,u_r,sigma_rr,sigma_tt,sigma_rr_eff,sigma_tt_eff\n" : "r,p\n");
+      for (size_t i = 0; i < p.size(); ++i) {
+        csv << ray.r[i] << "," << p[i];
+        if (mech)
+          for (const auto& col : m) csv << "," << col[i];
+        csv << "\n";
+      }
       profileError = WriteTextFileAtomic(stage.path(out.profile), csv.str());
     }
     PetscCallMPI(MPI_Bcast(&profileError, 1, MPI_INT, 0, comm));
@@ -338,8 +447,28 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         .set("ranks", size)
         .set("versions", versions)
         .set("options", opts)
-        .set("mesh", meshJson)
-        .set("darcy", darcyJson);
+        .set("mesh", meshJson);
+    if (runDarcy) summary.set("darcy", darcyJson);
+    if (mech) {
+      Json m = mechResult.json;
+      const auto& pr = mechOpts.problem;
+      m.set("convention", pr.convention == analytic::TractionConvention::Total ? "total" : "effective")
+          .set("pore_pressure", mechOpts.flow)
+          .set("E_Pa", pr.material.E)
+          .set("nu", pr.material.nu)
+          .set("rho_kg_m3", pr.rho)
+          .set("alpha", pr.alpha)
+          .set("confinement_Pa", pr.confinement)
+          .set("well_pressure_Pa", pr.wellPressure);
+      if (!mechResult.reference.empty()) {
+        Json e;
+        e.set("reference", mechResult.reference)
+            .set("u_l2_relative_error", mechResult.uError)
+            .set("hoop_effective_stress_l2_relative_error", mechResult.hoopError);
+        m.set("errors", e);
+      }
+      summary.set("mechanics", m);
+    }
     if (thiemScene) summary.set("thiem", thiemJson);
     summary.set("wall_time_s", timing);
     Json files;

@@ -6,6 +6,7 @@
 #include <petscdmplex.h>
 #include <petscsnes.h>
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,22 @@ struct ElasticityProblem {
   // that reproduces the infinite one), or far-field stresses S_x, S_y as side tractions.
   enum class OuterLoad { Pressure, KirschExact, FarField } outerLoad = OuterLoad::Pressure;
   double S_x = 0, S_y = 0;  // far-field stresses, tension-positive [Pa]
+  double rho = 2580;        // density [kg/m^3] (FDEM)
+  // Pore pressure from a Darcy solve: one value per local DMPlex vertex (P1), replacing the
+  // analytic Thiem field in the body force and the stresses when not empty. The boundary
+  // pressures P_w and P_o (in `flow`) still set the traction convention's pressures.
+  std::vector<double> vertexPressure;
+  // Kinematic loads (FDEM): components of the nodes on a label driven at a velocity [m/s], and
+  // points fixed in both components (the mesh node nearest to each).
+  struct Velocity {
+    std::string label;
+    int component;
+    double value;
+  };
+  std::vector<Velocity> velocities;
+  std::vector<std::array<double, 2>> fixedPoints;
+  // The labels the loads and constraints act on.
+  std::vector<std::string> labels() const;
 };
 
 class StaticElasticity {
@@ -43,6 +60,8 @@ class StaticElasticity {
   PetscErrorCode errors(const analytic::PoroCylinder& exact, double& uError, double& hoopError);
   PetscErrorCode errors(const analytic::Kirsch& exact, double& uError, double& hoopError);
   PetscInt globalDofs() const;
+  // Displacement (u_x, u_y) at every local vertex (the vertex dofs of P1 and P2).
+  PetscErrorCode vertexDisplacement(std::vector<double>& u) const;
 
  private:
   using DisplacementFn = PetscErrorCode (*)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*);

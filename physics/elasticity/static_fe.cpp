@@ -125,6 +125,30 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode StaticElasticity::vertexDisplacement(std::vector<double>& u) const {
+  Vec loc;
+  PetscSection s;
+  PetscInt vStart, vEnd;
+  const PetscScalar* a;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(dm_, &loc));
+  PetscCall(DMGlobalToLocal(dm_, solution_, INSERT_VALUES, loc));
+  PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, loc, 0.0, nullptr, nullptr, nullptr));
+  PetscCall(DMGetLocalSection(dm_, &s));
+  PetscCall(DMPlexGetDepthStratum(dm_, 0, &vStart, &vEnd));
+  PetscCall(VecGetArrayRead(loc, &a));
+  u.resize(2 * (vEnd - vStart));
+  for (PetscInt v = vStart; v < vEnd; ++v) {
+    PetscInt off;
+    PetscCall(PetscSectionGetOffset(s, v, &off));
+    u[2 * (v - vStart)] = PetscRealPart(a[off]);
+    u[2 * (v - vStart) + 1] = PetscRealPart(a[off + 1]);
+  }
+  PetscCall(VecRestoreArrayRead(loc, &a));
+  PetscCall(DMRestoreLocalVector(dm_, &loc));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StaticElasticity::solve() {
   PetscFunctionBeginUser;
   PetscCall(SNESSolve(snes_, nullptr, solution_));

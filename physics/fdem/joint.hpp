@@ -12,6 +12,7 @@
 #pragma once
 #include <cmath>
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
 
 namespace breakout::fdem {
@@ -33,6 +34,34 @@ inline double JointNormalStress(const JointMaterial& m, double h, double delta) 
   if (delta >= dt) return m.ft;
   const double r = delta / dt;
   return m.ft * (2.0 * r - r * r);
+}
+
+// Energy stored per unit length at one end of a joint: the integral of the normal law over the
+// opening plus the tangential penalty energy.
+inline double JointEndEnergy(const JointMaterial& m, double h, double delta, double slip) {
+  double W = 0.5 * m.pt * slip * slip / h;
+  if (delta < 0) return W + 0.5 * m.pn * delta * delta / h;
+  const double dt = 2.0 * h * m.ft / m.pn, d = std::min(delta, dt);
+  W += m.ft * (d * d / dt - d * d * d / (3 * dt * dt));
+  return W + (delta > dt ? m.ft * (delta - dt) : 0.0);
+}
+
+// Strain energy of joints [begin, end) (same trapezoidal rule as the forces).
+inline double JointStrainEnergy(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& m,
+                                const double* x) {
+  double W = 0;
+  for (std::size_t j = begin; j < end; ++j) {
+    const Joint& J = joints[j];
+    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
+    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
+    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
+    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+    for (int k = 0; k < 2; ++k) {
+      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+      W += 0.5 * L * JointEndEnergy(m, J.h, dx * nx + dy * ny, dx * ux + dy * uy);
+    }
+  }
+  return W;
 }
 
 // Adds the joint forces of joints [begin, end) to f (2 per node).

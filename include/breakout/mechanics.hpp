@@ -1,0 +1,71 @@
+// The mechanics of a run: options (-mech_, -load_, -fdem_), the explicit FDEM driven by PETSc TS
+// (-mech fdem) and the static FE solve (-mech fe), and what both hand to the output: vertex
+// displacements, cell stresses and the errors against an analytic reference.
+#pragma once
+#include <petscts.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "breakout/elasticity.hpp"
+#include "breakout/mesh.hpp"
+#include "breakout/util.hpp"
+
+namespace breakout {
+
+enum class MechKind { None, Fe, Fdem };
+
+struct MechanicsOptions {
+  MechKind kind = MechKind::None;  // -mech none | fe | fdem
+  int feDegree = 1;                // -mech_fe_degree
+  std::string flow = "thiem";      // -couple_flow thiem | darcy_once
+  ElasticityProblem problem;       // material (-mech_E, -mech_nu, -mech_rho, -mech_alpha), loads (-load_*)
+  bool conventionGiven = false;    // -load_convention was stated
+  // Load schedule: piecewise linear factor over time, held after the last point.
+  std::vector<double> scheduleTime = {0.0}, scheduleFactor = {1.0};
+  double loadFactor(double t) const;
+  double scheduleEnd() const { return scheduleTime.back(); }
+};
+
+struct FdemOptions {
+  double pn = 2.35e11, pt = 2.35e12, ft = 0.81e6;  // joint penalties [Pa] and tensile strength
+  double fractureRadius = -1;  // -fdem_fracture_radius: < 0 all cells, 0 none, > 0 the radius [m]
+  std::string damping = "local";  // none | viscous | local
+  double localDamping = 0.8;      // Cundall's coefficient
+  double dampingRatio = 0.5;      // viscous: ratio of critical damping at the highest frequency
+  double safety = 0.8;            // dt = safety * dt_crit
+  double dt = 0;                  // requested step (0: safety * dt_crit)
+  bool dtOverride = false;        // accept a dt above dt_crit
+  std::string tsType = "cd";      // cd (breakout's TS type) | basicsymplectic (PETSc, type 1)
+  PetscInt maxSteps = 50000000;
+  double maxTime = 0;             // 0: no limit
+  double stopKineticRatio = 1e-10, stopResidual = 1e-7;  // the equilibrium stop rule
+  bool stop = true;
+  PetscInt checkEvery = 50;       // steps between stop-rule checks
+  double monitorSeconds = 2.0;    // wall time between monitor lines
+  double massScaling = 0;         // target dt [s] for selective mass scaling (0: off)
+};
+
+PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& opts);
+PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& opts);
+
+// What a mechanics solve hands to the output and to summary.json.
+struct MechanicsResult {
+  std::vector<double> vertexDisplacement;  // 2 per local vertex
+  std::vector<double> cellStress;          // effective (xx, yy, xy) per local cell
+  std::vector<double> cellPressure;        // pore pressure at the centroid
+  double uError = NAN, hoopError = NAN;    // relative L2 errors against the analytic reference
+  std::string reference;                   // which reference ("" if none applies)
+  Json json;                               // method-specific figures for summary.json
+};
+
+// The analytic reference that matches the problem on this mesh, if any: the poroelastic cylinder
+// (disc/quarter disc, Thiem or dry) or Kirsch (square or KirschExact outer load).
+std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& opts);
+
+PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& opts, MechanicsResult& result);
+PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& opts, const FdemOptions& fdem,
+                       MechanicsResult& result);
+
+}  // namespace breakout

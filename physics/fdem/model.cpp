@@ -1,0 +1,157 @@
+#include "physics/fdem/model.hpp"
+
+#include <petscdmplex.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace breakout::fdem {
+
+namespace {
+const std::vector<BoundarySegment> kNoSegments;
+const std::vector<std::int32_t> kNoNodes;
+}  // namespace
+
+const std::vector<BoundarySegment>& FdemMesh::segmentsOf(const std::string& label) const {
+  for (const auto& [name, s] : segments)
+    if (name == label) return s;
+  return kNoSegments;
+}
+
+const std::vector<std::int32_t>& FdemMesh::nodesOf(const std::string& label) const {
+  for (const auto& [name, n] : labelNodes)
+    if (name == label) return n;
+  return kNoNodes;
+}
+
+PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std::vector<std::string>& labels,
+                             FdemMesh& out) {
+  DM dm = mesh.dm;
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
+  PetscMPIInt size;
+  PetscInt cStart, cEnd, vStart, vEnd, eStart, eEnd;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCheck(size == 1, comm, PETSC_ERR_SUP,
+             "the FDEM mechanics runs on one rank in this version (got %d ranks); use -mech fe for the parallel "
+             "static solve",
+             size);
+  PetscCheck(mesh.geometryOrder == 1, comm, PETSC_ERR_USER_INPUT,
+             "the FDEM triangles are straight: use -mesh_order 1 (got curved cells of order %d)", mesh.geometryOrder);
+  for (const auto& l : labels) PetscCall(RequireLabel(mesh, l, "a mechanical load or constraint"));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 1, &eStart, &eEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  const PetscInt nc = cEnd - cStart, nv = vEnd - vStart;
+  const double* X = mesh.vertexXY.data();
+
+  // Zones, and each element's vertices counter-clockwise.
+  out = FdemMesh{};
+  out.fractureZone.resize(nc);
+  std::vector<PetscInt> ccw(3 * nc);
+  for (PetscInt c = 0; c < nc; ++c) {
+    PetscInt v[3] = {mesh.cellVertices[3 * c], mesh.cellVertices[3 * c + 1], mesh.cellVertices[3 * c + 2]};
+    const double det = (X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
+                       (X[2 * v[2]] - X[2 * v[0]]) * (X[2 * v[1] + 1] - X[2 * v[0] + 1]);
+    if (det < 0) std::swap(v[1], v[2]);
+    std::copy(v, v + 3, &ccw[3 * c]);
+    const double cx = (X[2 * v[0]] + X[2 * v[1]] + X[2 * v[2]]) / 3, cy = (X[2 * v[0] + 1] + X[2 * v[1] + 1] + X[2 * v[2] + 1]) / 3;
+    out.fractureZone[c] = fractureRadius < 0 || std::hypot(cx, cy) < fractureRadius;
+  }
+
+  // Nodes: one shared node per vertex of the continuum zone, three own nodes per fracture-zone
+  // element. elementNode[3c + k] is the node of element c at its k-th (ccw) vertex.
+  std::vector<std::int32_t> shared(nv, -1), elementNode(3 * nc);
+  auto newNode = [&](PetscInt v) {
+    out.x0.push_back(X[2 * v]);
+    out.x0.push_back(X[2 * v + 1]);
+    out.nodeVertex.push_back(static_cast<std::int32_t>(v));
+    return static_cast<std::int32_t>(out.nodeVertex.size() - 1);
+  };
+  for (PetscInt c = 0; c < nc; ++c)
+    for (int k = 0; k < 3; ++k) {
+      const PetscInt v = ccw[3 * c + k];
+      if (out.fractureZone[c]) {
+        elementNode[3 * c + k] = newNode(v);
+      } else {
+        if (shared[v] < 0) shared[v] = newNode(v);
+        elementNode[3 * c + k] = shared[v];
+      }
+    }
+  out.triangles = elementNode;
+  auto localIndex = [&](PetscInt c, PetscInt v) {  // position of vertex v in element c
+    for (int k = 0; k < 3; ++k)
+      if (ccw[3 * c + k] == v) return k;
+    return -1;
+  };
+  auto area = [&](PetscInt c) {
+    const PetscInt* v = &ccw[3 * c];
+    return 0.5 * ((X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
+                  (X[2 * v[2]] - X[2 * v[0]]) * (X[2 * v[1] + 1] - X[2 * v[0] + 1]));
+  };
+
+  // Joints on interior edges that touch the fracture zone.
+  for (PetscInt e = eStart; e < eEnd; ++e) {
+    PetscInt ns;
+    const PetscInt *support, *cone;
+    PetscCall(DMPlexGetSupportSize(dm, e, &ns));
+    if (ns != 2) continue;
+    PetscCall(DMPlexGetSupport(dm, e, &support));
+    PetscCall(DMPlexGetCone(dm, e, &cone));
+    const PetscInt c1 = support[0] - cStart, c2 = support[1] - cStart;
+    if (!out.fractureZone[c1] && !out.fractureZone[c2]) continue;
+    PetscInt va = cone[0] - vStart, vb = cone[1] - vStart;
+    int ka = localIndex(c1, va), kb = localIndex(c1, vb);
+    if ((ka + 1) % 3 != kb) std::swap(va, vb), std::swap(ka, kb);  // a -> b counter-clockwise in c1
+    const double h = 0.5 * (std::sqrt(2 * area(c1)) + std::sqrt(2 * area(c2)));
+    out.joints.push_back({elementNode[3 * c1 + ka], elementNode[3 * c1 + kb], elementNode[3 * c2 + localIndex(c2, va)],
+                          elementNode[3 * c2 + localIndex(c2, vb)], h});
+    out.jointElements.push_back(static_cast<std::int32_t>(c1));
+    out.jointElements.push_back(static_cast<std::int32_t>(c2));
+  }
+
+  // Vertex -> nodes (CSR), for the label node sets.
+  std::vector<std::int32_t> first(nv + 1, 0), list(out.nodes());
+  for (std::int32_t v : out.nodeVertex) ++first[v + 1];
+  for (PetscInt v = 0; v < nv; ++v) first[v + 1] += first[v];
+  {
+    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t n = 0; n < out.nodes(); ++n) list[fill[out.nodeVertex[n]]++] = static_cast<std::int32_t>(n);
+  }
+  for (const auto& name : labels) {
+    DMLabel label;
+    PetscCall(DMGetLabel(dm, name.c_str(), &label));
+    std::vector<BoundarySegment> segs;
+    std::vector<std::uint8_t> onLabel(nv, 0);
+    for (PetscInt e = eStart; e < eEnd; ++e) {
+      PetscInt value;
+      PetscCall(DMLabelGetValue(label, e, &value));
+      if (value < 0) continue;
+      PetscInt ns;
+      const PetscInt *support, *cone;
+      PetscCall(DMPlexGetCone(dm, e, &cone));
+      onLabel[cone[0] - vStart] = onLabel[cone[1] - vStart] = 1;
+      PetscCall(DMPlexGetSupportSize(dm, e, &ns));
+      if (ns != 1) continue;  // an interior edge in a boundary label carries no traction
+      PetscCall(DMPlexGetSupport(dm, e, &support));
+      const PetscInt c = support[0] - cStart;
+      int ka = localIndex(c, cone[0] - vStart), kb = localIndex(c, cone[1] - vStart);
+      if ((ka + 1) % 3 != kb) std::swap(ka, kb);
+      segs.push_back({elementNode[3 * c + ka], elementNode[3 * c + kb], static_cast<std::int32_t>(c)});
+    }
+    for (PetscInt v = vStart; v < vEnd; ++v) {
+      PetscInt value;
+      PetscCall(DMLabelGetValue(label, v, &value));
+      if (value >= 0) onLabel[v - vStart] = 1;
+    }
+    std::vector<std::int32_t> nodes;
+    for (PetscInt v = 0; v < nv; ++v)
+      if (onLabel[v])
+        for (std::int32_t i = first[v]; i < first[v + 1]; ++i) nodes.push_back(list[i]);
+    out.segments.emplace_back(name, std::move(segs));
+    out.labelNodes.emplace_back(name, std::move(nodes));
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace breakout::fdem

@@ -1,0 +1,100 @@
+// The assembled FDEM system: node state, masses, constraints, loads and the force loop over
+// elements and joints, with the explicit central-difference update (velocities at half steps):
+//
+//   v_{n+1/2} = v_{n-1/2} + dt M^{-1} [f_int(x_n, v_{n-1/2}) + lambda(t_n) f_ext + f_damp]
+//   x_{n+1}   = x_n + dt v_{n+1/2}
+//
+// Damping (quasi-static runs):
+//   viscous: the report's 2 mu_d D in the element stress (eq. 1.3.1.6);
+//   local:   Cundall's local non-viscous damping, f_damp,i = -a |f_i| sign(v_i) per component
+//            (f the out-of-balance force; a = 0.8 by default, the value of Cundall's codes):
+//            independent of frequency, so every mode is damped alike and equilibrium comes
+//            after a few transits of the slowest wave whatever the mesh.
+// The state is one contiguous buffer [x (2n) | v (2n)] that a PETSc Vec wraps without a copy.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "physics/fdem/cst.hpp"
+#include "physics/fdem/joint.hpp"
+#include "physics/fdem/model.hpp"
+
+namespace breakout::fdem {
+
+enum class Damping { None, Viscous, Local };
+
+struct FdemParameters {
+  CstMaterial cst;      // G, lambda, viscous damping mu_d
+  JointMaterial joint;  // p_n, p_t, f_t
+  double rho = 2580;
+  Damping damping = Damping::Local;
+  double localDamping = 0.8;
+};
+
+class FdemSystem {
+ public:
+  // Builds the reference data and the lumped masses. Returns a message naming the first inverted
+  // element and its coordinates, or empty.
+  std::string init(const FdemMesh& mesh, const FdemParameters& p);
+
+  std::size_t nodes() const { return mass_.size(); }
+  std::size_t elements() const { return ref_.size(); }
+  std::size_t joints() const { return joints_.size(); }
+  double* state() { return state_.data(); }  // [x | v]
+  double* x() { return state_.data(); }
+  double* v() { return state_.data() + 2 * nodes(); }
+  const double* x() const { return state_.data(); }
+  const double* v() const { return state_.data() + 2 * nodes(); }
+  const std::vector<double>& x0() const { return x0_; }
+  std::vector<double>& externalForce() { return fext_; }  // at load factor 1
+  std::vector<double>& masses() { return mass_; }
+  void refreshMasses() {  // after a change of masses() (mass scaling)
+    for (std::size_t n = 0; n < mass_.size(); ++n) invMass_[n] = 1.0 / mass_[n];
+  }
+  const FdemParameters& parameters() const { return par_; }
+  const std::vector<CstReference>& references() const { return ref_; }
+  const std::vector<std::int32_t>& triangles() const { return conn_; }
+  // A constrained component keeps its prescribed velocity (0 for a fixed one).
+  void constrain(std::size_t node, int component, double velocity = 0.0) {
+    constrained_[2 * node + component] = 1;
+    prescribed_[2 * node + component] = velocity;
+    v()[2 * node + component] = velocity;
+  }
+  bool constrained(std::size_t dof) const { return constrained_[dof] != 0; }
+  void setViscousDamping(double muD) { par_.cst.damping = muD; }
+
+  // Internal forces (elements and joints) at state (x, v) into f. False if an element inverts
+  // (index in *bad).
+  bool internalForces(const double* x, const double* v, double* f, std::size_t* bad) const;
+  // Acceleration of every component at (x, v) under load factor lambda, damping included:
+  // the momentum right-hand side. False as internalForces.
+  bool acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad);
+  // One fused central-difference step on the state. False as internalForces, or if a value
+  // became NaN/Inf (*bad is then an element touching the first bad node, *nonFinite set).
+  bool step(double dt, double lambda, std::size_t* bad, bool* nonFinite);
+
+  double kineticEnergy() const;
+  double strainEnergy() const;  // elements (small-strain reading) + joints
+  // |f_int + lambda f_ext| and |lambda f_ext| over the free components (l2), at the current
+  // state, without damping: the out-of-balance force of the stop rule.
+  void balance(double lambda, double& residual, double& external);
+  double maxSpeed() const;
+  // dt_crit = 2/omega_max (power iteration on the linearised elements and joints about the
+  // reference state), reduced for viscous damping by (sqrt(1 + xi^2) - xi), xi = mu_d omega/(2G),
+  // and for local damping a by 1/sqrt(1 + a) (see the .cpp).
+  double criticalTimeStep(int iterations = 400, double* omegaMax = nullptr);
+  // The element holding node n (for messages).
+  std::size_t elementOfNode(std::size_t n) const;
+
+ private:
+  FdemParameters par_;
+  std::vector<double> x0_, state_, f_, fext_, mass_, invMass_, prescribed_;
+  std::vector<std::uint8_t> constrained_;
+  std::vector<std::int32_t> conn_;
+  std::vector<CstReference> ref_;
+  std::vector<Joint> joints_;
+};
+
+}  // namespace breakout::fdem
