@@ -379,7 +379,9 @@ struct FdemRunContext {
   double residualRatio = NAN, kineticRatio = NAN;
   double firstResidual = NAN, firstResidualWall = NAN;
   PetscInt steps = 0;
-  bool converged = false;
+  bool converged = false, stagnated = false;
+  double bestResidual = INFINITY;
+  PetscInt checksSinceBest = 0;
 };
 
 PetscErrorCode StepFailure(TS ts, FdemRunContext& c, std::size_t bad, bool nonFinite) {
@@ -457,6 +459,20 @@ PetscErrorCode PostStep(TS ts) {
   if (check && o.stop && c->residualRatio < o.stopResidual && c->kineticRatio < o.stopKineticRatio) {
     c->converged = true;
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  }
+  // Stagnation: at rest (kinetic ratio met) but the out-of-balance force has not dropped by 10 %
+  // over the last 200 checks -- the relaxation's floor is above the tolerance. Stop and say so
+  // rather than run to the step limit.
+  if (check && o.stop && !c->converged) {
+    if (c->residualRatio < 0.9 * c->bestResidual) c->bestResidual = c->residualRatio, c->checksSinceBest = 0;
+    else if (++c->checksSinceBest >= 200 && c->kineticRatio < o.stopKineticRatio) {
+      c->stagnated = true;
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "fdem: warning: the out-of-balance force stagnates at %.2e, above -fdem_stop_residual %g: "
+                            "stopping at step %" PetscInt_FMT "\n",
+                            c->residualRatio, o.stopResidual, step));
+      PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    }
   }
   if (monitor) {
     // ETA: from the decay of the out-of-balance force towards its tolerance (stop rule), or
@@ -553,12 +569,16 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                fo.dt, dtCrit, fo.safety * dtCrit, fo.safety);
     dt = fo.dt;
   }
+  char scaling[128] = "";
+  if (fo.massScaling > 0)
+    std::snprintf(scaling, sizeof scaling, ", mass scaling to dt %g s adds %.3g %% of the mass", fo.massScaling,
+                  100 * addedMass);
   PetscCall(PetscPrintf(comm,
                         "fdem: %zu triangles (%zu in the fracture zone), %zu nodes, %zu joints; dt_crit %.4e s "
                         "(omega_max %.4e rad/s), dt %.4e s%s; damping %s%s; TS %s\n",
                         sys.elements(), static_cast<size_t>(std::count(fm.fractureZone.begin(), fm.fractureZone.end(), 1)),
                         sys.nodes(), sys.joints(), dtCrit, omega, dt, fo.dt > dtCrit ? " (ABOVE dt_crit: override)" : "",
-                        fo.damping.c_str(), fo.massScaling > 0 ? (", mass scaling +" + std::to_string(100 * addedMass) + " % mass").c_str() : "",
+                        fo.damping.c_str(), scaling,
                         fo.tsType.c_str()));
 
   // TS on the state vector [x | v] (wraps the system's array, no copy).
@@ -613,7 +633,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   PetscCall(PetscPrintf(comm,
                         "fdem: %s after %" PetscInt_FMT " steps, t = %.4e s, in %.3g s (%.3g triangle-steps/s); "
                         "out-of-balance %.2e, E_k/E_s %.2e\n",
-                        ctx.converged ? "equilibrium" : "stopped", steps, (double)tEnd, runTime, rate,
+                        ctx.converged ? "equilibrium" : ctx.stagnated ? "stagnated" : "stopped", steps, (double)tEnd, runTime, rate,
                         external > 0 ? residual / external : residual, W > 0 ? K / W : 0.0));
   PetscCall(TSDestroy(&ts));
   PetscCall(VecDestroy(&U));
@@ -671,6 +691,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("steps", static_cast<long>(steps))
       .set("time_s", static_cast<double>(tEnd))
       .set("equilibrium", ctx.converged)
+      .set("stagnated", ctx.stagnated)
       .set("ts_reason", TSConvergedReasons[reason])
       .set("out_of_balance", external > 0 ? residual / external : residual)
       .set("kinetic_strain_ratio", W > 0 ? K / W : 0.0)

@@ -40,7 +40,7 @@ struct FdemOptions {
   std::string tsType = "cd";      // cd (breakout's TS type) | basicsymplectic (PETSc, type 1)
   PetscInt maxSteps = 50000000;
   double maxTime = 0;             // 0: no limit
-  double stopKineticRatio = 1e-10, stopResidual = 1e-7;  // the equilibrium stop rule
+  double stopKineticRatio = 1e-10, stopResidual = 1e-6;  // the equilibrium stop rule
   bool stop = true;
   PetscInt checkEvery = 50;       // steps between stop-rule checks
   double monitorSeconds = 2.0;    // wall time between monitor lines
