@@ -18,7 +18,7 @@ static PetscErrorCode ErrorHandler(MPI_Comm comm, int line, const char* fun, con
                                    PetscErrorType p, const char* mess, void* ctx) {
   const bool inputError = n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ ||
                           n == PETSC_ERR_FILE_UNEXPECTED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_NOT_CONVERGED ||
-                          n == PETSC_ERR_ARG_UNKNOWN_TYPE || n == PETSC_ERR_USER || n == PETSC_ERR_ARG_WRONG;
+                          n == PETSC_ERR_ARG_UNKNOWN_TYPE || n == PETSC_ERR_USER || n == PETSC_ERR_ARG_WRONG || n == PETSC_ERR_SUP;
   if (!inputError) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
   if (p == PETSC_ERROR_INITIAL) {
     int rank = 0;

@@ -392,12 +392,14 @@ PetscErrorCode StepFailure(TS ts, FdemRunContext& c, std::size_t bad, bool nonFi
   PetscCall(TSGetTime(ts, &t));
   const auto& x0 = c.sys->x0();
   const auto& conn = c.sys->triangles();
+  for (int k = 0; k < 3; ++k)  // NaN positions also fail the det F > 0 test: name them as such
+    for (int i = 0; i < 2; ++i) nonFinite |= !std::isfinite(c.sys->x()[2 * conn[3 * bad + k] + i]);
   const double cx = (x0[2 * conn[3 * bad]] + x0[2 * conn[3 * bad + 1]] + x0[2 * conn[3 * bad + 2]]) / 3;
   const double cy = (x0[2 * conn[3 * bad] + 1] + x0[2 * conn[3 * bad + 1] + 1] + x0[2 * conn[3 * bad + 2] + 1]) / 3;
   SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
           "FDEM step %" PetscInt_FMT " (t = %g s): element %zu at (%g, %g) %s. The step %g s may be above the stable "
           "limit (check -fdem_dt, -fdem_dt_override, the penalties and the loads)",
-          step, (double)t, bad, cx, cy, nonFinite ? "has a NaN or Inf velocity" : "inverted (det F <= 0)", c.dt);
+          step, (double)t, bad, cx, cy, nonFinite ? "has NaN or Inf values" : "inverted (det F <= 0)", c.dt);
 }
 
 PetscErrorCode CdStep(TS ts, void* ctx) {

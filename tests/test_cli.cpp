@@ -214,6 +214,48 @@ TEST(CliBadInput, InconsistentGeometry) {
   ExpectFailure("bad-scene", "-mesh_geometry hexagon", "hexagon for -mesh_geometry");
 }
 
+// Mechanics (-mech fdem on the quarter annulus): each bad value is refused with its option.
+const std::string kFdem = "-mech fdem -mesh_geometry quarter_disc -load_rollers bottom:y,left:x -load_convention effective "
+                          "-fdem_fracture_radius 0 ";
+
+TEST(CliBadInput, MechanicsMaterial) {
+  ExpectFailure("bad-E", kFdem + "-mech_E -1", "-mech_E must be > 0, got -1");
+  ExpectFailure("bad-E0", kFdem + "-mech_E 0", "-mech_E must be > 0, got 0");
+  ExpectFailure("bad-nu", kFdem + "-mech_nu 0.5", "-mech_nu must lie in \\(-1, 0.5\\), got 0.5");
+  ExpectFailure("bad-nu-low", kFdem + "-mech_nu -1", "-mech_nu must lie in \\(-1, 0.5\\), got -1");
+  ExpectFailure("bad-rho", kFdem + "-mech_rho 0", "-mech_rho must be > 0, got 0");
+  ExpectFailure("bad-fe-nu", "-mech fe -mesh_geometry quarter_disc -load_rollers bottom:y,left:x -mech_nu 0.7",
+                "-mech_nu must lie in \\(-1, 0.5\\), got 0.7");
+}
+
+TEST(CliBadInput, JointPenalties) {
+  ExpectFailure("bad-pn", kFdem + "-fdem_pn -1", "-fdem_pn must be > 0, got -1");
+  ExpectFailure("bad-pt", kFdem + "-fdem_pt 0", "-fdem_pt must be > 0, got 0");
+}
+
+TEST(CliBadInput, DegenerateElementAtTheStart) {
+  ExpectFailure("degenerate", "-mech fdem -darcy_P_o 0 -mesh_file " + Source("tests/data/degenerate.msh"),
+                "element 2 is inverted or degenerate at the start: nodes \\(0, 0\\), \\(0.5, 0\\), \\(1, 0\\)");
+}
+
+TEST(CliBadInput, TimeStepAboveTheCriticalStep) {
+  ExpectFailure("dt-above", kFdem + "-fdem_dt 1e-3",
+                "-fdem_dt 0.001 s is above the critical time step [0-9.e-]+ s .*use at most [0-9.e-]+ s.*-fdem_dt_override");
+}
+
+// Forced past the limit, the run becomes unstable: stopped with the step and the element.
+TEST(CliBadInput, UnstableRunNamesStepAndElement) {
+  ExpectFailure("unstable", kFdem + "-fdem_dt 1e-3 -fdem_dt_override",
+                "FDEM step [0-9]+ \\(t = [0-9.e-]+ s\\): element [0-9]+ at \\([-0-9.e]+, [-0-9.e]+\\) "
+                "(inverted|has NaN or Inf values)");
+}
+
+TEST(CliBadInput, LoadOnAMissingLabel) {
+  ExpectFailure("missing-roller", kFdem + "-load_rollers foo:x", "no physical group 'foo'.*-mesh_label_foo");
+  ExpectFailure("bad-roller", kFdem + "-load_rollers bottom:z", "-load_rollers: 'bottom:z' is not label:x or label:y");
+  ExpectFailure("bad-velocity", kFdem + "-load_velocity top:y:abc", "-load_velocity: 'top:y:abc'");
+}
+
 TEST(Cli, EveryOptionIsDocumented) {
   const RunResult r = Breakout("-help");
   ASSERT_EQ(r.exitCode, 0);

@@ -3,6 +3,7 @@
 // quarter annulus of report 3.5 (rollers on the symmetry lines) and on Kirsch's plate, run to
 // equilibrium by dynamic relaxation with the stop rule. The shared-node FDEM is the P1 (CST)
 // discretisation, so the expected L2 orders are those of P1: displacement 2, stress 1.
+#include <limits>
 #include <map>
 #include <set>
 
@@ -354,4 +355,29 @@ TEST(FdemTs, BasicSymplecticAndOwnTypeGiveTheSameSteps) {
     d = std::max(d, std::fabs(a.vertexDisplacement[i] - b.vertexDisplacement[i])), n = std::max(n, std::fabs(a.vertexDisplacement[i]));
   EXPECT_LT(d, 1e-10 * n);
   EXPECT_GT(n, 0);
+}
+
+// A NaN that appears in the state is caught by the step that meets it, with an element touching
+// the node, not left to spread.
+TEST(FdemSystem, NonFiniteStateIsDetectedWithItsElement) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, QuarterAnnulus(0.4, 0), "fdem-nan");
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 0, {"well", "outer"}, fm));
+  fdem::FdemParameters par;
+  par.cst.G = 1.8e9, par.cst.lambda = 2.1e9;
+  par.damping = fdem::Damping::None;
+  fdem::FdemSystem sys;
+  ASSERT_EQ(sys.init(fm, par), "");
+  const double dt = 0.5 * sys.criticalTimeStep();
+  std::size_t bad = 0;
+  bool nonFinite = false;
+  ASSERT_TRUE(sys.step(dt, 1.0, &bad, &nonFinite));
+  const std::size_t node = fm.triangles[3 * 7 + 1];
+  sys.v()[2 * node] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(sys.step(dt, 1.0, &bad, &nonFinite));
+  EXPECT_TRUE(nonFinite);
+  bool touches = false;
+  for (int k = 0; k < 3; ++k) touches |= static_cast<std::size_t>(fm.triangles[3 * bad + k]) == node;
+  EXPECT_TRUE(touches) << "element " << bad;
 }

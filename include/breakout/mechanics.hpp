@@ -26,6 +26,7 @@ struct MechanicsOptions {
   std::vector<double> scheduleTime = {0.0}, scheduleFactor = {1.0};
   double loadFactor(double t) const;
   double scheduleEnd() const { return scheduleTime.back(); }
+  MechanicsOptions() { problem.convention = analytic::TractionConvention::Total; }  // DESIGN.md's default
 };
 
 struct FdemOptions {
