@@ -121,6 +121,41 @@ PetscErrorCode EventTime(PetscLogStage stage, const char* event, double& seconds
   PetscFunctionReturn(0);
 }
 
+// Hoop stress at the hole wall where the ray at `angle` meets it, from the stretch of the wall
+// edge there (the boundary strain converges with the displacement, at order 2, where the
+// element-constant stress is an O(h) sample inside the wall element). Plane strain with the known
+// radial stress s_rr = -P_i on the wall:  s_tt = 4G(lambda+G)/(lambda+2G) e_tt - lambda P_i/(lambda+2G).
+// Returns NaN on ranks without the wall edge; the caller reduces with MPI_MAX over non-NaN.
+double WallHoopStress(const Mesh& mesh, const std::vector<double>& u, const analytic::Elastic& m, double wellEffective,
+                      double angle) {
+  DMLabel label;
+  PetscInt eStart, eEnd, vStart, vEnd;
+  if (DMGetLabel(mesh.dm, "well", &label) || !label) return NAN;
+  DMPlexGetHeightStratum(mesh.dm, 1, &eStart, &eEnd);
+  DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd);
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  double best = -2, result = NAN;
+  for (PetscInt e = eStart; e < eEnd; ++e) {
+    PetscInt value, ns;
+    DMLabelGetValue(label, e, &value);
+    DMPlexGetSupportSize(mesh.dm, e, &ns);
+    if (value < 0 || ns != 1) continue;
+    const PetscInt* cone;
+    DMPlexGetCone(mesh.dm, e, &cone);
+    const PetscInt a = cone[0] - vStart, b = cone[1] - vStart;
+    const double* X = mesh.vertexXY.data();
+    const double mx = 0.5 * (X[2 * a] + X[2 * b]), my = 0.5 * (X[2 * a + 1] + X[2 * b + 1]);
+    const double c = (mx * dx + my * dy) / std::hypot(mx, my);  // cosine to the ray
+    if (c <= best) continue;
+    best = c;
+    const double L0 = std::hypot(X[2 * b] - X[2 * a], X[2 * b + 1] - X[2 * a + 1]);
+    const double L = std::hypot(X[2 * b] + u[2 * b] - X[2 * a] - u[2 * a], X[2 * b + 1] + u[2 * b + 1] - X[2 * a + 1] - u[2 * a + 1]);
+    const double ett = (L - L0) / L0, G = m.G(), lam = m.lambda();
+    result = 4 * G * (lam + G) / (lam + 2 * G) * ett - lam * wellEffective / (lam + 2 * G);
+  }
+  return best > 0.99 ? result : NAN;
+}
+
 }  // namespace
 
 PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
@@ -258,6 +293,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
 
   // Mechanics: static FE or explicit FDEM, with the Thiem or the Darcy pore pressure.
   MechanicsResult mechResult;
+  double wallHoop = NAN, wallHoopExact = NAN;
   if (mech) {
     t0 = WallTime();
     PetscCall(PetscLogStagePush(stageMech));
@@ -276,6 +312,32 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
       PetscCall(PetscPrintf(comm, "mechanics: against the %s solution, relative L2 error of u %.4e, of the hoop "
                             "effective stress %.4e\n",
                             mechResult.reference.c_str(), mechResult.uError, mechResult.hoopError));
+    // Hoop stress at the wall on the profile ray, against the reference there.
+    const bool total = problem.convention == analytic::TractionConvention::Total;
+    const double wellEff = problem.wellPressure - (total ? problem.alpha * problem.flow.P_w : 0.0);
+    const double angle = out.profileAngleDeg * M_PI / 180.0;
+    double local = WallHoopStress(mesh, mechResult.vertexDisplacement, problem.material, wellEff, angle), wall;
+    if (std::isnan(local)) local = -PETSC_MAX_REAL;
+    PetscCallMPI(MPI_Allreduce(&local, &wall, 1, MPI_DOUBLE, MPI_MAX, comm));
+    if (wall > -PETSC_MAX_REAL) {
+      double want = NAN;
+      if (mechResult.reference == "kirsch") {
+        analytic::Kirsch kk;
+        kk.m = problem.material, kk.a = problem.flow.R_w, kk.S_x = problem.S_x, kk.S_y = problem.S_y, kk.P_i = wellEff;
+        want = kk.stress(kk.a, angle).tt;
+      } else if (mechResult.reference == "poro_cylinder") {
+        analytic::PoroCylinder pc;
+        pc.m = problem.material, pc.flow = problem.flow, pc.alpha = problem.alpha, pc.P_mw = problem.wellPressure;
+        pc.S_c = problem.confinement, pc.convention = problem.convention;
+        want = pc.effectiveStress(pc.flow.R_w).tt;
+      }
+      wallHoop = wall, wallHoopExact = want;
+      PetscCall(PetscPrintf(comm, "mechanics: effective hoop stress at the wall (angle %g deg) %.5g Pa%s", out.profileAngleDeg,
+                            wall, std::isnan(want) ? "\n" : ""));
+      if (!std::isnan(want))
+        PetscCall(PetscPrintf(comm, ", %s %.5g Pa: relative error %.3e\n", mechResult.reference.c_str(), want,
+                              std::fabs(wall - want) / std::fabs(want)));
+    }
     PetscCall(PetscLogStagePop());
     clock.add("mechanics", WallTime() - t0);
   }
@@ -460,11 +522,14 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
           .set("alpha", pr.alpha)
           .set("confinement_Pa", pr.confinement)
           .set("well_pressure_Pa", pr.wellPressure);
+      m.set("wall_hoop_effective_stress_Pa", wallHoop).set("profile_angle_deg", out.profileAngleDeg);
       if (!mechResult.reference.empty()) {
         Json e;
         e.set("reference", mechResult.reference)
             .set("u_l2_relative_error", mechResult.uError)
-            .set("hoop_effective_stress_l2_relative_error", mechResult.hoopError);
+            .set("hoop_effective_stress_l2_relative_error", mechResult.hoopError)
+            .set("wall_hoop_effective_stress_exact_Pa", wallHoopExact)
+            .set("wall_hoop_stress_relative_error", std::fabs(wallHoop - wallHoopExact) / std::fabs(wallHoopExact));
         m.set("errors", e);
       }
       summary.set("mechanics", m);
