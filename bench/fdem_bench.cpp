@@ -10,7 +10,11 @@
 #include <map>
 #include <vector>
 
+#include <petscsys.h>
+
+#include "breakout/mechanics.hpp"
 #include "physics/analytic/elasticity.hpp"
+#include "physics/fdem/system.hpp"
 #include "physics/fdem/cst.hpp"
 #include "physics/fdem/joint.hpp"
 
@@ -84,9 +88,73 @@ double Triad(size_t n) {
   return 3.0 * 8.0 * n / best;  // bytes per second (write-allocate not counted)
 }
 
+// The CST force loop with Eigen's fixed-size 2x2 types (CstStress), as cst.hpp had it first: kept
+// to show what the hand-written loop in cst.hpp gains.
+void EigenCstForces(size_t ne, const std::int32_t* conn, const CstReference* ref, const CstMaterial& m, const double* x,
+                    const double* v, double* f) {
+  for (size_t e = 0; e < ne; ++e) {
+    const std::int32_t a = conn[3 * e], b = conn[3 * e + 1], c = conn[3 * e + 2];
+    const Mat2 T = CstStress(m, ref[e], x + 2 * a, x + 2 * b, x + 2 * c, v + 2 * a, v + 2 * b, v + 2 * c, nullptr);
+    const Vec2 mab(x[2 * b + 1] - x[2 * a + 1], -(x[2 * b] - x[2 * a]));
+    const Vec2 mbc(x[2 * c + 1] - x[2 * b + 1], -(x[2 * c] - x[2 * b]));
+    const Vec2 mca(x[2 * a + 1] - x[2 * c + 1], -(x[2 * a] - x[2 * c]));
+    const Vec2 fa = -0.5 * T * (mca + mab), fb = -0.5 * T * (mab + mbc), fc = -0.5 * T * (mbc + mca);
+    f[2 * a] += fa[0], f[2 * a + 1] += fa[1];
+    f[2 * b] += fb[0], f[2 * b + 1] += fb[1];
+    f[2 * c] += fc[0], f[2 * c + 1] += fc[1];
+  }
+}
+
+// Time integration of the production FdemSystem: the fused loop alone, and the same loop driven
+// by PETSc TS (breakout's own type and TSBASICSYMPLECTIC type 1).
+void TimeIntegration(const Model& m, const CstMaterial& mat, const JointMaterial& jm, long steps, fdem::Damping damping) {
+  fdem::FdemMesh fm;
+  fm.x0 = m.x;
+  fm.triangles = m.conn;
+  fm.joints = m.joints;
+  fdem::FdemParameters par;
+  par.cst = mat;
+  par.joint = jm;
+  par.damping = damping;
+  auto fresh = [&](fdem::FdemSystem& sys) {
+    sys.init(fm, par);
+    for (size_t i = 0; i < 2 * sys.nodes(); ++i) sys.v()[i] = 1e-4 * std::sin(0.1 * i);
+  };
+  fdem::FdemSystem sys;
+  fresh(sys);
+  const double dt = 0.5 * sys.criticalTimeStep(100);
+  double best[3] = {1e30, 1e30, 1e30};
+  for (int rep = 0; rep < 3; ++rep) {
+    fresh(sys);
+    double t0 = Now();
+    size_t bad;
+    bool nonFinite;
+    for (long s = 0; s < steps; ++s) sys.step(dt, 1.0, &bad, &nonFinite);
+    best[0] = std::min(best[0], Now() - t0);
+    for (int k = 0; k < 2; ++k) {
+      fresh(sys);
+      MechanicsOptions mech;
+      FdemOptions fo;
+      fo.stop = false;
+      fo.monitorSeconds = 0;
+      fo.maxSteps = steps;
+      fo.tsType = k == 0 ? "cd" : "basicsymplectic";
+      FdemTsRun run;
+      t0 = Now();
+      IntegrateFdem(sys, mech, fo, dt, run);
+      best[1 + k] = std::min(best[1 + k], Now() - t0);
+    }
+  }
+  const double ts = static_cast<double>(m.ref.size()) * steps;
+  std::printf("%s,%zu,%zu,%ld,%.4g,%.4g,%.4g,%.3f,%.3f\n", damping == fdem::Damping::Local ? "local" : "none",
+              m.ref.size(), m.joints.size(), steps, ts / best[0], ts / best[1],
+              ts / best[2], best[1] / best[0] - 1, best[2] / best[0] - 1);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
   const long maxTriangles = argc > 1 ? std::atol(argv[1]) : 1000000;
   const analytic::Elastic e;
   const CstMaterial mat{e.G(), e.lambda(), 0.0};
@@ -124,5 +192,36 @@ int main(int argc, char** argv) {
     std::printf("%zu,%zu,%zu,%ld,%.4g,%.4g,%.0f,%.3f,%.0f\n", ne, nj, nn, steps, triSteps / tCst, triSteps / tAll,
                 bytes / ne, (bytes * steps / tAll) / bw, memory / ne);
   }
+
+  // Eigen (cst.hpp) against the same CST loop written by hand, 1e5 triangles, best of 5.
+  {
+    Model m = Build(static_cast<int>(std::lround(std::sqrt(std::min(maxTriangles, 100000L) / 2.0))), 0.01);
+    const size_t ne = m.ref.size();
+    const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
+    double tE = 1e30, tH = 1e30;
+    for (int r = 0; r < 5; ++r) {
+      double t0 = Now();
+      for (long s = 0; s < steps; ++s) CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr);
+      tH = std::min(tH, Now() - t0);
+      t0 = Now();
+      for (long s = 0; s < steps; ++s) EigenCstForces(ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data());
+      tE = std::min(tE, Now() - t0);
+    }
+    std::printf("\nCST forces, %zu triangles: cst.hpp (hand-written) %.4g triangles/s, Eigen 2x2 version %.4g triangles/s "
+                "(Eigen/hand time %.3f)\n",
+                ne, ne * steps / tH, ne * steps / tE, tE / tH);
+  }
+
+  // TS overhead: the production FdemSystem (all joints intact, local damping), best of 3.
+  std::printf("\ntime integration (FdemSystem, all joints intact)\n"
+              "damping,triangles,joints,steps,bare_loop_tri_steps_per_s,ts_breakoutcd_tri_steps_per_s,"
+              "ts_basicsymplectic_tri_steps_per_s,overhead_breakoutcd,overhead_basicsymplectic\n");
+  for (long target : {10000L, 100000L}) {
+    if (target > maxTriangles) break;
+    Model m = Build(static_cast<int>(std::lround(std::sqrt(target / 2.0))), 0.01);
+    for (auto d : {fdem::Damping::None, fdem::Damping::Local})
+      TimeIntegration(m, mat, jm, std::max(20L, 10000000L / static_cast<long>(m.ref.size())), d);
+  }
+  PetscCall(PetscFinalize());
   return 0;
 }

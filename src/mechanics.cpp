@@ -536,6 +536,63 @@ void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOpti
 
 }  // namespace
 
+PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, const FdemOptions& fo, double dt,
+                             FdemTsRun& run) {
+  PetscFunctionBeginUser;
+  // TS on the state vector [x | v] (wraps the system's array, no copy).
+  const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
+  Vec U;
+  TS ts;
+  IS isq, isp;
+  PetscCall(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, 2 * n, sys.state(), &U));
+  PetscCall(TSCreate(PETSC_COMM_SELF, &ts));
+  PetscCall(TSSetOptionsPrefix(ts, "fdem_"));
+  FdemRunContext ctx{&sys, &o, &fo};
+  ctx.dt = dt;
+  if (fo.tsType == "cd") {
+    PetscCall(RegisterCentralDifference());
+    PetscCall(TSSetType(ts, "breakoutcd"));
+    auto* cd = static_cast<TsCentralDifference*>(ts->data);
+    cd->step = CdStep;
+    cd->ctx = &ctx;
+    isq = isp = nullptr;
+  } else {
+    PetscCall(TSSetType(ts, TSBASICSYMPLECTIC));
+    PetscCall(TSBasicSymplecticSetType(ts, TSBASICSYMPLECTICSIEULER));
+    PetscCall(ISCreateStride(PETSC_COMM_SELF, n, 0, 1, &isq));
+    PetscCall(ISCreateStride(PETSC_COMM_SELF, n, n, 1, &isp));
+    PetscCall(TSRHSSplitSetIS(ts, "position", isq));
+    PetscCall(TSRHSSplitSetIS(ts, "momentum", isp));
+    PetscCall(TSRHSSplitSetRHSFunction(ts, "position", nullptr, PositionRhs, &ctx));
+    PetscCall(TSRHSSplitSetRHSFunction(ts, "momentum", nullptr, MomentumRhs, &ctx));
+  }
+  PetscCall(TSSetApplicationContext(ts, &ctx));
+  PetscCall(TSSetSolution(ts, U));
+  PetscCall(TSSetTimeStep(ts, dt));
+  PetscCall(TSSetMaxSteps(ts, fo.maxSteps));
+  PetscCall(TSSetMaxTime(ts, fo.maxTime > 0 ? fo.maxTime : PETSC_MAX_REAL));
+  PetscCall(TSSetExactFinalTime(ts, TS_EXACTFINALTIME_STEPOVER));
+  PetscCall(TSSetPostStep(ts, PostStep));
+  PetscCall(TSSetFromOptions(ts));
+  ctx.wallStart = ctx.lastMonitor = WallTime();
+  PetscCall(TSSolve(ts, U));
+  const double runTime = WallTime() - ctx.wallStart;
+  TSConvergedReason reason;
+  PetscCall(TSGetStepNumber(ts, &run.steps));
+  PetscCall(TSGetSolveTime(ts, &run.time));
+  PetscCall(TSGetConvergedReason(ts, &reason));
+  run.wall = runTime;
+  run.converged = ctx.converged;
+  run.stagnated = ctx.stagnated;
+  run.reason = TSConvergedReasons[reason];
+  PetscCall(TSDestroy(&ts));
+  PetscCall(VecDestroy(&U));
+  PetscCall(ISDestroy(&isq));
+  PetscCall(ISDestroy(&isp));
+
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo, MechanicsResult& r) {
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscFunctionBeginUser;
@@ -575,6 +632,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   if (fo.massScaling > 0)
     std::snprintf(scaling, sizeof scaling, ", mass scaling to dt %g s adds %.3g %% of the mass", fo.massScaling,
                   100 * addedMass);
+  const double setupTime = WallTime() - tSetup;
   PetscCall(PetscPrintf(comm,
                         "fdem: %zu triangles (%zu in the fracture zone), %zu nodes, %zu joints; dt_crit %.4e s "
                         "(omega_max %.4e rad/s), dt %.4e s%s; damping %s%s; TS %s\n",
@@ -583,51 +641,10 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                         fo.damping.c_str(), scaling,
                         fo.tsType.c_str()));
 
-  // TS on the state vector [x | v] (wraps the system's array, no copy).
-  const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
-  Vec U;
-  TS ts;
-  IS isq, isp;
-  PetscCall(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, 2 * n, sys.state(), &U));
-  PetscCall(TSCreate(PETSC_COMM_SELF, &ts));
-  PetscCall(TSSetOptionsPrefix(ts, "fdem_"));
-  FdemRunContext ctx{&sys, &o, &fo};
-  ctx.dt = dt;
-  if (fo.tsType == "cd") {
-    PetscCall(RegisterCentralDifference());
-    PetscCall(TSSetType(ts, "breakoutcd"));
-    auto* cd = static_cast<TsCentralDifference*>(ts->data);
-    cd->step = CdStep;
-    cd->ctx = &ctx;
-    isq = isp = nullptr;
-  } else {
-    PetscCall(TSSetType(ts, TSBASICSYMPLECTIC));
-    PetscCall(TSBasicSymplecticSetType(ts, TSBASICSYMPLECTICSIEULER));
-    PetscCall(ISCreateStride(PETSC_COMM_SELF, n, 0, 1, &isq));
-    PetscCall(ISCreateStride(PETSC_COMM_SELF, n, n, 1, &isp));
-    PetscCall(TSRHSSplitSetIS(ts, "position", isq));
-    PetscCall(TSRHSSplitSetIS(ts, "momentum", isp));
-    PetscCall(TSRHSSplitSetRHSFunction(ts, "position", nullptr, PositionRhs, &ctx));
-    PetscCall(TSRHSSplitSetRHSFunction(ts, "momentum", nullptr, MomentumRhs, &ctx));
-  }
-  PetscCall(TSSetApplicationContext(ts, &ctx));
-  PetscCall(TSSetSolution(ts, U));
-  PetscCall(TSSetTimeStep(ts, dt));
-  PetscCall(TSSetMaxSteps(ts, fo.maxSteps));
-  PetscCall(TSSetMaxTime(ts, fo.maxTime > 0 ? fo.maxTime : PETSC_MAX_REAL));
-  PetscCall(TSSetExactFinalTime(ts, TS_EXACTFINALTIME_STEPOVER));
-  PetscCall(TSSetPostStep(ts, PostStep));
-  PetscCall(TSSetFromOptions(ts));
-  const double setupTime = WallTime() - tSetup;
-  ctx.wallStart = ctx.lastMonitor = WallTime();
-  PetscCall(TSSolve(ts, U));
-  const double runTime = WallTime() - ctx.wallStart;
-  PetscInt steps;
-  PetscReal tEnd;
-  TSConvergedReason reason;
-  PetscCall(TSGetStepNumber(ts, &steps));
-  PetscCall(TSGetSolveTime(ts, &tEnd));
-  PetscCall(TSGetConvergedReason(ts, &reason));
+  FdemTsRun run;
+  PetscCall(IntegrateFdem(sys, o, fo, dt, run));
+  const PetscInt steps = run.steps;
+  const double tEnd = run.time, runTime = run.wall;
   double residual, external;
   sys.balance(o.loadFactor(tEnd), residual, external);
   const double K = sys.kineticEnergy(), W = sys.strainEnergy();
@@ -635,12 +652,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   PetscCall(PetscPrintf(comm,
                         "fdem: %s after %" PetscInt_FMT " steps, t = %.4e s, in %.3g s (%.3g triangle-steps/s); "
                         "out-of-balance %.2e, E_k/E_s %.2e\n",
-                        ctx.converged ? "equilibrium" : ctx.stagnated ? "stagnated" : "stopped", steps, (double)tEnd, runTime, rate,
-                        external > 0 ? residual / external : residual, W > 0 ? K / W : 0.0));
-  PetscCall(TSDestroy(&ts));
-  PetscCall(VecDestroy(&U));
-  PetscCall(ISDestroy(&isq));
-  PetscCall(ISDestroy(&isp));
+                        run.converged ? "equilibrium" : run.stagnated ? "stagnated" : "stopped", steps, tEnd, runTime,
+                        rate, external > 0 ? residual / external : residual, W > 0 ? K / W : 0.0));
 
   // Results on the DMPlex: vertex displacement (mean over a vertex's nodes), cell stresses.
   const size_t nv = mesh.vertexXY.size() / 2;
@@ -692,9 +705,9 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("ts", fo.tsType)
       .set("steps", static_cast<long>(steps))
       .set("time_s", static_cast<double>(tEnd))
-      .set("equilibrium", ctx.converged)
-      .set("stagnated", ctx.stagnated)
-      .set("ts_reason", TSConvergedReasons[reason])
+      .set("equilibrium", run.converged)
+      .set("stagnated", run.stagnated)
+      .set("ts_reason", run.reason)
       .set("out_of_balance", external > 0 ? residual / external : residual)
       .set("kinetic_strain_ratio", W > 0 ? K / W : 0.0)
       .set("setup_s", setupTime)

@@ -65,6 +65,20 @@ struct MechanicsResult {
 // (disc/quarter disc, Thiem or dry) or Kirsch (square or KirschExact outer load).
 std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& opts);
 
+namespace fdem {
+class FdemSystem;
+}
+// Steps an assembled FDEM system with PETSc TS (-fdem_ts: breakout's "breakoutcd" type or
+// TSBASICSYMPLECTIC) until the stop rule, the step limit or the end time.
+struct FdemTsRun {
+  PetscInt steps = 0;
+  double time = 0, wall = 0;
+  bool converged = false, stagnated = false;
+  std::string reason;
+};
+PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& mech, const FdemOptions& fdem, double dt,
+                             FdemTsRun& run);
+
 PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& opts, MechanicsResult& result);
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& opts, const FdemOptions& fdem,
                        MechanicsResult& result);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace breakout::fdem {
@@ -18,6 +19,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   fext_.assign(2 * nn, 0.0);
   prescribed_.assign(2 * nn, 0.0);
   constrained_.assign(2 * nn, 0);
+  constrainedList_.clear();
   mass_.assign(nn, 0.0);
   ref_.resize(ne);
   for (std::size_t e = 0; e < ne; ++e) {
@@ -50,7 +52,7 @@ bool FdemSystem::acceleration(const double* x, const double* v, double lambda, d
   const double al = par_.localDamping;
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
     double F = f_[i] + lambda * fext_[i];
-    if (local) F -= al * std::fabs(F) * (v[i] > 0 ? 1.0 : v[i] < 0 ? -1.0 : 0.0);
+    if (local) F -= v[i] != 0.0 ? al * std::copysign(F, v[i]) : 0.0;
     a[i] = constrained_[i] ? 0.0 : F * invMass_[i / 2];
   }
   return true;
@@ -63,15 +65,24 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   if (!internalForces(X, V, f_.data(), bad)) return false;
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
-  double check = 0;  // NaN/Inf anywhere makes the sum non-finite
+  unsigned nonFiniteSeen = 0;  // an integer OR: vectorises, where a floating-point sum would not
+  const double a = local ? al : 0.0;  // branch-free: the loop vectorises
+  const double* fe = fext_.data();
+  const double* fi = f_.data();
+  const double* im = invMass_.data();
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
-    double F = f_[i] + lambda * fext_[i];
-    if (local) F -= al * std::fabs(F) * (V[i] > 0 ? 1.0 : V[i] < 0 ? -1.0 : 0.0);
-    V[i] = constrained_[i] ? prescribed_[i] : V[i] + dt * F * invMass_[i / 2];
+    double F = fi[i] + lambda * fe[i];
+    F -= V[i] != 0.0 ? a * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
+    V[i] += dt * F * im[i >> 1];
     X[i] += dt * V[i];
-    check += V[i];
+    nonFiniteSeen |= static_cast<unsigned>(!(std::fabs(V[i]) <= std::numeric_limits<double>::max()));
   }
-  if (!std::isfinite(check)) {
+  // Constrained components (a short list) take their prescribed velocity, out of the hot loop.
+  for (std::int32_t i : constrainedList_) {
+    X[i] += dt * (prescribed_[i] - V[i]);
+    V[i] = prescribed_[i];
+  }
+  if (nonFiniteSeen) {
     *nonFinite = true;
     for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i)
       if (!std::isfinite(V[i]) || !std::isfinite(X[i])) {

@@ -58,6 +58,7 @@ class FdemSystem {
   const std::vector<std::int32_t>& triangles() const { return conn_; }
   // A constrained component keeps its prescribed velocity (0 for a fixed one).
   void constrain(std::size_t node, int component, double velocity = 0.0) {
+    if (!constrained_[2 * node + component]) constrainedList_.push_back(static_cast<std::int32_t>(2 * node + component));
     constrained_[2 * node + component] = 1;
     prescribed_[2 * node + component] = velocity;
     v()[2 * node + component] = velocity;
@@ -92,6 +93,7 @@ class FdemSystem {
   FdemParameters par_;
   std::vector<double> x0_, state_, f_, fext_, mass_, invMass_, prescribed_;
   std::vector<std::uint8_t> constrained_;
+  std::vector<std::int32_t> constrainedList_;
   std::vector<std::int32_t> conn_;
   std::vector<CstReference> ref_;
   std::vector<Joint> joints_;
