@@ -59,7 +59,8 @@ target_link_libraries(darcy_baseline PRIVATE breakout_core)
 add_custom_target(bench
   COMMAND ${CMAKE_SOURCE_DIR}/bench/run_darcy_bench.sh ${CMAKE_BINARY_DIR}
   COMMAND ${CMAKE_BINARY_DIR}/fdem_bench
-  DEPENDS darcy_bench darcy_baseline fdem_bench WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/speed_error.py $<TARGET_FILE:breakout>
+  DEPENDS darcy_bench darcy_baseline fdem_bench breakout WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
 
 enable_testing()
 add_subdirectory(tests)

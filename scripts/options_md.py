@@ -8,9 +8,10 @@ import sys
 
 out = subprocess.run([sys.argv[1], "-help"], capture_output=True, text=True).stdout
 groups = {"mesh": "Geometry and mesh (`-mesh_`)", "darcy": "Darcy flow and permeability (`-darcy_`)",
-          "output": "Output (`-output_`)"}
+          "mech": "Mechanics and rock (`-mech`, `-mech_`)", "load": "Mechanical loads (`-load_`)",
+          "fdem": "Explicit FDEM (`-fdem_`)", "couple": "Coupling (`-couple_`)", "output": "Output (`-output_`)"}
 rows = {g: [] for g in groups}
-pat = re.compile(r"^\s+-((mesh|darcy|output)_\w+)(?::)?\s*<([^>]*)>:?\s*(.*?)\s*\(\)\s*$")
+pat = re.compile(r"^\s+-((mesh|darcy|output|mech|load|fdem|couple)(?:_\w+)?)(?::)?\s*<([^>]*)>:?\s*(.*?)\s*\(\)\s*$")
 for line in out.splitlines():
     m = pat.match(line)
     if not m:
@@ -23,7 +24,7 @@ for line in out.splitlines():
     if "(choose one of)" in text:
         text, choices = text.split("(choose one of)")
         choices = ", ".join("`%s`" % c for c in choices.split())
-    if name.endswith(("_x", "_y", "_r", "_k", "_bounds", "_values")) and default in ("0.", "0"):
+    if name.endswith(("_x", "_y", "_r", "_k", "_bounds", "_values", "_points", "_schedule")) and default in ("0.", "0"):
         default = "(none)"
     rows[group].append((name, default or "(none)", text.strip(), choices))
 
@@ -46,7 +47,9 @@ print("""## PETSc options that breakout passes through
   MUMPS LU (`-darcy_ksp_type preonly -darcy_pc_type lu -darcy_pc_factor_mat_solver_type mumps`). Choosing an
   iterative preconditioner without a Krylov method (e.g. only `-darcy_pc_type gamg`) selects CG.
   `-darcy_pc_type hypre` is BoomerAMG.
-- `-dm_view`, `-log_view` (stages `breakout: mesh`, `setup`, `solve`, `output`), `-options_left` (the cases set
+- The static FE mechanics (`-mech fe`) has the prefix `mech_`: `-mech_ksp_type`, `-mech_pc_type`, ... (default
+  MUMPS LU as for Darcy). The FDEM's TS has the prefix `fdem_` (`-fdem_ts_monitor`, `-fdem_ts_max_steps`).
+- `-dm_view`, `-log_view` (stages `breakout: mesh`, `setup`, `solve`, `mechanics`, `output`), `-options_left` (the cases set
   it: unused options are reported), `-help`.
 - `-dm_plex_gmsh_use_regions` is set by breakout (one DMPlex label per gmsh physical name).
 """)

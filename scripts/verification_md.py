@@ -103,3 +103,48 @@ if k:
     print("|---|---|---|---|")
     for r in k:
         print("| " + " | ".join(r) + " |")
+
+fdem = run("test_fdem")
+print("\n# Mechanics: explicit FDEM on the DMPlex (`tests/test_fdem.cpp`)\n")
+print("Bonded FDEM (shared nodes: the CST is the P1 element) run to equilibrium by dynamic relaxation (local "
+      "damping 0.8, stop rule: out-of-balance force < 1e-6 of the external force, kinetic/strain energy < 1e-10). "
+      "Same quarter annulus, refinements and cases as the FE table, at 1 % of the report's loads (10 kPa, strain "
+      "2e-6): the analytic solutions are small-strain and the FDEM triangle finite-strain, whose departure, of the "
+      "order of the strain, is measured separately below. The last column is the distance to the static P1 FE "
+      "solution on the same mesh (dry: what the relaxation leaves; wet: the equally shared seepage force against "
+      "FE's shape-function weighting, both O(h^2)).\n")
+rows = re.findall(r"^FDEM (.*): level (\d+), (\d+) cells, u L2 rel. error (\S+) \(order (\S+)\), hoop stress (\S+) "
+                  r"\(order (\S+)\); \|u_fdem - u_fe\|/\|u_fe\| at the vertices (\S+)", fdem, re.M)
+print("| case | level | cells | u L2 rel. error | order | hoop stress L2 rel. error | order | vs FE P1 |")
+print("|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print("| " + " | ".join(r) + " |")
+for title, pattern in (("Kirsch, exact tractions (FDEM)", r"^FDEM Kirsch, exact tractions: level (\d+), (\d+) cells, u L2 rel. error (\S+) \(order (\S+)\), hoop stress (\S+) \(order (\S+)\)"),
+                       ("Case c, total, Darcy P1 pressure (FDEM)", r"^FDEM poro case c, total, Darcy pressure: level (\d+)(), u L2 rel. error (\S+) \(order (\S+)\), hoop stress (\S+) \(order (\S+)\)")):
+    k = re.findall(pattern, fdem, re.M)
+    if k:
+        print("\n| %s level | cells | u L2 rel. error | order | hoop stress L2 rel. error | order |" % title)
+        print("|---|---|---|---|---|---|")
+        for r in k:
+            print("| " + " | ".join(x if x else "-" for x in r) + " |")
+print("\n```")
+for line in fdem.splitlines():
+    if line.startswith(("FDEM finite strain", "FDEM intact joints")):
+        print(line)
+print("```")
+
+# The report's own mesh (75 mm), case c at the report's loads (1 MPa): from the speed-error study.
+import csv
+import os
+bm = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "benchmarks-mechanics.csv")
+if os.path.exists(bm):
+    print("\n## At the report's mesh (75 mm): poroelastic cylinder case c, 1 MPa (`bench/speed_error.py`)\n")
+    print("u: relative L2 error of the displacement; hoop at the wall: relative error of the effective hoop stress "
+          "at the wall on the 45 degree ray (from the stretch of the wall edges). At 1 MPa the FDEM's finite strain "
+          "adds about 2e-4 to the u error.\n")
+    print("| method | cells | wall time [s] | u L2 rel. error | hoop stress at the wall, rel. error |")
+    print("|---|---|---|---|---|")
+    for r in csv.DictReader(open(bm)):
+        if abs(float(r["h_m"]) - 0.075) < 1e-9:
+            print("| %s | %s | %.3g | %.3e | %.3e |" % (r["method"], r["cells"], float(r["wall_s"]), float(r["u_error"]),
+                                                    float(r["wall_hoop_error"])))

@@ -5,6 +5,8 @@
 
 #include <petscdmplex.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -134,7 +136,11 @@ double WallHoopStress(const Mesh& mesh, const std::vector<double>& u, const anal
   DMPlexGetHeightStratum(mesh.dm, 1, &eStart, &eEnd);
   DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd);
   const double dx = std::cos(angle), dy = std::sin(angle);
-  double best = -2, result = NAN;
+  // The three wall edges nearest the ray, stretched together: the tangential displacement noise of
+  // single edges partly telescopes (one edge measured 0.3-1.1 % scatter at h = R_w/27), at an
+  // angular averaging of about 1.5 edges either side.
+  std::vector<std::array<double, 3>> edges;  // -cosine to the ray, L0, L
+  const double* X = mesh.vertexXY.data();
   for (PetscInt e = eStart; e < eEnd; ++e) {
     PetscInt value, ns;
     DMLabelGetValue(label, e, &value);
@@ -143,17 +149,19 @@ double WallHoopStress(const Mesh& mesh, const std::vector<double>& u, const anal
     const PetscInt* cone;
     DMPlexGetCone(mesh.dm, e, &cone);
     const PetscInt a = cone[0] - vStart, b = cone[1] - vStart;
-    const double* X = mesh.vertexXY.data();
     const double mx = 0.5 * (X[2 * a] + X[2 * b]), my = 0.5 * (X[2 * a + 1] + X[2 * b + 1]);
-    const double c = (mx * dx + my * dy) / std::hypot(mx, my);  // cosine to the ray
-    if (c <= best) continue;
-    best = c;
     const double L0 = std::hypot(X[2 * b] - X[2 * a], X[2 * b + 1] - X[2 * a + 1]);
     const double L = std::hypot(X[2 * b] + u[2 * b] - X[2 * a] - u[2 * a], X[2 * b + 1] + u[2 * b + 1] - X[2 * a + 1] - u[2 * a + 1]);
-    const double ett = (L - L0) / L0, G = m.G(), lam = m.lambda();
-    result = 4 * G * (lam + G) / (lam + 2 * G) * ett - lam * wellEffective / (lam + 2 * G);
+    edges.push_back({-(mx * dx + my * dy) / std::hypot(mx, my), L0, L});
   }
-  return best > 0.99 ? result : NAN;
+  std::sort(edges.begin(), edges.end());
+  if (edges.empty() || -edges[0][0] < 0.99) return NAN;
+  double L0 = 0, L = 0;
+  // On a symmetry line of a quarter the neighbours lie on one side only: take the nearest edge.
+  const bool onSymmetryLine = mesh.geometry.sector < 1 && std::fabs(std::sin(2 * angle)) < 1e-9;
+  for (size_t i = 0; i < std::min<size_t>(onSymmetryLine ? 1 : 3, edges.size()); ++i) L0 += edges[i][1], L += edges[i][2];
+  const double ett = (L - L0) / L0, G = m.G(), lam = m.lambda();
+  return 4 * G * (lam + G) / (lam + 2 * G) * ett - lam * wellEffective / (lam + 2 * G);
 }
 
 }  // namespace

@@ -68,7 +68,7 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscInt outer = static_cast<PetscInt>(p.outerLoad), degree = o.feDegree;
   PetscBool conventionSet = PETSC_FALSE;
   char rollers[PETSC_MAX_PATH_LEN] = "", velocity[PETSC_MAX_PATH_LEN] = "";
-  PetscReal fix[64], schedule[256], ramp = 0;
+  PetscReal fix[64] = {0}, schedule[256] = {0}, ramp = 0;
   PetscInt nFix = 64, nSchedule = 256;
   PetscBool fixSet = PETSC_FALSE, scheduleSet = PETSC_FALSE, rampSet = PETSC_FALSE;
   PetscFunctionBeginUser;

@@ -261,14 +261,14 @@ TEST(Cli, EveryOptionIsDocumented) {
   ASSERT_EQ(r.exitCode, 0);
   const std::string doc = ReadFile(Source("docs/options.md"));
   ASSERT_FALSE(doc.empty()) << "docs/options.md";
-  const std::regex option("\\n\\s+-((mesh|darcy|output)_\\w+)");
+  const std::regex option("\\n\\s+-((mesh|darcy|output|mech|load|fdem|couple)(_\\w+)?)[ :<]");
   int count = 0;
   for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), option); it != std::sregex_iterator(); ++it) {
     ++count;
     EXPECT_NE(doc.find("`-" + (*it)[1].str() + "`"), std::string::npos)
         << "-" << (*it)[1] << " is missing from docs/options.md (regenerate: scripts/options_md.py)";
   }
-  EXPECT_GT(count, 40);
+  EXPECT_GT(count, 80);
 }
 
 // The same case on two ranks writes the same fields, in the same (file) order.
