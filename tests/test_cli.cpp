@@ -256,6 +256,24 @@ TEST(CliBadInput, LoadOnAMissingLabel) {
   ExpectFailure("bad-velocity", kFdem + "-load_velocity top:y:abc", "-load_velocity: 'top:y:abc'");
 }
 
+// The report's field well (6.1) before failure, the case file as it is: a 40 D square under the
+// far-field stresses, explicit FDEM. The hoop stress at the wall on the x axis must be within 2 %
+// of Kirsch's 3 sigma_max - sigma_min (the finite square and the O(h^2) wall strain).
+TEST(Cli, KirschCaseHoopStressAtTheWall) {
+  const std::string dir = TempDir() + "/cli-kirsch";
+  const RunResult r = Breakout("-options_file " + Source("cases/kirsch/kirsch.yaml") + " -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"wall_hoop_stress_relative_error\": ([0-9.eE+-]+)"))) << summary;
+  const double error = std::stod(m[1]);
+  EXPECT_LT(error, 0.02);
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"wall_hoop_effective_stress_Pa\": ([0-9.eE+-]+)")));
+  EXPECT_NEAR(std::stod(m[1]), -(3 * 25.51e6 - 12.76e6), 0.02 * (3 * 25.51e6 - 12.76e6));
+  PetscPrintf(PETSC_COMM_WORLD, "Kirsch case (40 D square, FDEM): wall hoop stress %.5g Pa, relative error %.3e\n",
+              std::stod(m[1]), error);
+}
+
 TEST(Cli, EveryOptionIsDocumented) {
   const RunResult r = Breakout("-help");
   ASSERT_EQ(r.exitCode, 0);
