@@ -299,9 +299,6 @@ double CellPressure(const Mesh& mesh, const ElasticityProblem& p, size_t c) {
 PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& o, MechanicsResult& r) {
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscFunctionBeginUser;
-  PetscCheck(o.problem.vertexPressure.empty(), comm, PETSC_ERR_SUP,
-             "-mech fe takes the analytic Thiem pressure in this version: use -couple_flow thiem, or -mech fdem for the "
-             "Darcy pressure");
   PetscCheck(o.problem.velocities.empty() && o.problem.fixedPoints.empty(), comm, PETSC_ERR_USER_INPUT,
              "-load_velocity and -load_fix_points are FDEM loads; the static FE path takes rollers (-load_rollers)");
   StaticElasticity fe;

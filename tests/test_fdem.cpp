@@ -282,9 +282,13 @@ TEST(FdemVerification, KirschWithExactTractionsConverges) {
 }
 
 // Case c with the pore pressure of a Darcy P1 solve (homogeneous k) instead of the analytic
-// Thiem field: the same orders, the Darcy error being of the same order as the mechanics'.
-TEST(FdemVerification, DarcyPressureCaseCConverges) {
-  std::vector<double> u, s;
+// Thiem field: the same orders, the Darcy error being of the same order as the mechanics'. The
+// static FE P1 path takes the same pressure as an auxiliary field: it must pass the same checks,
+// and as both integrate the constant per-cell gradient of the P1 pressure against the P1 basis
+// (area/3 per node), the two meet to the FDEM's stop tolerance and its finite strain (the
+// 1.6e-6 of the dry case at this load).
+TEST(FdemVerification, DarcyPressureCaseCConvergesForFdemAndFe) {
+  std::vector<double> u, s, ufe, sfe;
   for (int level = 0; level < 4; ++level) {
     auto mesh = MakeMesh(PETSC_COMM_WORLD, QuarterAnnulus(0.4, level), "fdem-darcy");
     ASSERT_TRUE(mesh);
@@ -298,16 +302,28 @@ TEST(FdemVerification, DarcyPressureCaseCConverges) {
     ASSERT_PETSC(darcy.solve());
     MechanicsOptions o = Problem(d.P_o, 1e6 * kLinearLoad, TractionConvention::Total);
     ASSERT_PETSC(darcy.vertexPressure(o.problem.vertexPressure));
-    MechanicsResult r;
+    MechanicsResult r, fe;
     ASSERT_PETSC(RunFdem(*mesh, o, Quiet(), r));
+    o.kind = MechKind::Fe;
+    ASSERT_PETSC(RunStaticFe(*mesh, o, fe));
     u.push_back(r.uError);
     s.push_back(r.hoopError);
-    PetscPrintf(PETSC_COMM_WORLD, "FDEM poro case c, total, Darcy pressure: level %d, u L2 rel. error %.4e (order %s), "
-                "hoop stress %.4e (order %s)\n", level, r.uError, OrderText(u, level).c_str(), r.hoopError,
-                OrderText(s, level).c_str());
+    ufe.push_back(fe.uError);
+    sfe.push_back(fe.hoopError);
+    double d2 = 0, n2 = 0;
+    for (size_t i = 0; i < fe.vertexDisplacement.size(); ++i)
+      d2 += std::pow(r.vertexDisplacement[i] - fe.vertexDisplacement[i], 2), n2 += std::pow(fe.vertexDisplacement[i], 2);
+    const double gap = std::sqrt(d2 / n2);
+    PetscPrintf(PETSC_COMM_WORLD, "poro case c, total, Darcy pressure: level %d, FDEM u L2 rel. error %.4e (order %s), "
+                "hoop %.4e (order %s); FE P1 u %.4e (order %s), hoop %.4e (order %s); FDEM-FE gap %.2e\n", level,
+                r.uError, OrderText(u, level).c_str(), r.hoopError, OrderText(s, level).c_str(), fe.uError,
+                OrderText(ufe, level).c_str(), fe.hoopError, OrderText(sfe, level).c_str(), gap);
+    EXPECT_LT(gap, 1e-5) << "level " << level;
   }
   EXPECT_NEAR(Order(u[2], u[3]), 2.0, 0.25);
   EXPECT_NEAR(Order(s[2], s[3]), 1.0, 0.2);
+  EXPECT_NEAR(Order(ufe[2], ufe[3]), 2.0, 0.25);
+  EXPECT_NEAR(Order(sfe[2], sfe[3]), 1.0, 0.2);
 }
 
 // Intact joints everywhere (the report's fracture-zone FDEM) against the shared-node continuum on

@@ -1,7 +1,7 @@
 // Static plane-strain elasticity with PetscFE and SNES on the DMPlex (the FE path of the
 // mechanics, `-mech fe` once the driver has it): P1 or P2 displacement, boundary pressures on
 // 'well' and 'outer' under the chosen traction convention, rollers on symmetry labels, the
-// analytic Thiem seepage force. The cross-check of the FDEM and the fast path to equilibrium.
+// analytic Thiem seepage force or that of a Darcy pressure (auxiliary field). The cross-check of the FDEM and the fast path to equilibrium.
 #pragma once
 #include <petscdmplex.h>
 #include <petscsnes.h>
@@ -67,6 +67,7 @@ class StaticElasticity {
   using DisplacementFn = PetscErrorCode (*)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar*, void*);
   using HoopFn = double (*)(double x, double y, const void* ctx);
   PetscErrorCode computeErrors(DisplacementFn u, HoopFn hoop, const void* ctx, double& uError, double& hoopError);
+  PetscErrorCode attachPressure(const Mesh& mesh, const std::vector<double>& vertexPressure);
   const Mesh* mesh_ = nullptr;
   int degree_ = 1;
   ElasticityProblem problem_;
@@ -74,6 +75,9 @@ class StaticElasticity {
   PetscFE fe_ = nullptr;
   Vec solution_ = nullptr;
   SNES snes_ = nullptr;
+  DM dmAux_ = nullptr;       // the Darcy pressure (P1) as PETSc's auxiliary field
+  PetscFE feAux_ = nullptr;
+  Vec pressure_ = nullptr;
 };
 
 }  // namespace breakout

@@ -55,6 +55,15 @@ inline void f0_u_thiem(PetscInt dim, PetscInt, PetscInt, const PetscInt[], const
   for (PetscInt d = 0; d < dim; ++d) f0[d] = k * x[d] / r2;
 }
 
+// f0 = alpha grad p with p the auxiliary field 0 (a Darcy pressure, P1 per cell: its gradient is
+// constant in each cell, so the body force is that of the FDEM's per-element seepage force).
+inline void f0_u_aux_pressure(PetscInt dim, PetscInt, PetscInt, const PetscInt[], const PetscInt[], const PetscScalar[],
+                              const PetscScalar[], const PetscScalar[], const PetscInt[], const PetscInt aOff_x[],
+                              const PetscScalar[], const PetscScalar[], const PetscScalar a_x[], PetscReal,
+                              const PetscReal[], PetscInt, const PetscScalar c[], PetscScalar f0[]) {
+  for (PetscInt d = 0; d < dim; ++d) f0[d] = c[kAlpha] * a_x[aOff_x[0] + d];
+}
+
 // Boundary pressure P on a label: the traction on the rock is t = -P n (n the outward normal of
 // the rock), the weak form's boundary term is -t . v, so f0 = P n. P is the constant given.
 template <int Which>

@@ -31,6 +31,9 @@ StaticElasticity::~StaticElasticity() {
   if (finalized) return;
   SNESDestroy(&snes_);
   VecDestroy(&solution_);
+  VecDestroy(&pressure_);
+  PetscFEDestroy(&feAux_);
+  DMDestroy(&dmAux_);
   PetscFEDestroy(&fe_);
   DMDestroy(&dmFree_);
   DMDestroy(&dm_);
@@ -65,7 +68,9 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
   PetscDS ds;
   PetscCall(DMGetDS(dm_, &ds));
   const bool wet = p.flow.P_o != 0 || p.flow.P_w != 0;
-  PetscCall(PetscDSSetResidual(ds, 0, wet ? elasticity::f0_u_thiem : nullptr, elasticity::f1_u));
+  const bool darcy = !p.vertexPressure.empty();
+  PetscCall(PetscDSSetResidual(ds, 0, darcy ? elasticity::f0_u_aux_pressure : wet ? elasticity::f0_u_thiem : nullptr,
+                               elasticity::f1_u));
   PetscCall(PetscDSSetJacobian(ds, 0, 0, nullptr, nullptr, nullptr, elasticity::g3_uu));
   // Effective pressures: what the solid skeleton sees on each boundary (analytic/elasticity.hpp).
   const bool total = p.convention == analytic::TractionConvention::Total;
@@ -114,6 +119,7 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
                                                     : elasticity::f0_bd_pressure<elasticity::kOuterTraction>,
                                                 0, nullptr));
   }
+  if (darcy) PetscCall(attachPressure(mesh, p.vertexPressure));
   PetscCall(DMClone(mesh.dm, &dmFree_));
   PetscCall(DMSetField(dmFree_, 0, nullptr, (PetscObject)fe_));
   PetscCall(DMCreateDS(dmFree_));
@@ -122,6 +128,36 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
   PetscCall(PetscObjectSetName((PetscObject)solution_, "u"));
   PetscCall(VecZeroEntries(solution_));
   PetscCall(CreateLinearSnes(dm_, "mech_", &snes_));
+  PetscFunctionReturn(0);
+}
+
+// The Darcy pore pressure as PETSc's auxiliary field: a P1 field on a clone of the mesh, whose
+// gradient reaches the residual kernel as a_x (f0 = alpha grad p, kernels.hpp).
+PetscErrorCode StaticElasticity::attachPressure(const Mesh& mesh, const std::vector<double>& vertexPressure) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
+  PetscInt vStart, vEnd;
+  PetscSection s;
+  PetscScalar* a;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd));
+  PetscCheck(static_cast<PetscInt>(vertexPressure.size()) == vEnd - vStart, comm, PETSC_ERR_ARG_SIZ,
+             "the Darcy pressure has %zu values for %" PetscInt_FMT " vertices", vertexPressure.size(), vEnd - vStart);
+  PetscCall(PetscFECreateLagrange(comm, 2, 1, PETSC_TRUE, 1, 2 * degree_, &feAux_));
+  PetscCall(PetscObjectSetName((PetscObject)feAux_, "p"));
+  PetscCall(PetscFECopyQuadrature(fe_, feAux_));
+  PetscCall(DMClone(mesh.dm, &dmAux_));
+  PetscCall(DMSetField(dmAux_, 0, nullptr, (PetscObject)feAux_));
+  PetscCall(DMCreateDS(dmAux_));
+  PetscCall(DMCreateLocalVector(dmAux_, &pressure_));
+  PetscCall(DMGetLocalSection(dmAux_, &s));
+  PetscCall(VecGetArray(pressure_, &a));
+  for (PetscInt v = vStart; v < vEnd; ++v) {
+    PetscInt off;
+    PetscCall(PetscSectionGetOffset(s, v, &off));
+    a[off] = vertexPressure[v - vStart];
+  }
+  PetscCall(VecRestoreArray(pressure_, &a));
+  PetscCall(DMSetAuxiliaryVec(dm_, nullptr, 0, 0, pressure_));
   PetscFunctionReturn(0);
 }
 
