@@ -30,6 +30,7 @@ PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& option
   PetscBool dirSet = PETSC_FALSE, profileSet = PETSC_FALSE;
   PetscInt points = o.profilePoints;
   PetscBool fields = o.fields ? PETSC_TRUE : PETSC_FALSE;
+  PetscInt seriesEvery = o.seriesEvery;
   PetscFunctionBeginUser;
   const std::string defaultCase = optionsFile.empty() ? "default" : BaseName(optionsFile);
   std::snprintf(name, sizeof name, "%s", defaultCase.c_str());
@@ -44,12 +45,18 @@ PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& option
                              o.profileAngleDeg, &o.profileAngleDeg, nullptr));
   PetscCall(PetscOptionsInt("-profile_points", "Number of points on the profile ray", "", points, &points, nullptr));
   PetscCall(PetscOptionsBool("-fields", "Write the fields (HDF5 + XDMF)", "", fields, &fields, nullptr));
+  PetscCall(PetscOptionsInt("-series_every",
+                            "FDEM: steps between snapshots of the time series (series.xmf/.h5 on the FDEM mesh, "
+                            "series.csv), besides the first and the last state; 0: no series",
+                            "", seriesEvery, &seriesEvery, nullptr));
   PetscOptionsEnd();
   o.caseName = name;
   o.dir = dirSet ? dir : "output/" + o.caseName;
   o.profile = profileSet ? profile : "";
   o.profilePoints = static_cast<int>(points);
   o.fields = fields;
+  o.seriesEvery = static_cast<int>(seriesEvery);
+  PetscCheck(o.seriesEvery >= 0, comm, PETSC_ERR_USER_INPUT, "-output_series_every must be >= 0, got %d", o.seriesEvery);
   PetscCheck(!o.dir.empty(), comm, PETSC_ERR_USER_INPUT, "-output_dir must not be empty");
   PetscCheck(o.profile.find('/') == std::string::npos, comm, PETSC_ERR_USER_INPUT,
              "-output_profile %s: give a file name; it is written inside -output_dir", o.profile.c_str());
@@ -301,6 +308,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
 
   // Mechanics: static FE or explicit FDEM, with the Thiem or the Darcy pore pressure.
   MechanicsResult mechResult;
+  std::vector<std::string> seriesFiles;
   double wallHoop = NAN, wallHoopExact = NAN;
   if (mech) {
     t0 = WallTime();
@@ -315,7 +323,22 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
                           mechOpts.flow == "thiem" ? (darcyOpts.P_o == 0 && darcyOpts.P_w == 0 ? "none (dry)" : "analytic Thiem")
                                                    : "Darcy (one solve)"));
     if (mechOpts.kind == MechKind::Fe) PetscCall(RunStaticFe(mesh, mechOpts, mechResult));
-    else PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult));
+    else {
+      FdemSeries series;
+      series.every = out.seriesEvery;
+      if (out.seriesEvery > 0) {
+        series.h5Path = stage.path("series.h5");
+        series.xmfPath = stage.path("series.xmf");
+        series.h5NameInXmf = "series.h5";
+      }
+      PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult, &series));
+      if (out.seriesEvery > 0) {
+        PetscCall(PetscPrintf(comm, "fdem: time series of %d snapshots in series.xmf (FDEM mesh), energies in series.csv\n",
+                              series.writer.snapshots()));
+        PetscCall(WriteTextFileAtomic(stage.path("series.csv"), series.csv));
+        for (const char* f : {"series.xmf", "series.h5", "series.csv"}) seriesFiles.push_back(f);
+      }
+    }
     if (!mechResult.reference.empty())
       PetscCall(PetscPrintf(comm, "mechanics: against the %s solution, relative L2 error of u %.4e, of the hoop "
                             "effective stress %.4e\n",
@@ -371,6 +394,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot copy the input files into %s", out.dir.c_str());
   }
   if (mesh.mshPath == stage.path("mesh.msh")) written.push_back("mesh.msh");
+  for (const auto& f : seriesFiles) written.push_back(f);
   if (out.fields) {
     std::vector<Field> vfields = {{"p", 1, pv}};
     std::vector<Field> cfields = {{"permeability", 1, k.scalar}};
@@ -379,20 +403,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     if (mech) {
       // Stresses tension-positive; unsuffixed ones are total (sigma = sigma_eff - alpha p I).
       vfields.push_back({"displacement", 2, mechResult.vertexDisplacement});
-      const size_t nc = mechResult.cellPressure.size();
-      const double alpha = mechOpts.problem.alpha;
-      const char* names[] = {"sigma_eff_xx", "sigma_eff_yy", "sigma_eff_xy", "sigma_eff_1", "sigma_eff_2",
-                             "sigma_xx", "sigma_yy", "sigma_xy", "sigma_1", "sigma_2", "p_cell"};
-      std::vector<std::vector<double>> f(11, std::vector<double>(nc));
-      for (size_t c = 0; c < nc; ++c) {
-        const double* t = &mechResult.cellStress[3 * c];
-        const double ap = alpha * mechResult.cellPressure[c];
-        const double m = 0.5 * (t[0] + t[1]), R = std::hypot(0.5 * (t[0] - t[1]), t[2]);
-        const double v[11] = {t[0], t[1], t[2], m + R, m - R, t[0] - ap, t[1] - ap, t[2], m + R - ap, m - R - ap,
-                              mechResult.cellPressure[c]};
-        for (int i = 0; i < 11; ++i) f[i][c] = v[i];
-      }
-      for (int i = 0; i < 11; ++i) cfields.push_back({names[i], 1, f[i]});
+      for (auto& f : StressFields(mechResult.cellStress, mechResult.cellPressure, mechOpts.problem.alpha))
+        cfields.push_back(std::move(f));
     }
     PetscCall(PetscLogEventBegin(Events().writeFields, 0, 0, 0, 0));
     PetscCall(WriteHdf5Xdmf(mesh, vfields, cfields, stage.path("fields.h5"), stage.path("fields.xmf"), "fields.h5"));

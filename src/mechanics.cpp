@@ -293,6 +293,24 @@ double CellPressure(const Mesh& mesh, const ElasticityProblem& p, size_t c) {
 
 }  // namespace
 
+std::vector<Field> StressFields(const std::vector<double>& cellStress, const std::vector<double>& cellPressure,
+                                double alpha) {
+  const size_t nc = cellPressure.size();
+  const char* names[] = {"sigma_eff_xx", "sigma_eff_yy", "sigma_eff_xy", "sigma_eff_1", "sigma_eff_2",
+                         "sigma_xx", "sigma_yy", "sigma_xy", "sigma_1", "sigma_2", "p_cell"};
+  std::vector<Field> fields;
+  for (const char* n : names) fields.push_back({n, 1, std::vector<double>(nc)});
+  for (size_t c = 0; c < nc; ++c) {
+    const double* t = &cellStress[3 * c];
+    const double ap = alpha * cellPressure[c];
+    const double m = 0.5 * (t[0] + t[1]), R = std::hypot(0.5 * (t[0] - t[1]), t[2]);
+    const double v[11] = {t[0], t[1], t[2], m + R, m - R, t[0] - ap, t[1] - ap, t[2], m + R - ap, m - R - ap,
+                          cellPressure[c]};
+    for (int i = 0; i < 11; ++i) fields[i].values[c] = v[i];
+  }
+  return fields;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Static FE.
 
@@ -372,6 +390,9 @@ struct FdemRunContext {
   fdem::FdemSystem* sys;
   const MechanicsOptions* mech;
   const FdemOptions* opts;
+  FdemSeries* series = nullptr;
+  const std::vector<double>* elementPressure = nullptr;
+  PetscInt lastSnapshot = -1;
   double dt = 0, wallStart = 0, lastMonitor = 0;
   double residualRatio = NAN, kineticRatio = NAN;
   double firstResidual = NAN, firstResidualWall = NAN;
@@ -432,6 +453,33 @@ PetscErrorCode MomentumRhs(TS ts, PetscReal t, Vec X, Vec Vdot, void* ctx) {
   PetscFunctionReturn(0);
 }
 
+// One snapshot of the FDEM state into the series: node displacement and velocity, element
+// stresses and pressure; a CSV row of the energies.
+PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
+  PetscFunctionBeginUser;
+  if (!c.series || step == c.lastSnapshot) PetscFunctionReturn(0);
+  c.lastSnapshot = step;
+  fdem::FdemSystem& sys = *c.sys;  // balance() uses its force scratch
+  const double lambda = c.mech->loadFactor(t);
+  double residual, external;
+  sys.balance(lambda, residual, external);
+  char row[256];
+  std::snprintf(row, sizeof row, "%" PetscInt_FMT ",%.9g,%.9g,%.9g,%.9g,%.9g\n", step, t, lambda, sys.kineticEnergy(),
+                sys.strainEnergy(), external > 0 ? residual / external : residual);
+  if (c.series->csv.empty()) c.series->csv = "step,t_s,load,kinetic_J,strain_J,out_of_balance\n";
+  c.series->csv += row;
+  if (!c.series->writer.isOpen()) PetscFunctionReturn(0);
+  const std::size_t n = sys.nodes();
+  std::vector<double> u(2 * n), v(sys.v(), sys.v() + 2 * n);
+  for (std::size_t i = 0; i < 2 * n; ++i) u[i] = sys.x()[i] - sys.x0()[i];
+  std::vector<double> stress;
+  fdem::ElementStresses(sys, stress);
+  const std::vector<double> zero(sys.elements(), 0.0);
+  std::vector<Field> cells = StressFields(stress, c.elementPressure ? *c.elementPressure : zero, c.mech->problem.alpha);
+  PetscCall(c.series->writer.write(t, {{"displacement", 2, u}, {"velocity", 2, v}}, cells));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode PostStep(TS ts) {
   FdemRunContext* c;
   PetscInt step;
@@ -442,6 +490,7 @@ PetscErrorCode PostStep(TS ts) {
   PetscCall(TSGetTime(ts, &t));
   c->steps = step;
   const FdemOptions& o = *c->opts;
+  if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
   const double now = WallTime();
   const bool monitor = o.monitorSeconds > 0 && now - c->lastMonitor >= o.monitorSeconds;
   const bool check = step % o.checkEvery == 0 && t >= c->mech->scheduleEnd();
@@ -534,7 +583,7 @@ void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOpti
 }  // namespace
 
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, const FdemOptions& fo, double dt,
-                             FdemTsRun& run) {
+                             FdemTsRun& run, FdemSeries* series, const std::vector<double>* elementPressure) {
   PetscFunctionBeginUser;
   // TS on the state vector [x | v] (wraps the system's array, no copy).
   const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
@@ -546,6 +595,8 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(TSSetOptionsPrefix(ts, "fdem_"));
   FdemRunContext ctx{&sys, &o, &fo};
   ctx.dt = dt;
+  ctx.series = series;
+  ctx.elementPressure = elementPressure;
   if (fo.tsType == "cd") {
     PetscCall(RegisterCentralDifference());
     PetscCall(TSSetType(ts, "breakoutcd"));
@@ -572,6 +623,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(TSSetPostStep(ts, PostStep));
   PetscCall(TSSetFromOptions(ts));
   ctx.wallStart = ctx.lastMonitor = WallTime();
+  PetscCall(Snapshot(ctx, 0, 0.0));
   PetscCall(TSSolve(ts, U));
   const double runTime = WallTime() - ctx.wallStart;
   TSConvergedReason reason;
@@ -582,6 +634,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.converged = ctx.converged;
   run.stagnated = ctx.stagnated;
   run.reason = TSConvergedReasons[reason];
+  PetscCall(Snapshot(ctx, run.steps, run.time));  // the final state
   PetscCall(TSDestroy(&ts));
   PetscCall(VecDestroy(&U));
   PetscCall(ISDestroy(&isq));
@@ -590,7 +643,8 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo, MechanicsResult& r) {
+PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo, MechanicsResult& r,
+                       FdemSeries* series) {
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscFunctionBeginUser;
   const double tSetup = WallTime();
@@ -638,8 +692,12 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                         fo.damping.c_str(), scaling,
                         fo.tsType.c_str()));
 
+  std::vector<double> elementPressure(sys.elements());
+  for (size_t e = 0; e < sys.elements(); ++e) elementPressure[e] = CellPressure(mesh, o.problem, e);  // element = cell
+  if (series && !series->h5Path.empty())
+    PetscCall(series->writer.open(series->h5Path, series->xmfPath, series->h5NameInXmf, fm.x0, fm.triangles));
   FdemTsRun run;
-  PetscCall(IntegrateFdem(sys, o, fo, dt, run));
+  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure));
   const PetscInt steps = run.steps;
   const double tEnd = run.time, runTime = run.wall;
   double residual, external;
@@ -665,8 +723,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   for (size_t v = 0; v < nv; ++v)
     if (count[v] > 0) r.vertexDisplacement[2 * v] /= count[v], r.vertexDisplacement[2 * v + 1] /= count[v];
   fdem::ElementStresses(sys, r.cellStress);
-  r.cellPressure.resize(sys.elements());
-  for (size_t c = 0; c < r.cellPressure.size(); ++c) r.cellPressure[c] = CellPressure(mesh, o.problem, c);
+  if (series) PetscCall(series->writer.close());
+  r.cellPressure = elementPressure;
   r.reference = ReferenceFor(mesh, o);
   if (r.reference == "poro_cylinder") {
     const analytic::PoroCylinder exact = PoroReference(o.problem);

@@ -166,6 +166,81 @@ PetscErrorCode WriteHdf5Xdmf(const Mesh& mesh, const std::vector<Field>& vertexF
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode TimeSeriesWriter::open(const std::string& h5Path, const std::string& xmfPath,
+                                      const std::string& h5NameInXmf, const std::vector<double>& vertexXY,
+                                      const std::vector<std::int32_t>& triangles) {
+  PetscFunctionBeginUser;
+  PetscCall(close());
+  nv_ = vertexXY.size() / 2;
+  nc_ = triangles.size() / 3;
+  xmf_ = xmfPath;
+  h5Name_ = h5NameInXmf;
+  grids_.clear();
+  count_ = 0;
+  const hid_t file = H5Fcreate(h5Path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  PetscCheck(file >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot create %s", h5Path.c_str());
+  file_ = file;
+  const std::vector<long long> cells(triangles.begin(), triangles.end());
+  const bool ok = WriteDataset(file, "/geometry/vertices", vertexXY.data(), H5T_NATIVE_DOUBLE, nv_, 2) &&
+                  WriteDataset(file, "/topology/cells", cells.data(), H5T_NATIVE_LLONG, nc_, 3);
+  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write the mesh of the time series to %s",
+             h5Path.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeSeriesWriter::write(double time, const std::vector<Field>& vertexFields,
+                                       const std::vector<Field>& cellFields) {
+  PetscFunctionBeginUser;
+  PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "time series: write() before open()");
+  std::ostringstream g;
+  g << "      <Grid Name=\"step_" << count_ << "\" GridType=\"Uniform\">\n"
+    << "        <Time Value=\"" << FormatReal(time) << "\"/>\n"
+    << "        <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << nc_ << "\">\n          "
+    << DataItem(h5Name_, "/topology/cells", nc_, 3, true) << "\n        </Topology>\n"
+    << "        <Geometry GeometryType=\"XY\">\n          " << DataItem(h5Name_, "/geometry/vertices", nv_, 2, false)
+    << "\n        </Geometry>\n";
+  bool ok = true;
+  auto put = [&](const std::vector<Field>& fields, std::size_t rows, const char* group, const char* center) {
+    for (const auto& f : fields) {
+      PetscCheck(f.values.size() == rows * f.components, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+                 "time series field %s: %zu values for %zu entities x %d components", f.name.c_str(), f.values.size(),
+                 rows, f.components);
+      const int pc = PaddedComponents(f.components);
+      std::vector<double> padded(rows * pc, 0.0);
+      for (std::size_t i = 0; i < rows; ++i)
+        for (int c = 0; c < f.components; ++c) padded[i * pc + c] = f.values[i * f.components + c];
+      const std::string path = "/steps/" + std::to_string(count_) + "/" + group + "/" + f.name;
+      ok &= WriteDataset(file_, path, padded.data(), H5T_NATIVE_DOUBLE, rows, pc);
+      const char* type = f.components == 2 ? "Vector" : (f.components == 1 ? "Scalar" : "Matrix");
+      g << "        <Attribute Name=\"" << f.name << "\" AttributeType=\"" << type << "\" Center=\"" << center
+        << "\">\n          " << DataItem(h5Name_, path, rows, pc, false) << "\n        </Attribute>\n";
+    }
+    return PetscErrorCode(0);
+  };
+  PetscCall(put(vertexFields, nv_, "vertex_fields", "Node"));
+  PetscCall(put(cellFields, nc_, "cell_fields", "Cell"));
+  g << "      </Grid>\n";
+  ok &= H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0;
+  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write snapshot %d of the time series", count_);
+  grids_ += g.str();
+  ++count_;
+  const std::string x = "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n"
+                        "  <Domain>\n    <Grid Name=\"breakout series\" GridType=\"Collection\" "
+                        "CollectionType=\"Temporal\">\n" + grids_ + "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  PetscCall(WriteTextFileAtomic(xmf_, x));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode TimeSeriesWriter::close() {
+  PetscFunctionBeginUser;
+  if (file_ >= 0) {
+    const bool ok = H5Fclose(file_) >= 0;
+    file_ = -1;
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot close the time series file");
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SampleRay(const Mesh& mesh, double angle, int count, RayPoints& ray) {
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscMPIInt rank, size;

@@ -81,14 +81,14 @@ bool WriteCellDataset(const std::string& file, const std::vector<double>& values
 
 // Every DataItem of the XDMF file points at a dataset of fields.h5 with the stated dimensions, and
 // the connectivity indexes existing vertices: what ParaView's XDMF reader needs.
-void ExpectXdmfMatchesHdf5(const std::string& dir) {
-  std::ifstream f(dir + "/fields.xmf");
+void ExpectXdmfMatchesHdf5(const std::string& dir, const std::string& stem = "fields", int minItems = 5) {
+  std::ifstream f(dir + "/" + stem + ".xmf");
   const std::string xmf((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   ASSERT_NE(xmf.find("<Xdmf Version=\"3.0\">"), std::string::npos);
   ASSERT_NE(xmf.find("TopologyType=\"Triangle\""), std::string::npos);
-  hid_t h5 = H5Fopen((dir + "/fields.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t h5 = H5Fopen((dir + "/" + stem + ".h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(h5, 0);
-  const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\"[^>]*>fields\\.h5:([^<]+)</DataItem>");
+  const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\"[^>]*>" + stem + "\\.h5:([^<]+)</DataItem>");
   int items = 0;
   for (auto it = std::sregex_iterator(xmf.begin(), xmf.end(), item); it != std::sregex_iterator(); ++it, ++items) {
     std::istringstream dims((*it)[1].str());
@@ -102,7 +102,7 @@ void ExpectXdmfMatchesHdf5(const std::string& dir) {
     EXPECT_EQ(actual, expected) << path;
     H5Sclose(sp), H5Dclose(ds);
   }
-  EXPECT_GE(items, 5) << "topology, geometry, p, permeability, velocity";
+  EXPECT_GE(items, minItems) << "topology, geometry and the fields";
   // Connectivity within [0, number of vertices).
   hid_t g = H5Dopen2(h5, "/geometry/vertices", H5P_DEFAULT), gs = H5Dget_space(g);
   hsize_t gd[2];
@@ -115,6 +115,20 @@ void ExpectXdmfMatchesHdf5(const std::string& dir) {
   EXPECT_EQ(*std::min_element(cells.begin(), cells.end()), 0);
   EXPECT_EQ(*std::max_element(cells.begin(), cells.end()), static_cast<long long>(gd[0]) - 1);
   H5Sclose(ts), H5Dclose(t), H5Sclose(gs), H5Dclose(g), H5Fclose(h5);
+}
+
+std::vector<double> ReadDoubles(const std::string& file, const std::string& path) {
+  std::vector<double> out;
+  hid_t h5 = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (h5 < 0) return out;
+  if (H5Lexists(h5, path.c_str(), H5P_DEFAULT) > 0) {
+    hid_t ds = H5Dopen2(h5, path.c_str(), H5P_DEFAULT), sp = H5Dget_space(ds);
+    out.resize(H5Sget_simple_extent_npoints(sp));
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+    H5Sclose(sp), H5Dclose(ds);
+  }
+  H5Fclose(h5);
+  return out;
 }
 
 std::string JsonValue(const std::string& json, const std::string& key) {
@@ -272,6 +286,39 @@ TEST(Cli, KirschCaseHoopStressAtTheWall) {
   EXPECT_NEAR(std::stod(m[1]), -(3 * 25.51e6 - 12.76e6), 0.02 * (3 * 25.51e6 - 12.76e6));
   PetscPrintf(PETSC_COMM_WORLD, "Kirsch case (40 D square, FDEM): wall hoop stress %.5g Pa, relative error %.3e\n",
               std::stod(m[1]), error);
+
+  // The time series: a snapshot at step 0, every 1000 steps (-output_series_every's default) and
+  // at the end, at increasing times; its XDMF points at datasets that exist, and its last state is
+  // the state of fields.h5 (bonded: one node per vertex, so the largest |u| components agree).
+  ExpectXdmfMatchesHdf5(dir, "series", 2 + 13 * 2);
+  const std::string xmf = ReadFile(dir + "/series.xmf");
+  const std::regex time("<Time Value=\"([0-9.eE+-]+)\"/>");
+  std::vector<double> times;
+  for (auto it = std::sregex_iterator(xmf.begin(), xmf.end(), time); it != std::sregex_iterator(); ++it)
+    times.push_back(std::stod((*it)[1]));
+  const long steps = std::stol(JsonValue(summary, "steps"));
+  ASSERT_EQ(times.size(), static_cast<size_t>(1 + (steps + 999) / 1000)) << "snapshots at 0, 1000, ..., and the end";
+  EXPECT_EQ(times[0], 0.0);
+  EXPECT_TRUE(std::is_sorted(times.begin(), times.end()) && std::adjacent_find(times.begin(), times.end()) == times.end());
+  EXPECT_NEAR(times.back(), std::stod(JsonValue(summary, "time_s")), 1e-12);
+  auto maxAbs = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m = std::max(m, std::fabs(x));
+    return m;
+  };
+  const double uLast = maxAbs(ReadDoubles(dir + "/series.h5",
+                                          "/steps/" + std::to_string(times.size() - 1) + "/vertex_fields/displacement"));
+  const double uFinal = maxAbs(ReadDoubles(dir + "/fields.h5", "/vertex_fields/displacement"));
+  EXPECT_GT(uFinal, 0);
+  EXPECT_NEAR(uLast, uFinal, 1e-12 * uFinal);
+  EXPECT_EQ(maxAbs(ReadDoubles(dir + "/series.h5", "/steps/0/vertex_fields/displacement")), 0.0);
+  // series.csv: one row per snapshot; the last meets the stop rule's out-of-balance tolerance.
+  std::istringstream csv(ReadFile(dir + "/series.csv"));
+  std::string line, last;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows, last = line;
+  EXPECT_EQ(rows, static_cast<int>(times.size()));
+  EXPECT_LT(std::stod(last.substr(last.rfind(',') + 1)), 1e-6);
 }
 
 TEST(Cli, EveryOptionIsDocumented) {

@@ -13,6 +13,7 @@ struct OutputOptions {
   double profileAngleDeg = 0;  // -output_profile_angle
   int profilePoints = 101;     // -output_profile_points
   bool fields = true;          // -output_fields: HDF5 + XDMF
+  int seriesEvery = 1000;      // -output_series_every: FDEM steps between time-series snapshots (0: off)
 };
 PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& optionsFile, OutputOptions& opts);
 

@@ -10,6 +10,7 @@
 
 #include "breakout/elasticity.hpp"
 #include "breakout/mesh.hpp"
+#include "breakout/output.hpp"
 #include "breakout/util.hpp"
 
 namespace breakout {
@@ -61,6 +62,21 @@ struct MechanicsResult {
   Json json;                               // method-specific figures for summary.json
 };
 
+// Cell fields of a stress state for the output, tension-positive: effective (xx, yy, xy and the
+// principal values 1 >= 2), total (sigma = sigma_eff - alpha p I, likewise) and the pore pressure.
+std::vector<Field> StressFields(const std::vector<double>& cellStress, const std::vector<double>& cellPressure,
+                                double alpha);
+
+// The FDEM time series (-output_series_every): a snapshot of the FDEM mesh's own nodes and
+// triangles (split nodes in the fracture zone, so openings show) every `every` steps and at the
+// end, and a CSV row of the energies and the balance per snapshot.
+struct FdemSeries {
+  std::string h5Path, xmfPath, h5NameInXmf;  // empty h5Path: the CSV only
+  PetscInt every = 0;                        // 0: the first and the final state only
+  std::string csv;                           // step,t_s,load,kinetic_J,strain_J,out_of_balance (with header)
+  TimeSeriesWriter writer;
+};
+
 // The analytic reference that matches the problem on this mesh, if any: the poroelastic cylinder
 // (disc/quarter disc, Thiem or dry) or Kirsch (square or KirschExact outer load).
 std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& opts);
@@ -76,11 +92,13 @@ struct FdemTsRun {
   bool converged = false, stagnated = false;
   std::string reason;
 };
+// With a series, snapshots of the state go to it (pressure: one value per element).
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& mech, const FdemOptions& fdem, double dt,
-                             FdemTsRun& run);
+                             FdemTsRun& run, FdemSeries* series = nullptr,
+                             const std::vector<double>* elementPressure = nullptr);
 
 PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& opts, MechanicsResult& result);
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& opts, const FdemOptions& fdem,
-                       MechanicsResult& result);
+                       MechanicsResult& result, FdemSeries* series = nullptr);
 
 }  // namespace breakout
