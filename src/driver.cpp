@@ -28,7 +28,7 @@ namespace breakout {
 PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& optionsFile, OutputOptions& o) {
   char name[256], dir[PETSC_MAX_PATH_LEN] = "", profile[PETSC_MAX_PATH_LEN] = "";
   PetscBool dirSet = PETSC_FALSE, profileSet = PETSC_FALSE;
-  PetscInt points = o.profilePoints;
+  PetscInt points = o.profilePoints, average = o.profileAverage;
   PetscBool fields = o.fields ? PETSC_TRUE : PETSC_FALSE;
   PetscInt seriesEvery = o.seriesEvery;
   PetscFunctionBeginUser;
@@ -44,6 +44,10 @@ PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& option
   PetscCall(PetscOptionsReal("-profile_angle", "Angle of the profile ray, degrees from the x axis", "",
                              o.profileAngleDeg, &o.profileAngleDeg, nullptr));
   PetscCall(PetscOptionsInt("-profile_points", "Number of points on the profile ray", "", points, &points, nullptr));
+  PetscCall(PetscOptionsInt("-profile_average",
+                            "Azimuthal average of the profile over this many rays spread over the domain's angle (0: "
+                            "the single ray at -output_profile_angle; disc and quarter-disc scenes)",
+                            "", average, &average, nullptr));
   PetscCall(PetscOptionsBool("-fields", "Write the fields (HDF5 + XDMF)", "", fields, &fields, nullptr));
   PetscCall(PetscOptionsInt("-series_every",
                             "FDEM: steps between snapshots of the time series (series.xmf/.h5 on the FDEM mesh, "
@@ -54,6 +58,9 @@ PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& option
   o.dir = dirSet ? dir : "output/" + o.caseName;
   o.profile = profileSet ? profile : "";
   o.profilePoints = static_cast<int>(points);
+  o.profileAverage = static_cast<int>(average);
+  PetscCheck(o.profileAverage >= 0 && o.profileAverage != 1, comm, PETSC_ERR_USER_INPUT,
+             "-output_profile_average must be 0 (one ray) or >= 2 rays, got %d", o.profileAverage);
   o.fields = fields;
   o.seriesEvery = static_cast<int>(seriesEvery);
   PetscCheck(o.seriesEvery >= 0, comm, PETSC_ERR_USER_INPUT, "-output_series_every must be >= 0, got %d", o.seriesEvery);
@@ -213,6 +220,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(PetscLogStagePush(stageMesh));
   Mesh mesh;
   PetscCall(CreateMesh(comm, meshOpts, stage.path("mesh.msh"), mesh));
+  PetscCheck(out.profileAverage == 0 || mesh.geometry.circularOuter(), comm, PETSC_ERR_USER_INPUT,
+             "-output_profile_average %d: the azimuthal average needs a disc or quarter-disc scene (circles of constant r "
+             "inside the mesh); use -output_profile_angle on this one",
+             out.profileAverage);
   PetscCall(PrintMeshStats(mesh));
   if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist
   PetscCall(PetscLogStagePop());
@@ -415,44 +426,71 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (!out.profile.empty()) {
     PetscCall(PetscLogEventBegin(Events().writeProfile, 0, 0, 0, 0));
     PetscErrorCode profileError = 0;  // written on rank 0: every rank must learn whether it worked
-    RayPoints ray;
-    PetscCall(SampleRay(mesh, out.profileAngleDeg * M_PI / 180.0, out.profilePoints, ray));
-    std::vector<double> p;
-    if (runDarcy) {
-      PetscCall(darcy.evaluate(ray.xy, ray.cell, p));
-    } else {
-      p.assign(ray.r.size(), 0.0);
-      for (size_t i = 0; i < p.size(); ++i)
-        if (ray.cell[i] >= 0) p[i] = thiem.pressure(ray.r[i]);
-    }
-    PetscCall(ReduceRayValues(comm, ray, p));
-    // Mechanics columns: u_r from the cell's vertex displacements (linear), the cell's stress.
-    std::vector<std::vector<double>> m(5, std::vector<double>(ray.r.size(), 0.0));
-    if (mech) {
-      for (size_t i = 0; i < ray.r.size(); ++i) {
-        const PetscInt c = ray.cell[i];
-        if (c < 0) continue;
-        const PetscInt* vs = &mesh.cellVertices[3 * c];
-        const double* X = mesh.vertexXY.data();
-        const double px = ray.xy[2 * i], py = ray.xy[2 * i + 1];
-        const double det = (X[2 * vs[1]] - X[2 * vs[0]]) * (X[2 * vs[2] + 1] - X[2 * vs[0] + 1]) -
-                           (X[2 * vs[2]] - X[2 * vs[0]]) * (X[2 * vs[1] + 1] - X[2 * vs[0] + 1]);
-        const double l1 = ((px - X[2 * vs[0]]) * (X[2 * vs[2] + 1] - X[2 * vs[0] + 1]) -
-                           (X[2 * vs[2]] - X[2 * vs[0]]) * (py - X[2 * vs[0] + 1])) / det;
-        const double l2 = ((X[2 * vs[1]] - X[2 * vs[0]]) * (py - X[2 * vs[0] + 1]) -
-                           (px - X[2 * vs[0]]) * (X[2 * vs[1] + 1] - X[2 * vs[0] + 1])) / det;
-        const double w[3] = {1 - l1 - l2, l1, l2};
-        double ux = 0, uy = 0;
-        for (int q = 0; q < 3; ++q)
-          ux += w[q] * mechResult.vertexDisplacement[2 * vs[q]], uy += w[q] * mechResult.vertexDisplacement[2 * vs[q] + 1];
-        const double cs = px / ray.r[i], sn = py / ray.r[i];
-        const double* t = &mechResult.cellStress[3 * c];
-        const double ap = mechOpts.problem.alpha * (runDarcy ? mechResult.cellPressure[c] : thiem.pressure(ray.r[i]));
-        const double rr = t[0] * cs * cs + t[1] * sn * sn + 2 * t[2] * sn * cs;
-        const double tt = t[0] * sn * sn + t[1] * cs * cs - 2 * t[2] * sn * cs;
-        m[0][i] = ux * cs + uy * sn, m[1][i] = rr - ap, m[2][i] = tt - ap, m[3][i] = rr, m[4][i] = tt;
+    // One ray: p and the mechanics columns (u_r from the cell's vertex displacements, linear;
+    // the cell's stress, rotated to polar components) at its points.
+    auto evaluateRay = [&](double angle, RayPoints& ray, std::vector<double>& p,
+                           std::vector<std::vector<double>>& m) -> PetscErrorCode {
+      PetscFunctionBeginUser;
+      PetscCall(SampleRay(mesh, angle, out.profilePoints, ray));
+      if (runDarcy) {
+        PetscCall(darcy.evaluate(ray.xy, ray.cell, p));
+      } else {
+        p.assign(ray.r.size(), 0.0);
+        for (size_t i = 0; i < p.size(); ++i)
+          if (ray.cell[i] >= 0) p[i] = thiem.pressure(ray.r[i]);
       }
-      for (auto& col : m) PetscCall(ReduceRayValues(comm, ray, col));
+      PetscCall(ReduceRayValues(comm, ray, p));
+      m.assign(5, std::vector<double>(ray.r.size(), 0.0));
+      if (mech) {
+        for (size_t i = 0; i < ray.r.size(); ++i) {
+          const PetscInt c = ray.cell[i];
+          if (c < 0) continue;
+          const PetscInt* vs = &mesh.cellVertices[3 * c];
+          const double* X = mesh.vertexXY.data();
+          const double px = ray.xy[2 * i], py = ray.xy[2 * i + 1];
+          const double det = (X[2 * vs[1]] - X[2 * vs[0]]) * (X[2 * vs[2] + 1] - X[2 * vs[0] + 1]) -
+                             (X[2 * vs[2]] - X[2 * vs[0]]) * (X[2 * vs[1] + 1] - X[2 * vs[0] + 1]);
+          const double l1 = ((px - X[2 * vs[0]]) * (X[2 * vs[2] + 1] - X[2 * vs[0] + 1]) -
+                             (X[2 * vs[2]] - X[2 * vs[0]]) * (py - X[2 * vs[0] + 1])) / det;
+          const double l2 = ((X[2 * vs[1]] - X[2 * vs[0]]) * (py - X[2 * vs[0] + 1]) -
+                             (px - X[2 * vs[0]]) * (X[2 * vs[1] + 1] - X[2 * vs[0] + 1])) / det;
+          const double w[3] = {1 - l1 - l2, l1, l2};
+          double ux = 0, uy = 0;
+          for (int q = 0; q < 3; ++q)
+            ux += w[q] * mechResult.vertexDisplacement[2 * vs[q]], uy += w[q] * mechResult.vertexDisplacement[2 * vs[q] + 1];
+          const double cs = px / ray.r[i], sn = py / ray.r[i];
+          const double* t = &mechResult.cellStress[3 * c];
+          const double ap = mechOpts.problem.alpha * (runDarcy ? mechResult.cellPressure[c] : thiem.pressure(ray.r[i]));
+          const double rr = t[0] * cs * cs + t[1] * sn * sn + 2 * t[2] * sn * cs;
+          const double tt = t[0] * sn * sn + t[1] * cs * cs - 2 * t[2] * sn * cs;
+          m[0][i] = ux * cs + uy * sn, m[1][i] = rr - ap, m[2][i] = tt - ap, m[3][i] = rr, m[4][i] = tt;
+        }
+        for (auto& col : m) PetscCall(ReduceRayValues(comm, ray, col));
+      }
+      PetscFunctionReturn(0);
+    };
+    RayPoints ray;
+    std::vector<double> p;
+    std::vector<std::vector<double>> m;
+    if (out.profileAverage == 0) {
+      PetscCall(evaluateRay(out.profileAngleDeg * M_PI / 180.0, ray, p, m));
+    } else {
+      // Azimuthal average over rays at the midpoints of equal sectors of the domain's angle
+      // (the circles r = const lie inside the mesh: refused on square domains).
+      const int n = out.profileAverage;
+      for (int k = 0; k < n; ++k) {
+        RayPoints rk;
+        std::vector<double> pk;
+        std::vector<std::vector<double>> mk;
+        PetscCall(evaluateRay(2 * M_PI * mesh.geometry.sector * (k + 0.5) / n, rk, pk, mk));
+        if (k == 0) ray = rk, p.assign(pk.size(), 0.0), m.assign(mk.size(), std::vector<double>(pk.size(), 0.0));
+        for (size_t i = 0; i < pk.size(); ++i) {
+          if (k == 0) ray.r[i] = 0;
+          ray.r[i] += rk.r[i] / n;  // the end points move inwards by a ray-dependent 1e-9 of the span or so
+          p[i] += pk[i] / n;
+          for (size_t j = 0; j < mk.size(); ++j) m[j][i] += mk[j][i] / n;
+        }
+      }
     }
     if (rank == 0) {
       std::ostringstream csv;

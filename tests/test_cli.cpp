@@ -12,6 +12,7 @@
 #include <sstream>
 #include <algorithm>
 
+#include "physics/analytic/elasticity.hpp"
 #include "support.hpp"
 
 using namespace breakout;
@@ -380,4 +381,57 @@ TEST(Cli, TwoRanksWriteTheSameOutputAsOne) {
   EXPECT_NEAR(std::stod(JsonValue(s2, "flow_rate_into_well_m2_per_s")) / std::stod(JsonValue(s1, "flow_rate_into_well_m2_per_s")),
               1.0, 1e-12);
   EXPECT_EQ(JsonValue(s2, "ranks"), "2");
+}
+
+// The profile of case c (FDEM, 75 mm) against the exact poroelastic cylinder: the single ray at
+// 45 degrees and the azimuthal average over 16 rays. The P1 stress is constant per cell, so along a
+// ray it scatters by O(h |grad s|) around the exact curve; averaging over angles removes the
+// scatter of uncorrelated cells and must not do worse than one ray. Both are bounded by the mesh's
+// L2 error of the hoop stress (summary.json) times a factor 2 for pointwise against L2 sampling.
+TEST(Cli, AzimuthalAverageProfileFollowsTheExactSolution) {
+  analytic::PoroCylinder exact;  // report 3.5 rock, case c, effective convention
+  exact.m.E = 4.7e9;
+  exact.m.nu = 0.26;
+  exact.flow.R_w = 0.5, exact.flow.R_o = 3.0, exact.flow.P_w = 0, exact.flow.P_o = 1e6;
+  exact.S_c = 1e6;
+  double rms[2], uMax[2], hoopL2 = 0;
+  for (int avg = 0; avg < 2; ++avg) {
+    const std::string dir = TempDir() + "/cli-profile-" + std::to_string(avg);
+    const RunResult r = Breakout("-options_file " + Source("cases/poro-cylinder/c.yaml") + " -output_series_every 0 " +
+                                 (avg ? "-output_profile_average 16 " : "") + "-output_dir " + dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    hoopL2 = std::stod(JsonValue(ReadFile(dir + "/summary.json"), "hoop_effective_stress_l2_relative_error"));
+    std::istringstream csv(ReadFile(dir + "/profile.csv"));
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(line, "r,p,u_r,sigma_rr,sigma_tt,sigma_rr_eff,sigma_tt_eff");
+    double e2 = 0, n2 = 0, ue = 0;
+    int rows = 0;
+    while (std::getline(csv, line)) {
+      std::vector<double> v;
+      for (const auto& x : SplitString(line, ',')) v.push_back(std::stod(x));
+      ASSERT_EQ(v.size(), 7u);
+      const double want = exact.effectiveStress(v[0]).tt;
+      e2 += (v[6] - want) * (v[6] - want), n2 += want * want;
+      ue = std::max(ue, std::fabs(v[2] - exact.u_r(v[0])) / std::fabs(exact.u_r(v[0])));
+      EXPECT_NEAR(v[1], exact.flow.pressure(v[0]), 1e-6 * exact.flow.P_o);
+      ++rows;
+    }
+    EXPECT_EQ(rows, 101);
+    rms[avg] = std::sqrt(e2 / n2), uMax[avg] = ue;
+  }
+  PetscPrintf(PETSC_COMM_WORLD, "case c profile against the exact solution: sigma_tt_eff RMS relative error %.3e (ray "
+              "at 45 deg), %.3e (average of 16 rays); max u_r error %.3e, %.3e; hoop L2 error of the mesh %.3e\n",
+              rms[0], rms[1], uMax[0], uMax[1], hoopL2);
+  EXPECT_LT(rms[1], 2 * hoopL2);
+  EXPECT_LT(rms[0], 2 * hoopL2);
+  EXPECT_LE(rms[1], rms[0]);
+  EXPECT_LT(uMax[1], 1e-2);
+}
+
+TEST(Cli, AzimuthalAverageIsRefusedOnASquare) {
+  const RunResult r = Breakout("-options_file " + Source("cases/kirsch/kirsch.yaml") +
+                               " -output_profile_average 8 -output_dir " + TempDir() + "/cli-avg-square");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("-output_profile_average 8"), std::string::npos) << r.output;
 }

@@ -12,6 +12,7 @@ struct OutputOptions {
   std::string profile;         // -output_profile FILE.csv (inside -output_dir; empty: none)
   double profileAngleDeg = 0;  // -output_profile_angle
   int profilePoints = 101;     // -output_profile_points
+  int profileAverage = 0;      // -output_profile_average: rays of the azimuthal average (0: one ray)
   bool fields = true;          // -output_fields: HDF5 + XDMF
   int seriesEvery = 1000;      // -output_series_every: FDEM steps between time-series snapshots (0: off)
 };
