@@ -8,6 +8,16 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra)
+# The explicit FDEM's hot loops gain about 12 % from this CPU's vector units (bench/fdem_bench,
+# 1e5 triangles: 2.34e7 -> 2.62e7 triangle-steps/s). Builds run where they are used; turn it off
+# for a portable binary. Contraction to FMA stays off (-std=c++17 without GNU extensions), so
+# results do not change with the flag.
+option(BREAKOUT_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native BREAKOUT_HAS_MARCH_NATIVE)
+if(BREAKOUT_NATIVE AND BREAKOUT_HAS_MARCH_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 # --- dependencies (all Debian packages, see scripts/setup.sh) -------------------------------
 find_package(PkgConfig REQUIRED)

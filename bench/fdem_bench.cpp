@@ -216,7 +216,7 @@ int main(int argc, char** argv) {
   std::printf("\ntime integration (FdemSystem, all joints intact)\n"
               "damping,triangles,joints,steps,bare_loop_tri_steps_per_s,ts_breakoutcd_tri_steps_per_s,"
               "ts_basicsymplectic_tri_steps_per_s,overhead_breakoutcd,overhead_basicsymplectic\n");
-  for (long target : {10000L, 100000L}) {
+  for (long target : {10000L, 100000L, 1000000L}) {
     if (target > maxTriangles) break;
     Model m = Build(static_cast<int>(std::lround(std::sqrt(target / 2.0))), 0.01);
     for (auto d : {fdem::Damping::None, fdem::Damping::Local})

@@ -38,5 +38,7 @@ target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_
 add_dependencies(test_cli breakout)
 breakout_test(test_analytic)
 breakout_test(test_fdem_cst)
+# GCC 12 reports a false maybe-uninitialized inside its own AVX-512 intrinsics, reached through Eigen.
+target_compile_options(test_fdem_cst PRIVATE -Wno-maybe-uninitialized)
 breakout_test(test_elasticity_fe)
 breakout_test(test_fdem)

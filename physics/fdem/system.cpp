@@ -58,6 +58,28 @@ bool FdemSystem::acceleration(const double* x, const double* v, double lambda, d
   return true;
 }
 
+namespace {
+
+// The central-difference update of every component, with Cundall's local damping a |F| sign(v):
+// restrict-qualified and branch-free so that it vectorises (the compiler cannot prove the arrays
+// distinct otherwise). Returns non-zero if a velocity is not finite (an integer OR: vectorises,
+// where a floating-point test with an early exit would not).
+unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const double* __restrict fi,
+                     const double* __restrict fe, const double* __restrict im, double* __restrict X,
+                     double* __restrict V) {
+  unsigned nonFinite = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double F = fi[i] + lambda * fe[i];
+    F -= V[i] != 0.0 ? a * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
+    V[i] += dt * F * im[i >> 1];
+    X[i] += dt * V[i];
+    nonFinite |= static_cast<unsigned>(!(std::fabs(V[i]) <= std::numeric_limits<double>::max()));
+  }
+  return nonFinite;
+}
+
+}  // namespace
+
 bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinite) {
   double* X = x();
   double* V = v();
@@ -65,18 +87,8 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   if (!internalForces(X, V, f_.data(), bad)) return false;
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
-  unsigned nonFiniteSeen = 0;  // an integer OR: vectorises, where a floating-point sum would not
   const double a = local ? al : 0.0;  // branch-free: the loop vectorises
-  const double* fe = fext_.data();
-  const double* fi = f_.data();
-  const double* im = invMass_.data();
-  for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
-    double F = fi[i] + lambda * fe[i];
-    F -= V[i] != 0.0 ? a * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
-    V[i] += dt * F * im[i >> 1];
-    X[i] += dt * V[i];
-    nonFiniteSeen |= static_cast<unsigned>(!(std::fabs(V[i]) <= std::numeric_limits<double>::max()));
-  }
+  const unsigned nonFiniteSeen = UpdateState(2 * nodes(), dt, lambda, a, f_.data(), fext_.data(), invMass_.data(), X, V);
   // Constrained components (a short list) take their prescribed velocity, out of the hot loop.
   for (std::int32_t i : constrainedList_) {
     X[i] += dt * (prescribed_[i] - V[i]);
