@@ -1,0 +1,625 @@
+// Contact between triangles for the explicit FDEM (DESIGN.md "Contact" and "Time step"):
+// Munjiza's potential-based distributed contact force (Munjiza & Andrews 2000; Munjiza 2004,
+// "The Combined Finite-Discrete Element Method", ch. 2) with a Coulomb stick-slip spring, and a
+// linear-time broad phase (a uniform grid in the spirit of Munjiza's NBS). Plain header code over
+// the contiguous arrays of system.hpp: positions x[2n], velocities v[2n], forces f[2n],
+// triangles conn[3e] counter-clockwise. Nothing here allocates per step once warmed up.
+//
+// ---- Potential and force (narrow phase) ---------------------------------------------------
+// Each triangle T carries a potential phi_T(P) = 3 min(l_0, l_1, l_2), l_m the barycentric
+// coordinates of P in T: 1 at the centroid, 0 on the boundary, linear in each of the three
+// sub-triangles (centroid, edge) (Munjiza 2004 ch. 2: phi = min_i 3 A_i / A, A_i the area of the
+// triangle formed by P and edge i). The overlap of a
+// contactor C and a target T costs the energy p_c \int_{C∩T} phi_T dA; its (rigid-motion) gradient
+// by the divergence theorem is an integral over the contactor's boundary inside the target only
+// (phi_T = 0 on the target's boundary):
+//     f_C = -p_c \int_{dC ∩ T} phi_T n_C dGamma      (n_C outward normal of the contactor edge),
+// and the target takes -f_C. phi_T is linear along each piece of a contactor edge inside one
+// sub-triangle, so each piece is integrated exactly (trapezoid for the force, Simpson for its first
+// moment). The force of an edge acts at the centroid s of its phi-distribution; the edge's two
+// nodes take (1-s, s) of it (exactly the consistent nodal forces \int N_i q dGamma, since N_i is
+// linear), the target's nodes take -l_m(s) of it (the sub-triangle's barycentric weights with the
+// centroid's share split equally are exactly the big triangle's l_m). Both sets of weights
+// reproduce the point of application, so the nodal forces of a pair sum to zero and their moment
+// vanishes (equal, opposite, collinear). As Munjiza does, every pair is evaluated both ways (A as
+// contactor on B, then B on A): the pair's total is the gradient of
+//     W_AB = p_c \int_{A∩B} (phi_A + phi_B) dA          (contactPotential, "normal energy")
+// for every rigid motion of A or B (tested); for a deformation of the target the barycentric
+// distribution differs from the exact gradient by the self-equilibrated p_c \int phi_T grad l_m dA,
+// relative size O(penetration/h): Munjiza's force is conservative to that order.
+// Hand results (tested): a right-angled vertex of A (sides of half-width s) pushed into an edge of
+// B by d gives 3 p_c d^2 (1/a_B + 1/(2s)), growing as d^2; a flat edge of length L at depth d gives
+// p_c d L (3/a_A + 3/a_B) less O(d^2) corner terms (a_A, a_B the altitudes over the touching edges).
+//
+// ---- Penalty and time step ------------------------------------------------------------------
+// Rule: p_c = p_n of the joints (DESIGN.md: the report's p_n = 2.35e11 Pa for E = 4.7 GPa, i.e.
+// about 50 E), or 10 E where a scene has no joints (DefaultContactPenalty). Under a stress sigma a
+// flat contact penetrates d = sigma / (p_c (3/a_A + 3/a_B)) ~ sigma a / (6 p_c): with p_c >= 10 E
+// that is < 1.7e-2 (sigma/E) a, far below the element size for any stress the rock survives.
+// Stiffness: a flat contact edge of length L at a node gives the row sum (diagonal + the coupling
+// to the other body) 3 p_c L (1/a_A + 1/a_B) per edge; a free-surface node has two edges, so
+// ContactNodeStiffness = 12 p_c L_max / a_min (+ 4 k_t with friction, two stuck pairs per node).
+// For a lone equilateral triangle (m = rho A/3) that gives dt_crit = 0.2 L sqrt(rho/p_c), the
+// 0.15-0.2 h sqrt(rho/p_max) measured with the Y-code (DESIGN.md "Time step"). Combine it with the
+// elements' step by CriticalTimeStepWithContact: omega^2 <= omega_el^2 + k_c/m_min.
+//
+// ---- Friction --------------------------------------------------------------------------------
+// Coulomb, with a penalty stick spring per pair (a linear spring-slider, as in DEM codes): the
+// pair's normal force F_n (the resultant of the potential force on the lower-numbered element) sets
+// the normal n = F_n/|F_n| and tangent t; the relative tangential displacement at the contact point
+// (the force-weighted mean of the application points, a point of A∩B) accumulates while the pair
+// touches, u_t += (v_A - v_B).t dt (v dt = the displacement since the last call: pass the half-step
+// velocity of the central-difference scheme); F_t = -k_t u_t, capped at mu |F_n|: past the cap the
+// pair slips and the spring is reset to the cap (return mapping), dissipating mu |F_n| times the
+// slip. The friction force acts on both triangles at the contact point through their barycentric
+// weights (so it too is balanced in force and moment). The spring is stored per pair (2-vector,
+// projected on the current tangent each step) and reset when the pair stops touching. Default k_t =
+// p_c [N/m per m of thickness per m of slip = Pa]: the elastic slip before sliding is
+// mu |F_n| / k_t, about mu sigma_n h / p_c, negligible against h.
+// History survives a new search: the pair lists are sorted (a, b), so the old list is merged with
+// the new one in one pass (no hash map).
+//
+// ---- Broad phase and the search rule ------------------------------------------------------------
+// Candidates (the caller's list: elements next to a broken joint or a free surface) are binned by
+// the centre of their bounding box on a uniform grid of cell D_max + b (D_max the largest box
+// extent of the candidates, b the buffer): two boxes inflated by b/2 that overlap have centres
+// within one cell per axis, so each cell is checked against itself and half of its neighbours
+// ((+1,0), (-1,+1), (0,+1), (+1,+1)) and every pair is seen once. Counting sort by cell (prefix
+// sums), the pair list sorted by a radix sort: O(n) per search. Pairs that share a node (the same
+// continuum piece) and pairs the caller's predicate excludes (still bonded) are dropped.
+// Search rule: the list holds every pair whose boxes, each inflated by b/2, overlap. A box moves
+// or grows per axis by no more than its nodes' largest displacement component, so the list stays
+// complete (no overlapping pair missing) until some candidate node has moved by b/2 in x or y since
+// the search: needsSearch(x) checks exactly that, O(candidate nodes). Call invalidate() when the
+// candidate list or the exclusions change (a joint broke).
+// Buffer rule: b = 0.2 h (h the mean element size, DefaultContactBuffer). An explicit step moves a
+// node by v dt, typically < 1e-3 h (v well below the P-wave speed, dt ~ 0.2 h/c), so a search comes
+// at most every ~100 steps; the grid cell grows to (D_max + 0.2 h) and the pair list by about
+// (1 + 0.2)^2, whose extra pairs cost one box test per step each. Larger buffers trade searches for
+// more pairs per step; the caller measures it.
+// Limitation: the cell follows the largest candidate, so candidates of very different sizes (a
+// graded mesh) crowd the cells of the small ones; keep the candidate list to the fracture zone.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace breakout::fdem {
+
+// ------------------------------------------------------------------------------- parameters
+
+struct ContactParameters {
+  double penalty = 0;            // p_c [Pa] (DefaultContactPenalty)
+  double friction = 0;           // Coulomb mu; 0: frictionless (no history kept)
+  double tangentialPenalty = 0;  // k_t [Pa] of the stick spring of a pair; <= 0: = penalty
+  double tangentialStiffness() const { return tangentialPenalty > 0 ? tangentialPenalty : penalty; }
+};
+
+// p_c: the joints' normal penalty where there are joints, else 10 E.
+inline double DefaultContactPenalty(double jointNormalPenalty, double youngModulus) {
+  return jointNormalPenalty > 0 ? jointNormalPenalty : 10.0 * youngModulus;
+}
+inline double DefaultContactBuffer(double meanElementSize) { return 0.2 * meanElementSize; }
+
+// Bound on the contact stiffness of one node [N/m per m of thickness], for the stable step:
+// maxEdge the longest edge and minAltitude the smallest altitude of the candidate triangles.
+inline double ContactNodeStiffness(const ContactParameters& p, double maxEdge, double minAltitude) {
+  return 12.0 * p.penalty * maxEdge / minAltitude + (p.friction > 0 ? 4.0 * p.tangentialStiffness() : 0.0);
+}
+// dt_crit with contact: omega^2 = (2/dt_el)^2 + k_c/m_min (dtElements <= 0: no element bound).
+inline double CriticalTimeStepWithContact(double dtElements, double contactNodeStiffness, double minNodeMass) {
+  const double we = dtElements > 0 ? 2.0 / dtElements : 0.0;
+  return 2.0 / std::sqrt(we * we + contactNodeStiffness / minNodeMass);
+}
+
+// ------------------------------------------------------------------------------- narrow phase
+
+namespace contact_detail {
+
+// Resultant of the potential force on the pair's first triangle, and the force-weighted sum of
+// the points of application (the contact point for friction).
+struct Accumulator {
+  double rx = 0, ry = 0, w = 0, wx = 0, wy = 0;
+};
+
+// Barycentric coordinates of (px, py) in triangle t (6 coordinates), l[2] = 1 - l[0] - l[1].
+// inv = 1/(2 area).
+inline void Barycentric(const double* t, double inv, double px, double py, double* l) {
+  l[0] = ((t[2] - px) * (t[5] - py) - (t[4] - px) * (t[3] - py)) * inv;
+  l[1] = ((t[4] - px) * (t[1] - py) - (t[0] - px) * (t[5] - py)) * inv;
+  l[2] = 1.0 - l[0] - l[1];
+}
+inline double TwiceArea(const double* t) { return (t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1]); }
+
+// phi along an edge: 3 min_m l_m(s), l_m(s) = (1-s) a_m + s b_m.
+inline double EdgePhi(const double* a, const double* b, double s) {
+  const double r = 1.0 - s;
+  const double m = std::min(std::min(r * a[0] + s * b[0], r * a[1] + s * b[1]), r * a[2] + s * b[2]);
+  return m > 0 ? 3.0 * m : 0.0;
+}
+
+// One way: the contactor c pushed out of the target t's potential. Adds the nodal forces to fc and
+// ft (6 each); sign = +1 if c is the pair's first triangle (acc collects the force on it), -1 if
+// it is the second. True if any edge of c lies inside t.
+inline bool OneWay(const double* c, const double* t, double pc, double* fc, double* ft, double sign, Accumulator* acc) {
+  const double A2 = TwiceArea(t);
+  if (!(A2 > 0)) return false;  // a degenerate or inverted target has no potential
+  const double inv = 1.0 / A2;
+  double l[3][3];  // l[v][m]: l_m of target at contactor vertex v
+  for (int v = 0; v < 3; ++v) Barycentric(t, inv, c[2 * v], c[2 * v + 1], l[v]);
+  for (int m = 0; m < 3; ++m)  // the contactor lies outside one edge's line: no overlap
+    if (l[0][m] <= 0 && l[1][m] <= 0 && l[2][m] <= 0) return false;
+  bool any = false;
+  for (int v = 0; v < 3; ++v) {
+    const int w = v == 2 ? 0 : v + 1;
+    const double* a = l[v];
+    const double* b = l[w];
+    // Clip the edge P(s) = c_v + s (c_w - c_v) to the target: all l_m(s) >= 0.
+    double lo = 0, hi = 1;
+    bool out = false;
+    for (int m = 0; m < 3; ++m) {
+      if (a[m] < 0) {
+        if (b[m] <= 0) {
+          out = true;
+          break;
+        }
+        lo = std::max(lo, a[m] / (a[m] - b[m]));
+      } else if (b[m] < 0) {
+        hi = std::min(hi, a[m] / (a[m] - b[m]));
+      }
+    }
+    if (out || !(hi > lo)) continue;
+    // Break points where the edge crosses from one sub-triangle to another (l_i = l_j).
+    double s[5];
+    int ns = 1;
+    s[0] = lo;
+    for (int i = 0; i < 3; ++i) {
+      const int j = i == 2 ? 0 : i + 1;
+      const double da = a[i] - a[j], db = b[i] - b[j];
+      if ((da < 0 && db > 0) || (da > 0 && db < 0)) {
+        const double r = da / (da - db);
+        if (r > lo && r < hi) {
+          int k = ns++;
+          while (k > 1 && s[k - 1] > r) s[k] = s[k - 1], --k;
+          s[k] = r;
+        }
+      }
+    }
+    s[ns++] = hi;
+    // phi is linear on each piece: exact integrals of phi and s phi over [lo, hi].
+    double Q = 0, M = 0, sa = s[0], pa = EdgePhi(a, b, sa);
+    for (int k = 1; k < ns; ++k) {
+      const double sb = s[k], pb = EdgePhi(a, b, sb), ds = sb - sa;
+      Q += ds * (pa + pb);
+      M += ds * (sa * (2 * pa + pb) + sb * (pa + 2 * pb));
+      sa = sb, pa = pb;
+    }
+    if (!(Q > 0)) continue;
+    const double sbar = (M / 6.0) / (Q * 0.5);
+    Q *= 0.5;
+    // Outward normal times length of the edge v -> w (counter-clockwise): (dy, -dx).
+    const double mx = c[2 * w + 1] - c[2 * v + 1], my = c[2 * v] - c[2 * w];
+    const double Fx = -pc * Q * mx, Fy = -pc * Q * my;
+    fc[2 * v] += (1 - sbar) * Fx, fc[2 * v + 1] += (1 - sbar) * Fy;
+    fc[2 * w] += sbar * Fx, fc[2 * w + 1] += sbar * Fy;
+    for (int m = 0; m < 3; ++m) {
+      const double wm = (1 - sbar) * a[m] + sbar * b[m];
+      ft[2 * m] -= wm * Fx, ft[2 * m + 1] -= wm * Fy;
+    }
+    if (acc) {
+      const double px = c[2 * v] + sbar * (c[2 * w] - c[2 * v]), py = c[2 * v + 1] + sbar * (c[2 * w + 1] - c[2 * v + 1]);
+      const double F = std::sqrt(Fx * Fx + Fy * Fy);
+      acc->rx += sign * Fx, acc->ry += sign * Fy;
+      acc->w += F, acc->wx += F * px, acc->wy += F * py;
+    }
+    any = true;
+  }
+  return any;
+}
+
+// \int_{c ∩ t} phi_t dA, by clipping the contactor against each sub-triangle of t (Sutherland-
+// Hodgman in barycentric coordinates) and integrating the linear phi there exactly.
+inline double OneWayPotential(const double* c, const double* t) {
+  const double A2 = TwiceArea(t);
+  if (!(A2 > 0)) return 0.0;
+  const double inv = 1.0 / A2;
+  struct V {
+    double x, y, l[3];
+  };
+  V tri[3];
+  for (int v = 0; v < 3; ++v) {
+    tri[v].x = c[2 * v], tri[v].y = c[2 * v + 1];
+    Barycentric(t, inv, tri[v].x, tri[v].y, tri[v].l);
+  }
+  double W = 0;
+  for (int i = 0; i < 3; ++i) {  // sub-triangle i: l_i >= 0, l_j - l_i >= 0, l_k - l_i >= 0
+    V buf[2][9];
+    int n = 3;
+    for (int v = 0; v < 3; ++v) buf[0][v] = tri[v];
+    int cur = 0;
+    for (int h = 0; h < 3 && n >= 3; ++h) {
+      auto g = [&](const V& p) { return h == 0 ? p.l[i] : p.l[(i + h) % 3] - p.l[i]; };
+      const V* in = buf[cur];
+      V* out = buf[1 - cur];
+      int no = 0;
+      for (int k = 0; k < n; ++k) {
+        const V& P = in[k];
+        const V& R = in[k + 1 == n ? 0 : k + 1];
+        const double gp = g(P), gr = g(R);
+        if (gp >= 0) out[no++] = P;
+        if ((gp >= 0) != (gr >= 0)) {
+          const double s = gp / (gp - gr);
+          V X;
+          X.x = P.x + s * (R.x - P.x), X.y = P.y + s * (R.y - P.y);
+          for (int m = 0; m < 3; ++m) X.l[m] = P.l[m] + s * (R.l[m] - P.l[m]);
+          out[no++] = X;
+        }
+      }
+      n = no, cur = 1 - cur;
+    }
+    const V* p = buf[cur];
+    for (int k = 1; k + 1 < n; ++k) {
+      const double area = 0.5 * ((p[k].x - p[0].x) * (p[k + 1].y - p[0].y) - (p[k + 1].x - p[0].x) * (p[k].y - p[0].y));
+      W += area * (p[0].l[i] + p[k].l[i] + p[k + 1].l[i]);  // area * 3 * mean(l_i) = area * mean(phi)
+    }
+  }
+  return W;
+}
+
+}  // namespace contact_detail
+
+// Potential contact forces of triangles a and b (6 coordinates each, counter-clockwise), both
+// ways; adds to fa and fb (6 each). True if they overlap. If given, point[2] receives the contact
+// point and normal[2] the potential force on a (zero when they do not touch).
+inline bool ContactPairForces(const double* a, const double* b, double pc, double* fa, double* fb,
+                              double* point = nullptr, double* normal = nullptr) {
+  contact_detail::Accumulator acc;
+  const bool ab = contact_detail::OneWay(a, b, pc, fa, fb, +1.0, &acc);
+  const bool ba = contact_detail::OneWay(b, a, pc, fb, fa, -1.0, &acc);
+  if (point) point[0] = acc.w > 0 ? acc.wx / acc.w : 0.0, point[1] = acc.w > 0 ? acc.wy / acc.w : 0.0;
+  if (normal) normal[0] = acc.rx, normal[1] = acc.ry;
+  return ab || ba;
+}
+
+// W_AB = p_c \int_{A∩B} (phi_A + phi_B) dA: the elastic energy of the pair's potential force.
+inline double ContactPairPotential(const double* a, const double* b, double pc) {
+  return pc * (contact_detail::OneWayPotential(a, b) + contact_detail::OneWayPotential(b, a));
+}
+
+// ------------------------------------------------------------------------------- broad phase
+
+struct ContactPair {
+  std::int32_t a, b;  // element indices, a < b
+  bool operator==(const ContactPair& o) const { return a == o.a && b == o.b; }
+  bool operator<(const ContactPair& o) const { return a < o.a || (a == o.a && b < o.b); }
+};
+
+// Caller's exclusion (e.g. the pair is still bonded by an intact joint); a < b.
+using ContactExcludedFn = bool (*)(std::int32_t a, std::int32_t b, const void* ctx);
+
+class ContactSearch {
+ public:
+  explicit ContactSearch(double buffer = 0) : buffer_(buffer) {}
+  void setBuffer(double b) { buffer_ = b, valid_ = false; }
+  double buffer() const { return buffer_; }
+  void invalidate() { valid_ = false; }
+  std::size_t searches() const { return searches_; }
+  // Sorted by (a, b), no duplicates: every candidate pair whose boxes inflated by b/2 overlap,
+  // sharing no node and not excluded.
+  const std::vector<ContactPair>& pairs() const { return pairs_; }
+
+  // True if the list may be incomplete: never searched, invalidated, or a candidate node moved by
+  // b/2 or more in x or y since the last search.
+  bool needsSearch(const double* x) const {
+    if (!valid_) return true;
+    const double lim = 0.5 * buffer_;
+    const std::size_t n = tracked_.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::int32_t i = tracked_[k];
+      if (std::fabs(x[2 * i] - xs_[2 * k]) >= lim || std::fabs(x[2 * i + 1] - xs_[2 * k + 1]) >= lim) return true;
+    }
+    return false;
+  }
+  // Largest displacement component of a candidate node since the last search.
+  double maxDisplacement(const double* x) const {
+    double d = 0;
+    for (std::size_t k = 0; k < tracked_.size(); ++k) {
+      const std::int32_t i = tracked_[k];
+      d = std::max(d, std::max(std::fabs(x[2 * i] - xs_[2 * k]), std::fabs(x[2 * i + 1] - xs_[2 * k + 1])));
+    }
+    return d;
+  }
+
+  // candidates: element indices, each at most once.
+  void search(const std::int32_t* candidates, std::size_t nc, const std::int32_t* conn, const double* x,
+              ContactExcludedFn excluded = nullptr, const void* ctx = nullptr) {
+    ++searches_;
+    valid_ = true;
+    pairs_.clear();
+    keys_.clear();
+    trackNodes(candidates, nc, conn, x);
+    if (nc < 2) return;
+    // Inflated boxes, their centres and the largest raw extent.
+    const double hb = 0.5 * buffer_;
+    box_.resize(4 * nc);
+    double dmax = 0, cx0 = std::numeric_limits<double>::max(), cy0 = cx0, cx1 = -cx0, cy1 = -cx0;
+    for (std::size_t k = 0; k < nc; ++k) {
+      const std::int32_t* nd = conn + 3 * candidates[k];
+      const double x0 = x[2 * nd[0]], x1 = x[2 * nd[1]], x2 = x[2 * nd[2]];
+      const double y0 = x[2 * nd[0] + 1], y1 = x[2 * nd[1] + 1], y2 = x[2 * nd[2] + 1];
+      const double xl = std::min(std::min(x0, x1), x2), xh = std::max(std::max(x0, x1), x2);
+      const double yl = std::min(std::min(y0, y1), y2), yh = std::max(std::max(y0, y1), y2);
+      dmax = std::max(dmax, std::max(xh - xl, yh - yl));
+      double* B = &box_[4 * k];
+      B[0] = xl - hb, B[1] = xh + hb, B[2] = yl - hb, B[3] = yh + hb;
+      const double cx = 0.5 * (xl + xh), cy = 0.5 * (yl + yh);
+      cx0 = std::min(cx0, cx), cx1 = std::max(cx1, cx), cy0 = std::min(cy0, cy), cy1 = std::max(cy1, cy);
+    }
+    // Grid: cell D_max + b, enlarged if the centres are spread so thinly that the cells would
+    // outnumber the candidates by far (a larger cell stays correct).
+    double cell = (dmax + buffer_) * (1.0 + 1e-9);  // margin: a rounded centre never skips a cell
+    if (!(cell > 0)) cell = 1.0;
+    const double limit = 4.0 * static_cast<double>(nc) + 16.0;
+    for (;;) {
+      const double gx = std::floor((cx1 - cx0) / cell) + 1, gy = std::floor((cy1 - cy0) / cell) + 1;
+      if (gx * gy <= limit) break;
+      cell *= std::max(1.01, std::sqrt(gx * gy / limit));
+    }
+    const double ic = 1.0 / cell;
+    const int nx = static_cast<int>(std::floor((cx1 - cx0) * ic)) + 1;
+    const int ny = static_cast<int>(std::floor((cy1 - cy0) * ic)) + 1;
+    const std::size_t ncell = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+    // Counting sort of the candidates by cell.
+    cellOf_.resize(nc);
+    start_.assign(ncell + 1, 0);
+    for (std::size_t k = 0; k < nc; ++k) {
+      const double* B = &box_[4 * k];
+      const int ix = std::min(nx - 1, static_cast<int>((0.5 * (B[0] + B[1]) - cx0) * ic));
+      const int iy = std::min(ny - 1, static_cast<int>((0.5 * (B[2] + B[3]) - cy0) * ic));
+      cellOf_[k] = static_cast<std::int32_t>(static_cast<std::size_t>(iy) * nx + ix);
+      ++start_[cellOf_[k] + 1];
+    }
+    for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
+    cursor_.assign(start_.begin(), start_.end() - 1);
+    sbox_.resize(4 * nc), selem_.resize(nc), snode_.resize(3 * nc);
+    for (std::size_t k = 0; k < nc; ++k) {
+      const std::int32_t slot = cursor_[cellOf_[k]]++;
+      for (int q = 0; q < 4; ++q) sbox_[4 * slot + q] = box_[4 * k + q];
+      selem_[slot] = candidates[k];
+      for (int q = 0; q < 3; ++q) snode_[3 * slot + q] = conn[3 * candidates[k] + q];
+    }
+    // Each cell against itself and its half-neighbourhood.
+    for (int iy = 0; iy < ny; ++iy)
+      for (int ix = 0; ix < nx; ++ix) {
+        const std::size_t c = static_cast<std::size_t>(iy) * nx + ix;
+        const std::int32_t b0 = start_[c], b1 = start_[c + 1];
+        if (b0 == b1) continue;
+        for (std::int32_t i = b0; i < b1; ++i)
+          for (std::int32_t j = i + 1; j < b1; ++j) test(i, j, excluded, ctx);
+        const int nb[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+        for (const auto& o : nb) {
+          const int jx = ix + o[0], jy = iy + o[1];
+          if (jx < 0 || jx >= nx || jy >= ny) continue;
+          const std::size_t d = static_cast<std::size_t>(jy) * nx + jx;
+          const std::int32_t e0 = start_[d], e1 = start_[d + 1];
+          for (std::int32_t i = b0; i < b1; ++i)
+            for (std::int32_t j = e0; j < e1; ++j) test(i, j, excluded, ctx);
+        }
+      }
+    sortKeys();
+    pairs_.resize(keys_.size());
+    for (std::size_t k = 0; k < keys_.size(); ++k)
+      pairs_[k] = {static_cast<std::int32_t>(keys_[k] >> 32), static_cast<std::int32_t>(keys_[k] & 0xffffffffu)};
+  }
+
+ private:
+  void trackNodes(const std::int32_t* candidates, std::size_t nc, const std::int32_t* conn, const double* x) {
+    tracked_.clear(), xs_.clear();
+    if (++stampId_ == 0) std::fill(stamp_.begin(), stamp_.end(), 0u), stampId_ = 1;
+    for (std::size_t k = 0; k < nc; ++k)
+      for (int q = 0; q < 3; ++q) {
+        const std::int32_t n = conn[3 * candidates[k] + q];
+        if (static_cast<std::size_t>(n) >= stamp_.size()) stamp_.resize(2 * static_cast<std::size_t>(n) + 16, 0u);
+        if (stamp_[n] == stampId_) continue;
+        stamp_[n] = stampId_;
+        tracked_.push_back(n);
+        xs_.push_back(x[2 * n]), xs_.push_back(x[2 * n + 1]);
+      }
+  }
+  void test(std::int32_t i, std::int32_t j, ContactExcludedFn excluded, const void* ctx) {
+    const double* bi = &sbox_[4 * i];
+    const double* bj = &sbox_[4 * j];
+    if (bi[0] > bj[1] || bj[0] > bi[1] || bi[2] > bj[3] || bj[2] > bi[3]) return;
+    const std::int32_t* ni = &snode_[3 * i];
+    const std::int32_t* nj = &snode_[3 * j];
+    for (int p = 0; p < 3; ++p)
+      if (ni[p] == nj[0] || ni[p] == nj[1] || ni[p] == nj[2]) return;
+    std::int32_t a = selem_[i], b = selem_[j];
+    if (a > b) std::swap(a, b);
+    if (excluded && excluded(a, b, ctx)) return;
+    keys_.push_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b));
+  }
+  // LSD radix sort, 16-bit digits, digits shared by every key skipped; std::sort for short lists.
+  void sortKeys() {
+    const std::size_t n = keys_.size();
+    if (n < 16384) {
+      std::sort(keys_.begin(), keys_.end());
+      return;
+    }
+    tmp_.resize(n);
+    count_.resize(65536);
+    for (int d = 0; d < 4; ++d) {
+      const int shift = 16 * d;
+      std::fill(count_.begin(), count_.end(), 0u);
+      for (std::size_t k = 0; k < n; ++k) ++count_[(keys_[k] >> shift) & 0xffffu];
+      if (count_[(keys_[0] >> shift) & 0xffffu] == n) continue;
+      std::uint32_t sum = 0;
+      for (auto& c : count_) {
+        const std::uint32_t t = c;
+        c = sum, sum += t;
+      }
+      for (std::size_t k = 0; k < n; ++k) tmp_[count_[(keys_[k] >> shift) & 0xffffu]++] = keys_[k];
+      keys_.swap(tmp_);
+    }
+  }
+
+  double buffer_;
+  bool valid_ = false;
+  std::size_t searches_ = 0;
+  std::vector<double> box_, sbox_, xs_;
+  std::vector<std::int32_t> cellOf_, start_, cursor_, selem_, snode_, tracked_;
+  std::vector<std::uint32_t> stamp_, count_;
+  std::uint32_t stampId_ = 0;
+  std::vector<std::uint64_t> keys_, tmp_;
+  std::vector<ContactPair> pairs_;
+};
+
+// ------------------------------------------------------------------------------- the contact model
+
+// What one call of ContactModel::forces did.
+struct ContactStep {
+  std::size_t pairs = 0;          // candidate pairs checked
+  std::size_t touching = 0;       // pairs that overlap
+  double normalEnergy = 0;        // sum of W_AB (only when asked: it clips polygons)
+  double tangentialEnergy = 0;    // sum of k_t u_t^2 / 2 of the stick springs after the call
+  double dissipation = 0;         // frictional work of this call, mu |F_n| times the slip
+  double potentialEnergy() const { return normalEnergy + tangentialEnergy; }
+};
+
+// Broad phase + narrow phase + per-pair friction history. Typical step:
+//   contact.update(cand.data(), cand.size(), conn, x, excluded, ctx);   // searches only if needed
+//   contact.forces(conn, x, v_half, dt, f);                              // adds to f
+class ContactModel {
+ public:
+  ContactModel() = default;
+  ContactModel(const ContactParameters& p, double buffer) : par_(p), search_(buffer) {}
+  void setParameters(const ContactParameters& p) { par_ = p; }
+  const ContactParameters& parameters() const { return par_; }
+  void setBuffer(double b) { search_.setBuffer(b); }
+  void invalidate() { search_.invalidate(); }  // candidate list or exclusions changed
+  const ContactSearch& search() const { return search_; }
+  const std::vector<ContactPair>& pairs() const { return search_.pairs(); }
+
+  // Runs the broad phase if the search rule asks for it (or always, if force); carries the
+  // friction history of the pairs that remain. True if it searched.
+  bool update(const std::int32_t* candidates, std::size_t nc, const std::int32_t* conn, const double* x,
+              ContactExcludedFn excluded = nullptr, const void* ctx = nullptr, bool force = false) {
+    if (!force && !search_.needsSearch(x)) return false;
+    old_.assign(search_.pairs().begin(), search_.pairs().end());
+    search_.search(candidates, nc, conn, x, excluded, ctx);
+    const auto& P = search_.pairs();
+    newHist_.assign(P.size(), Spring{});
+    if (par_.friction > 0 && !hist_.empty()) {  // merge of two sorted lists
+      std::size_t i = 0;
+      for (std::size_t k = 0; k < P.size() && i < old_.size(); ++k) {
+        while (i < old_.size() && old_[i] < P[k]) ++i;
+        if (i < old_.size() && old_[i] == P[k]) newHist_[k] = hist_[i];
+      }
+    }
+    hist_.swap(newHist_);
+    return true;
+  }
+
+  // Adds the contact forces at positions x to f. v dt is the displacement since the last call
+  // (friction); dt = 0 adds no slip. energy: also sum the pairs' W_AB (costs a polygon clip).
+  ContactStep forces(const std::int32_t* conn, const double* x, const double* v, double dt, double* f,
+                     bool energy = false) {
+    ContactStep st;
+    const auto& P = search_.pairs();
+    hist_.resize(P.size());
+    st.pairs = P.size();
+    const double pc = par_.penalty, mu = par_.friction, kt = par_.tangentialStiffness();
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const std::int32_t* na = conn + 3 * P[k].a;
+      const std::int32_t* nb = conn + 3 * P[k].b;
+      double a[6], b[6];
+      for (int q = 0; q < 3; ++q) {
+        a[2 * q] = x[2 * na[q]], a[2 * q + 1] = x[2 * na[q] + 1];
+        b[2 * q] = x[2 * nb[q]], b[2 * q + 1] = x[2 * nb[q] + 1];
+      }
+      // Exact boxes first: most pairs of the buffered list do not touch.
+      if (std::max(std::max(a[0], a[2]), a[4]) < std::min(std::min(b[0], b[2]), b[4]) ||
+          std::max(std::max(b[0], b[2]), b[4]) < std::min(std::min(a[0], a[2]), a[4]) ||
+          std::max(std::max(a[1], a[3]), a[5]) < std::min(std::min(b[1], b[3]), b[5]) ||
+          std::max(std::max(b[1], b[3]), b[5]) < std::min(std::min(a[1], a[3]), a[5])) {
+        hist_[k] = Spring{};
+        continue;
+      }
+      double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
+      contact_detail::Accumulator acc;
+      const bool ab = contact_detail::OneWay(a, b, pc, fa, fb, +1.0, &acc);
+      const bool ba = contact_detail::OneWay(b, a, pc, fb, fa, -1.0, &acc);
+      if (!ab && !ba) {
+        hist_[k] = Spring{};
+        continue;
+      }
+      ++st.touching;
+      if (energy) st.normalEnergy += ContactPairPotential(a, b, pc);
+      const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
+      const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
+      if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
+        const double nx = acc.rx / Fn, ny = acc.ry / Fn, tx = -ny, ty = nx;
+        const double px = acc.wx / acc.w, py = acc.wy / acc.w;
+        double wa[3], wb[3];
+        contact_detail::Barycentric(a, 1.0 / A2a, px, py, wa);
+        contact_detail::Barycentric(b, 1.0 / A2b, px, py, wb);
+        double vt = 0;
+        for (int q = 0; q < 3; ++q)
+          vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
+        double us = hist_[k].ux * tx + hist_[k].uy * ty + vt * dt;
+        const double cap = mu * Fn;
+        if (kt * std::fabs(us) > cap) {  // slip: back to the cap
+          const double uc = std::copysign(cap / kt, us);
+          st.dissipation += cap * std::fabs(us - uc);
+          us = uc;
+        }
+        hist_[k].ux = us * tx, hist_[k].uy = us * ty;
+        st.tangentialEnergy += 0.5 * kt * us * us;
+        const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
+        for (int q = 0; q < 3; ++q) {
+          fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
+          fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
+        }
+      } else {
+        hist_[k] = Spring{};
+      }
+      for (int q = 0; q < 3; ++q) {
+        f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
+        f[2 * nb[q]] += fb[2 * q], f[2 * nb[q] + 1] += fb[2 * q + 1];
+      }
+    }
+    return st;
+  }
+
+  // Elastic energy at x without touching the history: sum of W_AB plus the stored springs.
+  double potentialEnergy(const std::int32_t* conn, const double* x) const {
+    double W = 0;
+    const auto& P = search_.pairs();
+    const double kt = par_.tangentialStiffness();
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      double a[6], b[6];
+      for (int q = 0; q < 3; ++q) {
+        const std::int32_t i = conn[3 * P[k].a + q], j = conn[3 * P[k].b + q];
+        a[2 * q] = x[2 * i], a[2 * q + 1] = x[2 * i + 1], b[2 * q] = x[2 * j], b[2 * q + 1] = x[2 * j + 1];
+      }
+      W += ContactPairPotential(a, b, par_.penalty);
+      if (k < hist_.size()) W += 0.5 * kt * (hist_[k].ux * hist_[k].ux + hist_[k].uy * hist_[k].uy);
+    }
+    return W;
+  }
+
+ private:
+  struct Spring {
+    double ux = 0, uy = 0;  // stick spring: relative tangential displacement of a against b
+  };
+  ContactParameters par_;
+  ContactSearch search_;
+  std::vector<ContactPair> old_;
+  std::vector<Spring> hist_, newHist_;
+};
+
+}  // namespace breakout::fdem
