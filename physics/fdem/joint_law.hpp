@@ -1,0 +1,396 @@
+// Fracture joint law: the softening and breakage of the joint elements between the coincident
+// edges of neighbouring triangles (DESIGN.md "Joint element"; Munjiza 2004, "The Combined
+// Finite-Discrete Element Method", the combined single and smeared crack model; mixed mode as in
+// Mahabadi et al. 2012 (Y-Geo) and Lisjak et al. 2014). Equations are quoted from DESIGN.md, not
+// by the book's numbers. The intact pre-peak law of joint.hpp is the special case D = 0.
+//
+// Per joint end (integration point), with opening delta (normal gap, > 0 open), slip s and the
+// characteristic length h:
+//
+//   sigma_n = max(0, -sigma)  compressive normal stress     f_s = c + sigma_n tan(phi)
+//   delta_t = 2 h f_t / p_n   peak opening                  s_t = 2 h f_s / p_t   peak slip
+//   L_I  = delta_c - delta_t = G_I  / (I_z f_t)   softening lengths ("exact", the default: the
+//   L_II = s_c     - s_t     = G_II / (I_z f_s)   area under the softening branch is G exactly)
+//       or 3 G_I / f_t, 3 G_II / f_s ("munjiza": Munjiza's codes; dissipates 3 I_z G = 1.159 G)
+//   D_I  = max(0, (delta - delta_t) / L_I),  D_II = max(0, (|s| - s_t) / L_II),
+//   D    = sqrt(D_I^2 + D_II^2)              (Mahabadi 2012; Lisjak 2014: f_s, s_t and L_II
+//                                              from the current sigma_n)
+//   z(D) = [1 - (a+b-1)/(a+b) exp(D (a+cb)/((a+b)(1-a-b)))] [a (1-D) + b (1-D)^c],
+//          a = 0.63, b = 1.8, c = 6 (Munjiza 2004); z(0) = 1, z'(0) = 0, z(1) = 0, decreasing;
+//          I_z = int_0^1 z dD = 0.38630729474394263 (kZIntegral below: mpmath quad to 40 digits;
+//          the test recomputes it by composite Gauss-Legendre and SofteningIntegral's adaptive
+//          Simpson, both agreeing to 2e-15).
+//
+// Damage is irreversible: each end stores D_max, the largest D reached, and the traction uses
+// D* = max(D, D_max). With D* the law is, for the tensile (open) normal part and the shear part,
+//
+//   sigma = z(D*) f_t g_w(delta / Delta(D*)),   Delta = delta_t + D* L_I,    w   = delta_t / Delta
+//   tau   = z(D*) f_s g_v(|s| / Sigma(D*)) sgn s, Sigma = s_t + D* L_II,     v   = s_t / Sigma
+//   g_w(r) = r + w r (1 - r)  for 0 <= r <= 1   (and 1 for r > 1, never reached: see below)
+//
+// and for the closed normal part sigma = p_n delta / h (the penalty, whatever the damage, until
+// the end breaks). Why this form:
+//  * D* = 0 (intact): w = 1, Delta = delta_t, z = 1: g_1(r) = 2r - r^2, Munjiza's pre-peak
+//    parabola (joint.hpp; tau likewise with f_s and s_t).
+//  * Loading in pure mode I (D = D_I >= D_max): Delta(D) = delta, r = 1, sigma = z(D) f_t, the
+//    softening curve of DESIGN.md; pure mode II likewise tau = z(D) f_s sgn s.
+//  * Unloading and reloading (D < D_max) at fixed D_max: a straight secant toward the origin,
+//    sigma = z(D_max) f_t delta/Delta(D_max), plus the term w r (1 - r), which keeps a share
+//    w = delta_t/Delta of the intact parabola's curvature. w = 1 at damage onset, so the law is
+//    continuous there in both components (a pure secant would make the normal traction drop by
+//    up to f_t/4 when shear damage starts with 0 < delta < delta_t), and w falls as 1/Delta:
+//    for the TWC rock delta_t = 1.0e-8 m, L_I = 3.2e-5 m, so w < 7e-4 once D > 0.5 and the
+//    reload path is the secant to within w/4 of z f_t.
+//  * In mixed mode, D_I <= D* gives delta <= Delta(D*), so r <= 1 always (likewise shear).
+//    The mixed-mode envelope is sigma = z(D) f_t g_w(delta/Delta(D)) <= z(D) f_t: on a path
+//    with D_I = D_II it is about z f_t / sqrt(2) (likewise tau), so such a path dissipates about
+//    (G_I + G_II)/2 in softening. Y-Geo's sigma = z(D) f_t (about (G_I + G_II)/sqrt(2)) cannot
+//    unload consistently with D_max alone: it would need the opening at D_max as a second
+//    history variable per end.
+//  * Thermodynamic consistency: at fixed D* the tractions derive from the free energy
+//        psi = z f_t Delta G_w(delta/Delta) + z f_s Sigma G_v(|s|/Sigma)   (+ p_n delta^2/(2h) closed),
+//        G_w(r) = (1+w) r^2/2 - w r^3/3,
+//    so any path at fixed damage (unload, reload, loops) does zero net work; and at fixed
+//    (delta, s) psi decreases with D* (dpsi/dD = f_t [z' Delta G_w - z Delta' r^2 ((1+w)/2 -
+//    2wr/3) + z Delta (r^2/2 - r^3/3) w'] <= 0 for r <= 1, as z' <= 0, Delta' >= 0, w' <= 0), so
+//    the dissipation -dpsi/dD dD* >= 0: no cycle creates energy.
+//    Caveat (inherent in the Coulomb strength, as in Lisjak 2014): f_s depends on the current
+//    sigma_n, so under compression the shear law is not derived from a potential in delta;
+//    the statements above hold exactly at fixed sigma_n and whenever the end is open.
+//  * Breakage: when D >= 1 the end breaks, stores D_max = 1 and carries nothing from then on,
+//    neither tension, shear nor compression: contact takes over (DESIGN.md). The failure mode
+//    is I if D_II = 0 at breakage, II if D_I = 0, mixed otherwise.
+//
+// Dissipated energy (per unit length at an end; the kernel integrates it with the trapezoidal
+// weight L/2 into J/m of thickness): each time D_max grows from D0 to D1 at the current (delta, s),
+//     dPhi = psi_coh(delta, s; D0) - psi_coh(delta, s; D1)      (>= 0, see above)
+// and at breakage dPhi = psi_coh(delta, s; D0) (the end then stores nothing). psi_coh is the
+// cohesive part of psi (the closed-normal penalty energy is not fracture energy: when an end
+// breaks closed, its penalty energy p_n delta^2/(2h) is handed to contact, not dissipated).
+// Because the kernel holds the damage fixed between two calls, the force between two calls is
+// the conservative field at the previous D_max, and this rule makes the energy identity of the
+// discrete model exact: the work of that field along the path = psi + Phi. For a quasi-static
+// path refined to zero step it converges to the continuum dissipation; in pure mode I loaded to
+// breakage Phi = G_I + (2/3) f_t delta_t ("exact" softening; the test bounds the step error).
+// JointEndStoredEnergy gives psi for the energy balance.
+//
+// Hot loop: plain data (struct of arrays in JointState), one inlined pointwise law per end, no
+// allocation, no virtual call; a law is chosen once per step through the registry's function
+// pointer (RegisterJointLaw / FindJointLaw, in the spirit of PETSc's XXXRegister).
+// The kernel updates the damage state: call it once per time step (not for extra right-hand
+// side evaluations at trial states).
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "physics/fdem/joint.hpp"
+
+namespace breakout::fdem {
+
+struct FractureMaterial {
+  double pn = 0, pt = 0;     // normal and tangential penalties [Pa]
+  double ft = 0, GI = 0;     // tensile strength [Pa], mode I fracture energy [J/m^2]
+  double cohesion = 0;       // c [Pa]
+  double tanPhi = 0;         // tan of the friction angle (the report's mu)
+  double GII = 0;            // mode II fracture energy [J/m^2]
+  enum class Softening { Exact, Munjiza } softening = Softening::Exact;
+};
+
+enum class JointEndStatus : std::uint8_t {
+  Intact,     // D* = 0: pre-peak
+  Damaged,    // 0 < D* < 1: softening, or unloading/reloading a damaged end
+  BrokenNow,  // broke in this evaluation
+  Broken      // was broken before (D_max >= 1): carries nothing
+};
+
+enum class FailureMode : std::uint8_t { None = 0, I = 1, II = 2, Mixed = 3 };
+
+// I_z = int_0^1 z(D) dD (mpmath quad, 40 digits: 0.3863072947439426251619...).
+inline constexpr double kZIntegral = 0.38630729474394263;
+
+// Munjiza's softening function z(D) (Munjiza 2004; DESIGN.md), clamped to [0, 1] outside.
+inline double SofteningZ(double D) {
+  constexpr double a = 0.63, b = 1.8, c = 6.0;
+  constexpr double A = (a + b - 1) / (a + b), k = (a + c * b) / ((a + b) * (1 - a - b));
+  if (D <= 0) return 1.0;
+  if (D >= 1) return 0.0;
+  const double u = 1 - D, u2 = u * u, u6 = u2 * u2 * u2;  // c = 6
+  return (1 - A * std::exp(k * D)) * (a * u + b * u6);
+}
+
+// int_0^D z, by adaptive Simpson (tolerance 1e-14; not for the hot loop).
+inline double SofteningIntegral(double D) {
+  D = std::clamp(D, 0.0, 1.0);
+  struct S {
+    static double step(double a, double b, double fa, double fm, double fb, double whole, double tol, int depth) {
+      const double m = 0.5 * (a + b), lm = 0.5 * (a + m), rm = 0.5 * (m + b);
+      const double flm = SofteningZ(lm), frm = SofteningZ(rm);
+      const double left = (m - a) / 6 * (fa + 4 * flm + fm), right = (b - m) / 6 * (fm + 4 * frm + fb);
+      if (depth <= 0 || std::fabs(left + right - whole) <= 15 * tol) return left + right + (left + right - whole) / 15;
+      return step(a, m, fa, flm, fm, left, tol / 2, depth - 1) + step(m, b, fm, frm, fb, right, tol / 2, depth - 1);
+    }
+  };
+  const double fa = SofteningZ(0), fm = SofteningZ(0.5 * D), fb = SofteningZ(D);
+  return S::step(0, D, fa, fm, fb, D / 6 * (fa + 4 * fm + fb), 1e-14, 40);
+}
+
+// L = factor * G / f: 1/I_z for the exact softening area, 3 for Munjiza's codes.
+inline double SofteningFactor(FractureMaterial::Softening s) {
+  return s == FractureMaterial::Softening::Exact ? 1.0 / kZIntegral : 3.0;
+}
+
+// The scales of one end at its current opening (f_s depends on the compressive normal stress).
+struct JointEndScales {
+  double fs;   // shear strength c + sigma_n tan(phi)
+  double dt;   // peak opening delta_t
+  double st;   // peak slip s_t
+  double LI;   // delta_c - delta_t
+  double LII;  // s_c - s_t (infinite when f_s = 0: no shear strength, no shear damage)
+};
+
+inline JointEndScales EndScales(const FractureMaterial& m, double h, double delta) {
+  const double sn = delta < 0 ? -m.pn * delta / h : 0.0;  // compressive normal stress
+  const double fs = m.cohesion + sn * m.tanPhi, k = SofteningFactor(m.softening);
+  return {fs, 2.0 * h * m.ft / m.pn, 2.0 * h * fs / m.pt, k * m.GI / m.ft,
+          fs > 0 ? k * m.GII / fs : std::numeric_limits<double>::infinity()};
+}
+
+namespace detail {
+// The damaged curve g_w and its integral G_w (see the header comment); capped at 1 past r = 1
+// (a C1 extension, used only for the energy of the field held at the previous damage).
+inline double CurveShape(double r, double w) { return r >= 1 ? 1.0 : r + w * r * (1 - r); }
+inline double CurveShapeIntegral(double r, double w) {
+  return r >= 1 ? 0.5 + w / 6 + (r - 1) : r * r * (0.5 * (1 + w) - w * r / 3);
+}
+}  // namespace detail
+
+// Cohesive free energy per unit length at damage D (z = z(D)): normal part when open, shear part.
+inline double CohesiveEnergy(const FractureMaterial& m, const JointEndScales& e, double delta, double slip, double D,
+                             double z) {
+  double psi = 0;
+  if (delta > 0) {
+    const double Dl = e.dt + D * e.LI;
+    psi += z * m.ft * Dl * detail::CurveShapeIntegral(delta / Dl, e.dt / Dl);
+  }
+  if (e.fs > 0 && slip != 0) {
+    const double Sl = e.st + D * e.LII;
+    psi += z * e.fs * Sl * detail::CurveShapeIntegral(std::fabs(slip) / Sl, e.st / Sl);
+  }
+  return psi;
+}
+
+struct JointEndResult {
+  double sigma = 0, tau = 0;  // normal (tension positive) and shear traction [Pa]
+  double dissipated = 0;      // fracture energy dissipated in this evaluation [J/m^2]
+  double DI = 0, DII = 0;     // the current mode I and II damages (before clamping by D_max)
+  JointEndStatus status = JointEndStatus::Intact;
+  FailureMode mode = FailureMode::None;  // set when status is BrokenNow
+};
+
+// The pointwise law of one end: tractions at (delta, slip), D_max updated in place (1 when broken).
+inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double delta, double slip, double& Dmax) {
+  JointEndResult r;
+  if (Dmax >= 1) {
+    r.status = JointEndStatus::Broken;
+    return r;
+  }
+  const double pen = m.pn * delta / h;             // the closed-normal penalty stress (used when delta < 0)
+  const double sn = delta < 0 ? -pen : 0.0;        // compressive normal stress
+  const double fs = m.cohesion + sn * m.tanPhi;    // Coulomb shear strength
+  const double dt = 2.0 * h * m.ft / m.pn, st = 2.0 * h * fs / m.pt;
+  const double as = std::fabs(slip), sgn = slip < 0 ? -1.0 : 1.0;
+  if (Dmax == 0 && delta <= dt && as <= st) {  // intact: Munjiza's pre-peak parabola, as joint.hpp writes it
+    // Opening and closing selected, not branched on: the sign of an intact joint's opening flips
+    // with every vibration (joint.hpp measured mispredicted branches 1.5x slower).
+    const double q = delta / dt, open = m.ft * (2.0 * q - q * q);
+    r.sigma = delta < 0 ? pen : open;
+    if (fs > 0) {
+      const double q = as / st;
+      r.tau = sgn * fs * (2.0 * q - q * q);
+    }
+    return r;
+  }
+  const double k = SofteningFactor(m.softening);
+  const JointEndScales e{fs, dt, st, k * m.GI / m.ft, fs > 0 ? k * m.GII / fs : std::numeric_limits<double>::infinity()};
+  r.DI = delta > dt ? (delta - dt) / e.LI : 0.0;
+  r.DII = (fs > 0 && as > st) ? (as - st) / e.LII : 0.0;
+  const double D = std::sqrt(r.DI * r.DI + r.DII * r.DII);
+  if (D >= 1) {  // breaks: everything the end held at D_max is dissipated
+    r.dissipated = CohesiveEnergy(m, e, delta, slip, Dmax, SofteningZ(Dmax));
+    r.mode = r.DII == 0 ? FailureMode::I : r.DI == 0 ? FailureMode::II : FailureMode::Mixed;
+    r.status = JointEndStatus::BrokenNow;
+    Dmax = 1;
+    return r;
+  }
+  const double Ds = std::max(D, Dmax), z = SofteningZ(Ds);
+  if (delta < 0) {
+    r.sigma = pen;
+  } else {
+    const double Dl = dt + Ds * e.LI;
+    r.sigma = z * m.ft * detail::CurveShape(delta / Dl, dt / Dl);
+  }
+  if (fs > 0) {
+    const double Sl = st + Ds * e.LII;
+    r.tau = sgn * z * fs * detail::CurveShape(as / Sl, st / Sl);
+  }
+  if (D > Dmax) {  // the damage grows: the free energy released at fixed (delta, s)
+    r.dissipated = CohesiveEnergy(m, e, delta, slip, Dmax, SofteningZ(Dmax)) - CohesiveEnergy(m, e, delta, slip, D, z);
+    Dmax = D;
+  }
+  r.status = Ds > 0 ? JointEndStatus::Damaged : JointEndStatus::Intact;
+  return r;
+}
+
+// The pointwise law with the plain signature: tractions out, D_max in-out, the end's status back.
+inline JointEndStatus JointEndTraction(const FractureMaterial& m, double h, double delta, double slip, double& Dmax,
+                                       double& sigma, double& tau) {
+  const JointEndResult r = JointEndEvaluate(m, h, delta, slip, Dmax);
+  sigma = r.sigma, tau = r.tau;
+  return r.status;
+}
+
+// Stored (recoverable) energy per unit length of an end in the state D_max: the cohesive free
+// energy plus the closed-normal penalty; 0 when broken. Evaluate it at the positions of the last
+// force call (where the current D <= D_max).
+inline double JointEndStoredEnergy(const FractureMaterial& m, double h, double delta, double slip, double Dmax) {
+  if (Dmax >= 1) return 0.0;
+  const JointEndScales e = EndScales(m, h, delta);
+  const double pen = delta < 0 ? 0.5 * m.pn * delta * delta / h : 0.0;
+  return pen + CohesiveEnergy(m, e, delta, slip, Dmax, SofteningZ(Dmax));
+}
+
+// Per-joint state, a struct of arrays owned by the system.
+struct JointState {
+  std::vector<double> damage;         // 2 per joint: D_max of end 0 (a1/a2) and end 1 (b1/b2); 1 once broken
+  std::vector<std::uint8_t> broken;   // per joint: bit 0 end 0 broken, bit 1 end 1 broken
+  std::vector<std::uint8_t> mode;     // per joint: FailureMode of the first end to break (0 none, 1 I, 2 II, 3 mixed)
+  std::vector<double> failureTime;    // per joint: time the first end broke; NaN while no end is broken
+  std::vector<double> dissipated;     // per joint: fracture energy dissipated [J/m of thickness]
+  void resize(std::size_t joints) {
+    damage.resize(2 * joints, 0.0);
+    broken.resize(joints, 0);
+    mode.resize(joints, 0);
+    failureTime.resize(joints, std::numeric_limits<double>::quiet_NaN());
+    dissipated.resize(joints, 0.0);
+  }
+  std::size_t size() const { return broken.size(); }
+  bool jointBroken(std::size_t j) const { return broken[j] == 3; }  // both ends: contact takes over
+};
+
+// Adds the forces of joints [begin, end) to f (2 per node), with the geometry of JointForces
+// (joint.hpp): mean edge direction u, normal n = (u_y, -u_x) from triangle 1 to triangle 2,
+// delta = (x_two - x_one).n, s = (x_two - x_one).u at each end, trapezoidal weight L/2. Updates the
+// damage, broken bits, failure mode and time, and the dissipated energy of state (sized with
+// state.resize(number of joints)); returns the number of ends that broke in this call.
+inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const Joint* joints,
+                                       const FractureMaterial& material, JointState& state, const double* x, double* f,
+                                       double time) {
+  const FractureMaterial m = material;  // a local copy: f cannot alias it
+  std::size_t brokeNow = 0;
+  double* damage = state.damage.data();
+  std::uint8_t* broken = state.broken.data();
+  for (std::size_t j = begin; j < end; ++j) {
+    if (broken[j] == 3) continue;  // a broken joint carries nothing
+    const Joint& J = joints[j];
+    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
+    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
+    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L;
+    const double nx = uy, ny = -ux;  // outward normal of triangle 1's edge: towards triangle 2
+    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+    const double w = 0.5 * L;  // trapezoidal weight of an end
+    for (int k = 0; k < 2; ++k) {
+      if (broken[j] >> k & 1) continue;
+      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+      const double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
+      const JointEndResult r = JointEndEvaluate(m, J.h, delta, slip, damage[2 * j + k]);
+      if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
+      if (r.status == JointEndStatus::BrokenNow) {
+        broken[j] |= static_cast<std::uint8_t>(1u << k);
+        ++brokeNow;
+        if (state.mode[j] == 0) state.mode[j] = static_cast<std::uint8_t>(r.mode), state.failureTime[j] = time;
+        continue;
+      }
+      const double fx = w * (r.sigma * nx + r.tau * ux), fy = w * (r.sigma * ny + r.tau * uy);
+      f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy;  // pulled towards triangle 2 when open
+      f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
+    }
+  }
+  return brokeNow;
+}
+
+// Stored energy of joints [begin, end) in their current state (same trapezoidal rule).
+inline double JointStrainEnergyFracture(std::size_t begin, std::size_t end, const Joint* joints,
+                                        const FractureMaterial& m, const JointState& state, const double* x) {
+  double W = 0;
+  for (std::size_t j = begin; j < end; ++j) {
+    if (state.broken[j] == 3) continue;
+    const Joint& J = joints[j];
+    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
+    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
+    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
+    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+    for (int k = 0; k < 2; ++k) {
+      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+      W += 0.5 * L * JointEndStoredEnergy(m, J.h, dx * nx + dy * ny, dx * ux + dy * uy, state.damage[2 * j + k]);
+    }
+  }
+  return W;
+}
+
+// ---- Registry of joint laws ---------------------------------------------------------------
+// A law adds the forces of joints [begin, end) to f, updates state, and returns the number of
+// ends that broke. material points to the law's own material struct:
+//   "munjiza-mixed": FractureMaterial (this file);  "elastic": JointMaterial (joint.hpp).
+using JointLawKernel = std::size_t (*)(std::size_t begin, std::size_t end, const Joint*, const void* material,
+                                       JointState&, const double* x, double* f, double time);
+
+inline std::size_t MunjizaMixedJointLaw(std::size_t begin, std::size_t end, const Joint* joints, const void* material,
+                                        JointState& state, const double* x, double* f, double time) {
+  return JointForcesFracture(begin, end, joints, *static_cast<const FractureMaterial*>(material), state, x, f, time);
+}
+
+// The intact pre-peak law of joint.hpp (never breaks; the state is untouched).
+inline std::size_t ElasticJointLaw(std::size_t begin, std::size_t end, const Joint* joints, const void* material,
+                                   JointState&, const double* x, double* f, double) {
+  JointForces(begin, end, joints, *static_cast<const JointMaterial*>(material), x, f);
+  return 0;
+}
+
+namespace detail {
+inline std::vector<std::pair<std::string, JointLawKernel>>& JointLawRegistry() {
+  static std::vector<std::pair<std::string, JointLawKernel>> laws{{"munjiza-mixed", &MunjizaMixedJointLaw},
+                                                                  {"elastic", &ElasticJointLaw}};
+  return laws;
+}
+}  // namespace detail
+
+// Registers (or replaces) a law. Not thread-safe: register at start-up, as with PETSc's XXXRegister.
+inline void RegisterJointLaw(const std::string& name, JointLawKernel kernel) {
+  auto& laws = detail::JointLawRegistry();
+  for (auto& l : laws)
+    if (l.first == name) {
+      l.second = kernel;
+      return;
+    }
+  laws.emplace_back(name, kernel);
+}
+
+inline JointLawKernel FindJointLaw(const std::string& name) {
+  for (const auto& l : detail::JointLawRegistry())
+    if (l.first == name) return l.second;
+  return nullptr;
+}
+
+inline std::vector<std::string> JointLawNames() {
+  std::vector<std::string> names;
+  for (const auto& l : detail::JointLawRegistry()) names.push_back(l.first);
+  return names;
+}
+
+}  // namespace breakout::fdem
