@@ -481,7 +481,7 @@ TEST(JointLaw, RandomPathsNeverCreateEnergy) {
     }
     EXPECT_FALSE(J.st.broken[0]);
     EXPECT_GT(J.st.damage[0], 0.2);
-    EXPECT_EQ(J.stored(), 0.0);  // back at the origin
+    EXPECT_LT(J.stored(), 1e-20 * prevPhi);  // back at the origin (positions rebuilt from sums: rounding only)
     EXPECT_GT(prevPhi, 1.0);     // J/m: a good share of G_I, G_II was spent
     EXPECT_GE(w.W, -tol);
     EXPECT_NEAR(w.W, prevPhi, tol + 1e-12 * prevPhi);
