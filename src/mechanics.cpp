@@ -425,6 +425,7 @@ PetscErrorCode CdStep(TS ts, void* ctx) {
   PetscFunctionBeginUser;
   std::size_t bad = 0;
   bool nonFinite = false;
+  c.sys->setTime(ts->ptime);
   if (!c.sys->step(ts->time_step, c.mech->loadFactor(ts->ptime), &bad, &nonFinite))
     PetscCall(StepFailure(ts, c, bad, nonFinite));
   PetscFunctionReturn(0);
@@ -445,6 +446,7 @@ PetscErrorCode MomentumRhs(TS ts, PetscReal t, Vec X, Vec Vdot, void* ctx) {
   PetscCall(VecGetArrayRead(X, &x));
   PetscCall(VecGetArray(Vdot, &a));
   std::size_t bad = 0;
+  c.sys->setTime(t);
   // The velocity is read from the state itself (the subvectors share its memory): v_{n-1/2}.
   const bool ok = c.sys->acceleration(x, c.sys->v(), c.mech->loadFactor(t), a, &bad);
   PetscCall(VecRestoreArray(Vdot, &a));

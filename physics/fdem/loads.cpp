@@ -77,7 +77,10 @@ PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const Elasticity
         },
         f.data());
 
-  // Seepage force, element by element.
+  // Seepage force, element by element: a constant force (the load factor scales the boundary
+  // loads only: the flow is established before the confinement is raised, as in the TWC tests).
+  std::vector<double>& fc = sys.constantForce();
+  std::fill(fc.begin(), fc.end(), 0.0);
   const bool wet = !p.vertexPressure.empty() || p.flow.P_o != 0 || p.flow.P_w != 0;
   if (wet)
     for (std::size_t e = 0; e < fm.elements(); ++e) {
@@ -93,7 +96,7 @@ PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const Elasticity
           F[1] -= gw[q] * pq * (xb - xa);
         }
       }
-      for (int k = 0; k < 3; ++k) f[2 * t[k]] -= p.alpha * F[0] / 3, f[2 * t[k] + 1] -= p.alpha * F[1] / 3;
+      for (int k = 0; k < 3; ++k) fc[2 * t[k]] -= p.alpha * F[0] / 3, fc[2 * t[k] + 1] -= p.alpha * F[1] / 3;
     }
 
   // Constraints.

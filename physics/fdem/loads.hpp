@@ -21,7 +21,9 @@
 
 namespace breakout::fdem {
 
-// External force at load factor 1 into sys.externalForce(), constraints into sys.
+// Boundary loads at load factor 1 into sys.externalForce(), the seepage force (not scaled by the
+// load factor: the flow is established first, as in the TWC tests) into sys.constantForce(),
+// constraints into sys.
 PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, FdemSystem& sys);
 
 // Pore pressure at a point of element e (Thiem at the point, or the Darcy P1 interpolant).

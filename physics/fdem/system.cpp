@@ -17,6 +17,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   std::copy(x0_.begin(), x0_.end(), state_.begin());
   f_.assign(2 * nn, 0.0);
   fext_.assign(2 * nn, 0.0);
+  fconst_.assign(2 * nn, 0.0);
   prescribed_.assign(2 * nn, 0.0);
   constrained_.assign(2 * nn, 0);
   constrainedList_.clear();
@@ -36,18 +37,164 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   CstLumpedMass(ne, conn_.data(), ref_.data(), par_.rho, mass_.data());
   invMass_.resize(nn);
   for (std::size_t n = 0; n < nn; ++n) invMass_[n] = 1.0 / mass_[n];
+
+  // Fracture: the law, its state, which elements may break and be removed.
+  law_ = FindJointLaw(par_.jointLaw);
+  if (!law_) {
+    std::string names;
+    for (const auto& n : JointLawNames()) names += (names.empty() ? "" : ", ") + n;
+    return "unknown joint law '" + par_.jointLaw + "' (registered: " + names + ")";
+  }
+  par_.fracture.pn = par_.joint.pn, par_.fracture.pt = par_.joint.pt, par_.fracture.ft = par_.joint.ft;
+  jointState_ = JointState();
+  jointState_.resize(joints_.size());
+  jointElements_ = mesh.jointElements;
+  zone_ = mesh.fractureZone;
+  zone_.resize(ne, 0);
+  removed_.assign(ne, 0);
+  counters_ = FractureCounters();
+  for (const auto& r : ref_) counters_.intactArea += r.area0;
+  rebuildActive();
+  if (par_.contact) {
+    double h = 0;
+    for (const auto& r : ref_) h += std::sqrt(2.0 * r.area0);  // the edge of a right isosceles triangle of that area
+    contact_ = ContactModel(par_.contactParameters,
+                            par_.contactBuffer > 0 ? par_.contactBuffer : DefaultContactBuffer(h / std::max<std::size_t>(ne, 1)));
+  }
+  contactCandidates_.clear();
+  bondedPairs_.clear();
+  contactDirty_ = false;
   return "";
 }
 
-bool FdemSystem::internalForces(const double* x, const double* v, double* f, std::size_t* bad) const {
+void FdemSystem::rebuildActive() {
+  activeConn_.clear();
+  activeRef_.clear();
+  activeIds_.clear();
+  for (std::size_t e = 0; e < ref_.size(); ++e) {
+    if (removed_[e]) continue;
+    activeIds_.push_back(static_cast<std::int32_t>(e));
+    activeRef_.push_back(ref_[e]);
+    for (int k = 0; k < 3; ++k) activeConn_.push_back(conn_[3 * e + k]);
+  }
+}
+
+namespace {
+std::uint64_t PairKey(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+// Contact exclusion: elements still held together by a joint (not fully broken).
+bool HeldByJoint(std::int32_t a, std::int32_t b, const void* ctx) {
+  const auto& bonded = *static_cast<const std::vector<std::uint64_t>*>(ctx);
+  return std::binary_search(bonded.begin(), bonded.end(), PairKey(a, b));
+}
+}  // namespace
+
+// Contact candidates: the elements next to a broken joint end (only they can have a free face
+// that meets another element), and the pairs still held by a joint, excluded from contact.
+void FdemSystem::refreshContactCandidates() {
+  std::vector<std::uint8_t> mark(ref_.size(), 0);
+  bondedPairs_.clear();
+  std::size_t broken = 0;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
+    if (jointState_.broken[j] == 3) ++broken;
+    if (jointState_.broken[j] != 0) mark[a] = mark[b] = 1;
+    if (jointState_.broken[j] != 3 && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
+  }
+  std::sort(bondedPairs_.begin(), bondedPairs_.end());
+  counters_.brokenJoints = broken;
+  contactCandidates_.clear();
+  for (std::size_t e = 0; e < ref_.size(); ++e)
+    if (mark[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
+  contact_.invalidate();
+  contactDirty_ = false;
+}
+
+double FdemSystem::fractureDissipated() const {
+  double d = 0;
+  for (double v : jointState_.dissipated) d += v;
+  return d;
+}
+
+std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius) {
+  const double* X = x();
+  const double r2 = radius * radius;
+  std::size_t count = 0;
+  for (std::size_t e = 0; e < ref_.size(); ++e) {
+    if (removed_[e] || !zone_[e]) continue;
+    const std::int32_t* t = &conn_[3 * e];
+    const double gx = (X[2 * t[0]] + X[2 * t[1]] + X[2 * t[2]]) / 3 - cx;
+    const double gy = (X[2 * t[0] + 1] + X[2 * t[1] + 1] + X[2 * t[2] + 1]) / 3 - cy;
+    if (gx * gx + gy * gy >= r2) continue;
+    // What the element carries away: its strain and kinetic energy (the energy balance's
+    // "removed" term).
+    double W = CstStrainEnergy(1, t, &ref_[e], par_.cst, X);
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t n = t[k];
+      W += 0.5 * mass_[n] * (v()[2 * n] * v()[2 * n] + v()[2 * n + 1] * v()[2 * n + 1]);
+      for (int c = 0; c < 2; ++c) {
+        fext_[2 * n + c] = fconst_[2 * n + c] = 0.0;
+        constrain(n, c, 0.0);
+      }
+    }
+    counters_.removedEnergy += W;
+    removed_[e] = 1;
+    counters_.removedArea += ref_[e].area0;
+    ++counters_.removedElements;
+    ++count;
+  }
+  if (count) {
+    for (std::size_t j = 0; j < joints_.size(); ++j)
+      if (removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) jointState_.broken[j] = 3;
+    rebuildActive();
+    contactDirty_ = true;
+  }
+  return count;
+}
+
+bool FdemSystem::internalForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance) {
   std::fill(f, f + 2 * nodes(), 0.0);
-  if (!CstForces(0, ref_.size(), conn_.data(), ref_.data(), par_.cst, x, v, f, bad)) return false;
-  JointForces(0, joints_.size(), joints_.data(), par_.joint, x, f);
+  return addForces(x, v, f, bad, advance, par_.cst);
+}
+
+// Adds element, joint and contact forces to f. The element loop runs over the active copies.
+bool FdemSystem::addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance,
+                           const CstMaterial& cst) {
+  std::size_t b = 0;
+  if (!CstForces(0, activeRef_.size(), activeConn_.data(), activeRef_.data(), cst, x, v, f, &b)) {
+    if (bad) *bad = static_cast<std::size_t>(activeIds_[b]);
+    return false;
+  }
+  const void* material = par_.jointLaw == "elastic" ? static_cast<const void*>(&par_.joint)
+                                                     : static_cast<const void*>(&par_.fracture);
+  if (advance) {
+    const std::size_t broke = law_(0, joints_.size(), joints_.data(), material, jointState_, x, f, time_);
+    if (broke) counters_.brokenEnds += broke, contactDirty_ = true;
+  } else {
+    scratchState_ = jointState_;  // (no allocation once sized)
+    law_(0, joints_.size(), joints_.data(), material, scratchState_, x, f, time_);
+  }
+  if (par_.contact) {
+    if (contactDirty_) refreshContactCandidates();
+    if (!contactCandidates_.empty()) {
+      if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), conn_.data(), x, HeldByJoint,
+                          &bondedPairs_))
+        ++counters_.contactSearches;
+      const ContactStep st = contact_.forces(conn_.data(), x, v, advance ? dt_ : 0.0, f);
+      if (advance) {
+        counters_.frictionDissipated += st.dissipation;
+        counters_.contactPairs = st.pairs, counters_.contactTouching = st.touching;
+      }
+    }
+  }
   return true;
 }
 
 bool FdemSystem::acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad) {
-  if (!internalForces(x, v, f_.data(), bad)) return false;
+  std::copy(fconst_.begin(), fconst_.end(), f_.begin());
+  if (!addForces(x, v, f_.data(), bad, true, par_.cst)) return false;
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
@@ -84,7 +231,9 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   double* X = x();
   double* V = v();
   *nonFinite = false;
-  if (!internalForces(X, V, f_.data(), bad)) return false;
+  dt_ = dt;
+  std::copy(fconst_.begin(), fconst_.end(), f_.begin());  // the forces start from the constant ones
+  if (!addForces(X, V, f_.data(), bad, true, par_.cst)) return false;
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   const double a = local ? al : 0.0;  // branch-free: the loop vectorises
@@ -120,23 +269,26 @@ double FdemSystem::kineticEnergy() const {
 }
 
 double FdemSystem::strainEnergy() const {
-  return CstStrainEnergy(ref_.size(), conn_.data(), ref_.data(), par_.cst, x()) +
-         JointStrainEnergy(0, joints_.size(), joints_.data(), par_.joint, x());
+  double W = CstStrainEnergy(activeRef_.size(), activeConn_.data(), activeRef_.data(), par_.cst, x());
+  W += par_.jointLaw == "elastic"
+           ? JointStrainEnergy(0, joints_.size(), joints_.data(), par_.joint, x())
+           : JointStrainEnergyFracture(0, joints_.size(), joints_.data(), par_.fracture, jointState_, x());
+  if (par_.contact && !contactCandidates_.empty()) W += contact_.potentialEnergy(conn_.data(), x());
+  return W;
 }
 
 void FdemSystem::balance(double lambda, double& residual, double& external) {
   CstMaterial elastic = par_.cst;
   elastic.damping = 0;
-  std::fill(f_.begin(), f_.end(), 0.0);
-  std::size_t bad;
-  CstForces(0, ref_.size(), conn_.data(), ref_.data(), elastic, x(), v(), f_.data(), &bad);
-  JointForces(0, joints_.size(), joints_.data(), par_.joint, x(), f_.data());
+  std::copy(fconst_.begin(), fconst_.end(), f_.begin());
+  addForces(x(), v(), f_.data(), nullptr, false, elastic);
   double r2 = 0, e2 = 0;
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
     if (constrained_[i]) continue;
     const double F = f_[i] + lambda * fext_[i];
     r2 += F * F;
-    e2 += lambda * lambda * fext_[i] * fext_[i];
+    const double E = lambda * fext_[i] + fconst_[i];
+    e2 += E * E;
   }
   residual = std::sqrt(r2);
   external = std::sqrt(e2);

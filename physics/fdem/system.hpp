@@ -17,8 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "physics/fdem/contact.hpp"
 #include "physics/fdem/cst.hpp"
 #include "physics/fdem/joint.hpp"
+#include "physics/fdem/joint_law.hpp"
 #include "physics/fdem/model.hpp"
 
 namespace breakout::fdem {
@@ -31,6 +33,24 @@ struct FdemParameters {
   double rho = 2580;
   Damping damping = Damping::Local;
   double localDamping = 0.8;
+  // The joint law by its registry name (joint_law.hpp): "elastic" (intact, never breaks) or
+  // "munjiza-mixed" (softening and breakage); its material (p_n, p_t, f_t as `joint`, and G_I,
+  // c, tan phi, G_II, the softening length rule).
+  std::string jointLaw = "elastic";
+  FractureMaterial fracture;
+  // Contact between the elements next to a broken joint (contact.hpp), once any joint breaks.
+  bool contact = false;
+  ContactParameters contactParameters;
+  double contactBuffer = 0;  // 0: DefaultContactBuffer(mean element size)
+};
+
+// What the fracture has done so far (counters and energies per metre of thickness).
+struct FractureCounters {
+  std::size_t brokenEnds = 0, brokenJoints = 0, removedElements = 0;
+  double removedArea = 0, intactArea = 0;  // [m^2]
+  double frictionDissipated = 0;           // [J/m]
+  double removedEnergy = 0;                // kinetic + strain energy carried away by removed elements [J/m]
+  std::size_t contactPairs = 0, contactTouching = 0, contactSearches = 0;
 };
 
 class FdemSystem {
@@ -49,6 +69,7 @@ class FdemSystem {
   const double* v() const { return state_.data() + 2 * nodes(); }
   const std::vector<double>& x0() const { return x0_; }
   std::vector<double>& externalForce() { return fext_; }  // at load factor 1
+  std::vector<double>& constantForce() { return fconst_; }  // not scaled by the load factor (seepage)
   std::vector<double>& masses() { return mass_; }
   void refreshMasses() {  // after a change of masses() (mass scaling)
     for (std::size_t n = 0; n < mass_.size(); ++n) invMass_[n] = 1.0 / mass_[n];
@@ -66,9 +87,22 @@ class FdemSystem {
   bool constrained(std::size_t dof) const { return constrained_[dof] != 0; }
   void setViscousDamping(double muD) { par_.cst.damping = muD; }
 
-  // Internal forces (elements and joints) at state (x, v) into f. False if an element inverts
-  // (index in *bad).
-  bool internalForces(const double* x, const double* v, double* f, std::size_t* bad) const;
+  // Internal forces (elements, joints, contact) at state (x, v) into f. False if an element
+  // inverts (index in *bad). `advance`: this is the step's evaluation, which moves the joints'
+  // damage and the contact history on (once per step); otherwise they are read, not changed.
+  bool internalForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance = false);
+  // Time of the state (failure times of joints).
+  void setTime(double t) { time_ = t; }
+  double time() const { return time_; }
+  // Fracture: joints' state, counters, the fracture energy dissipated so far [J/m].
+  const JointState& jointState() const { return jointState_; }
+  const FractureCounters& fracture() const { return counters_; }
+  double fractureDissipated() const;
+  bool removed(std::size_t e) const { return removed_[e] != 0; }
+  // Removes every fracture-zone element whose centroid lies within `radius` of (cx, cy)
+  // (report 5.2.4): it stops carrying forces, its nodes are held still, its joints count as
+  // broken, and its area is added to the removed area. Returns how many were removed.
+  std::size_t removeElementsWithin(double cx, double cy, double radius);
   // Acceleration of every component at (x, v) under load factor lambda, damping included:
   // the momentum right-hand side. False as internalForces.
   bool acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad);
@@ -77,7 +111,7 @@ class FdemSystem {
   bool step(double dt, double lambda, std::size_t* bad, bool* nonFinite);
 
   double kineticEnergy() const;
-  double strainEnergy() const;  // elements (small-strain reading) + joints
+  double strainEnergy() const;  // elements (small-strain reading) + joints (+ contact if on)
   // |f_int + lambda f_ext| and |lambda f_ext| over the free components (l2), at the current
   // state, without damping: the out-of-balance force of the stop rule.
   void balance(double lambda, double& residual, double& external);
@@ -90,13 +124,32 @@ class FdemSystem {
   std::size_t elementOfNode(std::size_t n) const;
 
  private:
+  bool addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance, const CstMaterial& cst);
+  void rebuildActive();
+  void refreshContactCandidates();
   FdemParameters par_;
-  std::vector<double> x0_, state_, f_, fext_, mass_, invMass_, prescribed_;
+  double time_ = 0, dt_ = 0;
+  std::vector<double> x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_;
   std::vector<std::uint8_t> constrained_;
   std::vector<std::int32_t> constrainedList_;
   std::vector<std::int32_t> conn_;
   std::vector<CstReference> ref_;
   std::vector<Joint> joints_;
+  // Fracture: the law, its state (and a scratch copy for evaluations that must not advance it).
+  JointLawKernel law_ = nullptr;
+  JointState jointState_, scratchState_;
+  std::vector<std::int32_t> jointElements_;      // 2 per joint
+  std::vector<std::uint8_t> zone_, removed_;     // per element
+  // Elements still carrying forces: the CST loop runs over these copies (rebuilt on removal).
+  std::vector<std::int32_t> activeConn_, activeIds_;
+  std::vector<CstReference> activeRef_;
+  // Contact: candidates (elements next to a broken joint end), and the element pairs still held
+  // by a joint (excluded from contact), sorted.
+  ContactModel contact_;
+  std::vector<std::int32_t> contactCandidates_;
+  std::vector<std::uint64_t> bondedPairs_;
+  bool contactDirty_ = false;
+  FractureCounters counters_;
 };
 
 }  // namespace breakout::fdem
