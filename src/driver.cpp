@@ -178,6 +178,42 @@ double WallHoopStress(const Mesh& mesh, const std::vector<double>& u, const anal
   return 4 * G * (lam + G) / (lam + 2 * G) * ett - lam * wellEffective / (lam + 2 * G);
 }
 
+// Solid specimens (-mesh_geometry rectangle, solid_disc) have no hole: no 'well' for -darcy_P_w,
+// no R_w for the Thiem field or the profile ray. With p = P_o on the whole boundary and no well,
+// Darcy's solution is the uniform P_o: the run takes it as it is (no Darcy solve; -couple_flow
+// thiem gives that field when P_w = P_o) and refuses what needs the hole.
+PetscErrorCode CheckSolidSpecimen(MPI_Comm comm, const MeshOptions& mesh, const DarcyOptions& darcy,
+                                  const MechanicsOptions& mech, const OutputOptions& out) {
+  PetscFunctionBeginUser;
+  if (!IsSolidSpecimen(mesh.kind)) PetscFunctionReturn(0);
+  const char* g = SceneKindName(mesh.kind);
+  const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
+  PetscCheck(darcy.P_w == darcy.P_o, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_geometry %s is a solid specimen with no well: its pore pressure is uniform, so -darcy_P_w (%g) must "
+             "equal -darcy_P_o (%g); give -darcy_P_o 0 for a dry specimen",
+             g, darcy.P_w, darcy.P_o);
+  PetscCheck(darcy.fluxLabel.empty(), comm, PETSC_ERR_USER_INPUT,
+             "-darcy_flux_label %s: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it "
+             "(its pore pressure is the uniform -darcy_P_o)",
+             darcy.fluxLabel.c_str(), g);
+  PetscCheck(mech.kind == MechKind::None || mech.flow != "darcy_once", comm, PETSC_ERR_USER_INPUT,
+             "-couple_flow darcy_once: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it; "
+             "use -couple_flow thiem with -darcy_P_w = -darcy_P_o (a uniform pore pressure)",
+             g);
+  PetscCheck(out.profile.empty(), comm, PETSC_ERR_USER_INPUT,
+             "-output_profile %s: the profile ray runs from the hole wall (-mesh_R_w) outwards; -mesh_geometry %s is a "
+             "solid specimen with no hole",
+             out.profile.c_str(), g);
+  PetscCheck(mech.kind == MechKind::None || mech.problem.wellPressure == 0, comm, PETSC_ERR_USER_INPUT,
+             "-load_well_pressure %g: -mesh_geometry %s is a solid specimen with no well", mech.problem.wellPressure, g);
+  PetscCheck(mech.kind == MechKind::None || mech.problem.outerLoad == ElasticityProblem::OuterLoad::Pressure, comm,
+             PETSC_ERR_USER_INPUT,
+             "-load_outer %s: the Kirsch traction and reference are for a hole; -mesh_geometry %s is a solid specimen "
+             "with none (use -load_outer pressure)",
+             outers[static_cast<int>(mech.problem.outerLoad)], g);
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
@@ -208,7 +244,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mechOpts));
   PetscCall(FdemOptionsFromOptions(comm, mechOpts, fdemOpts));
   const bool mech = mechOpts.kind != MechKind::None;
-  const bool runDarcy = !mech || mechOpts.flow == "darcy_once";
+  PetscCall(CheckSolidSpecimen(comm, meshOpts, darcyOpts, mechOpts, out));
+  const bool runDarcy = (!mech || mechOpts.flow == "darcy_once") && !IsSolidSpecimen(meshOpts.kind);
   PetscCall(PetscPrintf(comm, "breakout %s: case '%s' on %d rank%s, output to %s\n", BREAKOUT_VERSION,
                         out.caseName.c_str(), size, size > 1 ? "s" : "", out.dir.c_str()));
 
@@ -343,6 +380,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         series.h5NameInXmf = "series.h5";
       }
       PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult, &series));
+      if (!series.solidsCsv.empty()) {
+        PetscCall(WriteTextFileAtomic(stage.path("solids.csv"), series.solidsCsv));
+        seriesFiles.push_back("solids.csv");
+      }
       if (out.seriesEvery > 0) {
         PetscCall(PetscPrintf(comm, "fdem: time series of %d snapshots in series.xmf (FDEM mesh), energies in series.csv\n",
                               series.writer.snapshots()));
@@ -525,13 +566,9 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     Json versions;
     versions.set("breakout", BREAKOUT_VERSION).set("petsc", petscVersion).set("gmsh", GmshVersion());
     Json meshJson;
-    meshJson.set("source", mesh.source)
-        .set("geometry", SceneKindName(mesh.geometry.kind))
-        .set("R_w_m", mesh.geometry.R_w)
-        .set("R_o_m", mesh.geometry.R_o)
-        .set("L_m", mesh.geometry.L)
-        .set("sector", mesh.geometry.sector)
-        .set("cells", static_cast<long>(mesh.stats.cells))
+    meshJson.set("source", mesh.source).set("geometry", SceneKindName(mesh.geometry.kind));
+    SetGeometryJson(mesh.geometry, meshJson);  // R_w_m, R_o_m, L_m, sector; or the solid specimen's
+    meshJson.set("cells", static_cast<long>(mesh.stats.cells))
         .set("vertices", static_cast<long>(mesh.stats.vertices))
         .set("min_edge_m", mesh.stats.minEdge)
         .set("max_edge_m", mesh.stats.maxEdge)

@@ -87,6 +87,7 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscCall(PetscOptionsEList("-flow", "Pore pressure of the mechanics: the analytic Thiem field, or one Darcy solve",
                               "", flows, 2, flows[flow], &flow, nullptr));
   PetscOptionsEnd();
+  PetscBool staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;
   PetscOptionsBegin(comm, "load_", "Mechanical loads", "breakout");
   PetscCall(PetscOptionsEList("-convention",
                               "Which stress the boundary pressures act on: total (Biot) or effective (the report's)",
@@ -110,6 +111,26 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
                              "", ramp, &ramp, &rampSet));
   PetscCall(PetscOptionsRealArray("-schedule", "Load factor over time, t1,f1,t2,f2,... (linear between, held after)", "",
                                   schedule, &nSchedule, &scheduleSet));
+  PetscCall(PetscOptionsBool("-staged",
+                             "Staged confinement (FDEM, the TWC procedure): ramp until production starts, hold until no "
+                             "element is removed for -load_stage_hold, raise by -load_stage_increase, ... up to "
+                             "-load_stage_max or collapse",
+                             "", staged, &staged, nullptr));
+  PetscCall(PetscOptionsReal("-stage_first", "Staged confinement: the first level [Pa] (0: ramp until the first removal)",
+                             "", o.stageFirst, &o.stageFirst, nullptr));
+  PetscCall(PetscOptionsReal("-stage_increase", "Staged confinement: relative raise per stage", "", o.stageIncrease,
+                             &o.stageIncrease, nullptr));
+  PetscCall(PetscOptionsReal("-stage_max", "Staged confinement: the last level [Pa] (0: -load_confinement)", "",
+                             o.stageMax, &o.stageMax, nullptr));
+  PetscCall(PetscOptionsReal("-stage_rate",
+                             "Staged confinement: ramp rate [Pa/s] (0: increase x max per 10 P-wave transits of the domain)",
+                             "", o.stageRate, &o.stageRate, nullptr));
+  PetscCall(PetscOptionsReal("-stage_hold",
+                             "Staged confinement: a stage ends after this time without removal [s] (0: 20 P-wave transits)",
+                             "", o.stageHold, &o.stageHold, nullptr));
+  PetscCall(PetscOptionsReal("-stage_kinetic_ratio",
+                             "Staged confinement: the ramp pauses while kinetic/strain energy exceeds this", "",
+                             o.stageKineticRatio, &o.stageKineticRatio, nullptr));
   PetscOptionsEnd();
   o.kind = static_cast<MechKind>(kind);
   o.feDegree = static_cast<int>(degree);
@@ -165,6 +186,23 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
       o.scheduleFactor.push_back(schedule[i + 1]);
     }
   }
+  o.stagedLoading = staged;
+  if (o.staged()) {
+    if (o.stageMax == 0) o.stageMax = p.confinement;
+    PetscCheck(p.confinement > 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_staged needs -load_confinement > 0 (the unit the stages scale), got %g", p.confinement);
+    PetscCheck(o.stageFirst <= o.stageMax, comm, PETSC_ERR_USER_INPUT,
+               "-load_stage_first %g is above -load_stage_max %g", o.stageFirst, o.stageMax);
+    PetscCheck(o.stageIncrease > 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_increase must be > 0, got %g",
+               o.stageIncrease);
+    PetscCheck(o.stageRate >= 0 && o.stageHold >= 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_stage_rate and -load_stage_hold must be >= 0, got %g and %g", o.stageRate, o.stageHold);
+    PetscCheck(o.stageKineticRatio > 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_kinetic_ratio must be > 0, got %g",
+               o.stageKineticRatio);
+    PetscCheck(!(scheduleSet || rampSet), comm, PETSC_ERR_USER_INPUT,
+               "give -load_staged or -load_ramp_time/-load_schedule, not both");
+  }
+  PetscCheck(o.stageFirst >= 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_first must be >= 0, got %g", o.stageFirst);
   if (mesh && o.kind != MechKind::None) {
     for (const auto& l : p.labels()) PetscCall(RequireLabel(*mesh, l, "a mechanical load or constraint"));
   }
@@ -177,6 +215,14 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   PetscInt damping = o.damping == "none" ? 0 : o.damping == "viscous" ? 1 : 2, ts = o.tsType == "cd" ? 0 : 1;
   PetscFunctionBeginUser;
   PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE, stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
+  char law[64];
+  std::snprintf(law, sizeof law, "%s", o.jointLaw.c_str());
+  std::string lawHelp = "Joint law, by its registered name (";
+  for (const auto& n : fdem::JointLawNames()) lawHelp += (lawHelp.back() == '(' ? "" : ", ") + n;
+  lawHelp += "): elastic never breaks; munjiza-mixed softens and breaks";
+  const char* softenings[] = {"exact", "munjiza"};
+  PetscInt soft = o.softening == "exact" ? 0 : 1;
+  PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE;
   PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
   PetscCall(PetscOptionsReal("-pn", "Joint normal penalty p_n [Pa] (stiffness p_n/h)", "", o.pn, &o.pn, nullptr));
   PetscCall(PetscOptionsReal("-pt", "Joint tangential penalty p_t [Pa]", "", o.pt, &o.pt, nullptr));
@@ -211,7 +257,45 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
                              &o.monitorSeconds, nullptr));
   PetscCall(PetscOptionsReal("-mass_scaling", "Selective mass scaling to this dt [s] (quasi-static only; 0: off)", "",
                              o.massScaling, &o.massScaling, nullptr));
+  PetscCall(PetscOptionsString("-joint_law", lawHelp.c_str(), "", law, law, sizeof law, nullptr));
+  PetscCall(PetscOptionsReal("-GI", "Mode I fracture energy G_I [J/m^2]", "", o.GI, &o.GI, nullptr));
+  PetscCall(PetscOptionsReal("-GII", "Mode II fracture energy G_II [J/m^2]", "", o.GII, &o.GII, nullptr));
+  PetscCall(PetscOptionsReal("-cohesion", "Joint cohesion c [Pa] (shear strength c + sigma_n tan phi)", "", o.cohesion,
+                             &o.cohesion, nullptr));
+  PetscCall(PetscOptionsReal("-joint_friction", "Joint friction coefficient tan phi (the report's mu)", "",
+                             o.jointFriction, &o.jointFriction, nullptr));
+  PetscCall(PetscOptionsEList("-softening",
+                              "Softening length: exact (softening area = G) or munjiza (3 G / f, Munjiza's codes: 1.159 G)",
+                              "", softenings, 2, softenings[soft], &soft, nullptr));
+  PetscCall(PetscOptionsBool("-contact", "Contact between fragments once joints break (with a breaking law)", "", contact,
+                             &contact, nullptr));
+  PetscCall(PetscOptionsReal("-contact_penalty", "Contact penalty p_c [Pa] (0: the joints' p_n)", "", o.contactPenalty,
+                             &o.contactPenalty, nullptr));
+  PetscCall(PetscOptionsReal("-contact_friction", "Coulomb friction of contacts (< 0: -fdem_joint_friction)", "",
+                             o.contactFriction, &o.contactFriction, nullptr));
+  PetscCall(PetscOptionsReal("-removal_diameter",
+                             "Diameter d_r of the removal circle at the hole centre [m]: elements whose centroid enters "
+                             "it are removed, the solids production (report 5.2.4; 0: none)",
+                             "", o.removalDiameter, &o.removalDiameter, nullptr));
+  PetscCall(PetscOptionsReal("-collapse_solids", "Solids production [%] at which the run counts the sample as collapsed",
+                             "", o.collapseSolids, &o.collapseSolids, nullptr));
   PetscOptionsEnd();
+  o.jointLaw = law;
+  o.softening = softenings[soft];
+  o.contact = contact;
+  PetscCheck(fdem::FindJointLaw(o.jointLaw), comm, PETSC_ERR_USER_INPUT, "-fdem_joint_law %s is not a registered law (%s)",
+             o.jointLaw.c_str(), lawHelp.c_str());
+  PetscCheck(o.GI > 0 && o.GII > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_GI and -fdem_GII must be > 0, got %g and %g", o.GI,
+             o.GII);
+  PetscCheck(o.cohesion > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_cohesion must be > 0, got %g", o.cohesion);
+  PetscCheck(o.jointFriction >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_joint_friction must be >= 0, got %g",
+             o.jointFriction);
+  PetscCheck(o.contactPenalty >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_contact_penalty must be >= 0, got %g",
+             o.contactPenalty);
+  PetscCheck(o.removalDiameter >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_removal_diameter must be >= 0, got %g",
+             o.removalDiameter);
+  PetscCheck(o.collapseSolids > 0 && o.collapseSolids <= 100, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_collapse_solids must lie in (0, 100], got %g", o.collapseSolids);
   o.dtOverride = dtOverride;
   o.stop = stop;
   o.damping = dampings[damping];
@@ -393,6 +477,17 @@ struct FdemRunContext {
   FdemSeries* series = nullptr;
   const std::vector<double>* elementPressure = nullptr;
   PetscInt lastSnapshot = -1;
+  // Fracture, removal and the staged confinement (the TWC procedure).
+  bool fracture = false;
+  double removalRadius = 0, transit = 0;  // removal circle; P-wave transit time of the domain [s]
+  double lambda = 0;                      // the staged load factor (confinement / -load_confinement)
+  int stage = 0;
+  bool holding = false, stagesDone = false, collapsed = false;
+  double stageTarget = 0, rampRate = 0, phaseStart = 0, lastRemoval = -INFINITY, lastCheckTime = 0;
+  double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
+  std::string collapseReason;
+  PetscInt lastSolidsRow = -1;
+  double loadFactor(double t) const { return mech->staged() ? lambda : mech->loadFactor(t); }
   double dt = 0, wallStart = 0, lastMonitor = 0;
   double residualRatio = NAN, kineticRatio = NAN;
   double firstResidual = NAN, firstResidualWall = NAN;
@@ -426,7 +521,7 @@ PetscErrorCode CdStep(TS ts, void* ctx) {
   std::size_t bad = 0;
   bool nonFinite = false;
   c.sys->setTime(ts->ptime);
-  if (!c.sys->step(ts->time_step, c.mech->loadFactor(ts->ptime), &bad, &nonFinite))
+  if (!c.sys->step(ts->time_step, c.loadFactor(ts->ptime), &bad, &nonFinite))
     PetscCall(StepFailure(ts, c, bad, nonFinite));
   PetscFunctionReturn(0);
 }
@@ -448,7 +543,7 @@ PetscErrorCode MomentumRhs(TS ts, PetscReal t, Vec X, Vec Vdot, void* ctx) {
   std::size_t bad = 0;
   c.sys->setTime(t);
   // The velocity is read from the state itself (the subvectors share its memory): v_{n-1/2}.
-  const bool ok = c.sys->acceleration(x, c.sys->v(), c.mech->loadFactor(t), a, &bad);
+  const bool ok = c.sys->acceleration(x, c.sys->v(), c.loadFactor(t), a, &bad);
   PetscCall(VecRestoreArray(Vdot, &a));
   PetscCall(VecRestoreArrayRead(X, &x));
   if (!ok) PetscCall(StepFailure(ts, c, bad, false));
@@ -462,7 +557,7 @@ PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
   if (!c.series || step == c.lastSnapshot) PetscFunctionReturn(0);
   c.lastSnapshot = step;
   fdem::FdemSystem& sys = *c.sys;  // balance() uses its force scratch
-  const double lambda = c.mech->loadFactor(t);
+  const double lambda = c.loadFactor(t);
   double residual, external;
   sys.balance(lambda, residual, external);
   char row[256];
@@ -478,7 +573,90 @@ PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
   fdem::ElementStresses(sys, stress);
   const std::vector<double> zero(sys.elements(), 0.0);
   std::vector<Field> cells = StressFields(stress, c.elementPressure ? *c.elementPressure : zero, c.mech->problem.alpha);
+  if (c.fracture) {
+    std::vector<double> damage, broken, mode, removed;
+    sys.elementFractureFields(damage, broken, mode, removed);
+    cells.push_back({"damage", 1, damage});
+    cells.push_back({"broken", 1, broken});
+    cells.push_back({"failure_mode", 1, mode});
+    cells.push_back({"removed", 1, removed});
+  }
   PetscCall(c.series->writer.write(t, {{"displacement", 2, u}, {"velocity", 2, v}}, cells));
+  PetscFunctionReturn(0);
+}
+
+// A row of the solids CSV (header written once).
+void SolidsRow(FdemRunContext& c, PetscInt step, double t) {
+  if (!c.series || step == c.lastSolidsRow) return;
+  c.lastSolidsRow = step;
+  const fdem::FractureCounters& f = c.sys->fracture();
+  if (c.series->solidsCsv.empty())
+    c.series->solidsCsv = "t_s,confinement_Pa,removed_elements,removed_area_m2,solids_percent,broken_joints,step,stage,"
+                          "kinetic_J,strain_J,fracture_J,friction_J\n";
+  char row[512];
+  std::snprintf(row, sizeof row, "%.9g,%.9g,%zu,%.9g,%.9g,%zu,%" PetscInt_FMT ",%d,%.6g,%.6g,%.6g,%.6g\n", t,
+                c.loadFactor(t) * c.mech->problem.confinement, f.removedElements, f.removedArea,
+                100.0 * f.removedArea / f.intactArea, f.brokenJoints, step, c.stage, c.sys->kineticEnergy(),
+                c.sys->strainEnergy(), c.sys->fractureDissipated(), f.frictionDissipated);
+  c.series->solidsCsv += row;
+}
+
+// Every check: removal into the removal circle (report 5.2.4), onset and collapse, and the staged
+// confinement: ramp (paused while E_k/E_s is above the quasi-static ratio), hold until no element
+// has been removed for the hold time, raise by the stage increase, up to the last level.
+PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) {
+  PetscFunctionBeginUser;
+  fdem::FdemSystem& sys = *c.sys;
+  const MechanicsOptions& m = *c.mech;
+  const double P = m.problem.confinement, dtCheck = t - c.lastCheckTime;
+  c.lastCheckTime = t;
+  bool changed = false;
+  if (c.removalRadius > 0) {
+    const std::size_t removed = sys.removeElementsWithin(0.0, 0.0, c.removalRadius);
+    if (removed) {
+      c.lastRemoval = t, changed = true;
+      if (std::isnan(c.onsetConfinement)) {
+        c.onsetConfinement = c.loadFactor(t) * P, c.onsetTime = t;
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: onset of solids production at t = %.4e s, confinement %.4g MPa\n",
+                              t, c.onsetConfinement / 1e6));
+      }
+    }
+  }
+  const double solids = 100.0 * sys.fracture().removedArea / sys.fracture().intactArea;
+  if (!c.collapsed && solids >= c.opts->collapseSolids) c.collapsed = true, c.collapseReason = "solids production";
+  if (m.staged() && !c.collapsed && !c.stagesDone) {
+    const double hold = m.stageHold > 0 ? m.stageHold : 20 * c.transit;
+    if (c.rampRate == 0) {  // the first stage: to the first level, or until production starts
+      c.rampRate = (m.stageRate > 0 ? m.stageRate : m.stageIncrease * m.stageMax / (10 * c.transit)) / P;
+      c.stageTarget = m.stageFirst > 0 ? m.stageFirst : m.stageMax, c.phaseStart = t;
+    }
+    if (!c.holding) {
+      const double K = sys.kineticEnergy(), W = sys.strainEnergy();
+      if (W == 0 || K <= m.stageKineticRatio * W) c.lambda = std::min(c.stageTarget / P, c.lambda + c.rampRate * dtCheck);
+      const bool onsetNow = m.stageFirst == 0 && c.stage == 0 && c.lastRemoval == t;
+      if (onsetNow) c.stageTarget = c.lambda * P;  // the lab: ramp until production starts, then hold
+      if (onsetNow || c.lambda >= c.stageTarget / P * (1 - 1e-12)) c.holding = true, c.phaseStart = t, changed = true;
+    } else if (t - std::max(c.phaseStart, c.lastRemoval) >= hold) {
+      if (c.stageTarget >= m.stageMax * (1 - 1e-12)) {
+        c.stagesDone = true;
+      } else {
+        c.stageTarget = std::min(c.stageTarget * (1 + m.stageIncrease), m.stageMax);
+        c.holding = false, c.phaseStart = t, ++c.stage, changed = true;
+      }
+    } else if (t - c.phaseStart > 10 * hold) {
+      c.collapsed = true, c.collapseReason = "production does not stop (10 hold times)";
+    }
+  }
+  if (c.collapsed && std::isnan(c.collapseConfinement)) {
+    c.collapseConfinement = c.loadFactor(t) * P;
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: collapse at t = %.4e s, confinement %.4g MPa (%s; solids %.3g %%)\n", t,
+                          c.collapseConfinement / 1e6, c.collapseReason.c_str(), solids));
+  }
+  if (changed || step % (20 * c.opts->checkEvery) == 0) SolidsRow(c, step, t);
+  if (c.collapsed || c.stagesDone) {
+    SolidsRow(c, step, t);
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -495,10 +673,11 @@ PetscErrorCode PostStep(TS ts) {
   if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
   const double now = WallTime();
   const bool monitor = o.monitorSeconds > 0 && now - c->lastMonitor >= o.monitorSeconds;
-  const bool check = step % o.checkEvery == 0 && t >= c->mech->scheduleEnd();
+  if (step % o.checkEvery == 0 && (c->fracture || c->mech->staged())) PetscCall(FractureCheck(ts, *c, step, t));
+  const bool check = step % o.checkEvery == 0 && t >= c->mech->scheduleEnd() && !c->mech->staged();
   if (!check && !monitor) PetscFunctionReturn(0);
   // Non-finite values in the viscous path are caught here (the fused step checks every step).
-  const double lambda = c->mech->loadFactor(t);
+  const double lambda = c->loadFactor(t);
   double residual, external;
   c->sys->balance(lambda, residual, external);
   const double K = c->sys->kineticEnergy(), W = c->sys->strainEnergy();
@@ -539,11 +718,18 @@ PetscErrorCode PostStep(TS ts) {
     } else if (o.maxTime > 0) {
       eta = std::to_string(static_cast<long>((now - c->wallStart) * (o.maxTime - t) / std::max(t, 1e-300))) + " s";
     }
+    char fracture[160] = "";
+    if (c->fracture) {
+      const fdem::FractureCounters& f = c->sys->fracture();
+      std::snprintf(fracture, sizeof fracture, "  broken joints %zu, removed %zu (%.3g %%)%s", f.brokenJoints,
+                    f.removedElements, 100.0 * f.removedArea / f.intactArea,
+                    c->mech->staged() ? (c->holding ? ", holding" : ", ramping") : "");
+    }
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                           "fdem: step %" PetscInt_FMT " t %.4e s load %.3f  E_k %.3e J E_s %.3e J (ratio %.1e)  "
-                          "|v|max %.3e m/s  out-of-balance %.2e  ETA %s\n",
-                          step, (double)t, lambda, K, W, c->kineticRatio, c->sys->maxSpeed(), c->residualRatio,
-                          eta.c_str()));
+                          "|v|max %.3e m/s  out-of-balance %.2e%s  ETA %s\n",
+                          step, (double)t, lambda, K, W, c->kineticRatio, c->sys->maxSpeed(), c->residualRatio, fracture,
+                          c->mech->staged() ? "?" : eta.c_str()));
     c->lastMonitor = now;
   }
   PetscFunctionReturn(0);
@@ -599,6 +785,15 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.dt = dt;
   ctx.series = series;
   ctx.elementPressure = elementPressure;
+  ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;
+  ctx.removalRadius = 0.5 * fo.removalDiameter;
+  {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
+    const auto& x0 = sys.x0();
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i < x0.size(); ++i) lo[i % 2] = std::min(lo[i % 2], x0[i]), hi[i % 2] = std::max(hi[i % 2], x0[i]);
+    const auto& par = sys.parameters();
+    ctx.transit = std::hypot(hi[0] - lo[0], hi[1] - lo[1]) / std::sqrt((par.cst.lambda + 2 * par.cst.G) / par.rho);
+  }
   if (fo.tsType == "cd") {
     PetscCall(RegisterCentralDifference());
     PetscCall(TSSetType(ts, "breakoutcd"));
@@ -636,6 +831,11 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.converged = ctx.converged;
   run.stagnated = ctx.stagnated;
   run.reason = TSConvergedReasons[reason];
+  run.onsetConfinement = ctx.onsetConfinement, run.onsetTime = ctx.onsetTime;
+  run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
+  run.stagesDone = ctx.stagesDone, run.stage = ctx.stage;
+  run.loadFactor = ctx.loadFactor(run.time);
+  if (ctx.fracture) SolidsRow(ctx, run.steps, run.time);
   PetscCall(Snapshot(ctx, run.steps, run.time));  // the final state
   PetscCall(TSDestroy(&ts));
   PetscCall(VecDestroy(&U));
@@ -660,6 +860,18 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   par.damping = fo.damping == "local" ? fdem::Damping::Local : fo.damping == "viscous" ? fdem::Damping::Viscous
                                                                                        : fdem::Damping::None;
   par.localDamping = fo.localDamping;
+  par.jointLaw = fo.jointLaw;
+  par.fracture.GI = fo.GI, par.fracture.GII = fo.GII, par.fracture.cohesion = fo.cohesion;
+  par.fracture.tanPhi = fo.jointFriction;
+  par.fracture.softening = fo.softening == "munjiza" ? fdem::FractureMaterial::Softening::Munjiza
+                                                     : fdem::FractureMaterial::Softening::Exact;
+  par.contact = fo.contact && fo.jointLaw != "elastic";
+  par.contactParameters.penalty = fdem::DefaultContactPenalty(fo.contactPenalty > 0 ? fo.contactPenalty : fo.pn,
+                                                              o.problem.material.E);
+  par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : fo.jointFriction;
+  PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0",
+             fo.removalDiameter);
   fdem::FdemSystem sys;
   const std::string bad = sys.init(fm, par);
   PetscCheck(bad.empty(), comm, PETSC_ERR_USER_INPUT, "FDEM mesh: %s", bad.c_str());
@@ -672,6 +884,29 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   if (par.damping == fdem::Damping::Viscous) {
     sys.setViscousDamping(fo.dampingRatio * 2 * par.cst.G / omega);  // xi = mu_d omega / (2G)
     dtCrit = sys.criticalTimeStep(400, &omega);
+  }
+  double dtContact = 0;
+  if (par.contact) {
+    // Contact stiffness bound over the fracture zone (contact.hpp): omega^2 adds k_c / m_min; with
+    // local damping the same 1/sqrt(1 + a) as the elements (system.cpp).
+    double maxEdge = 0, minAltitude = INFINITY, minMass = INFINITY;
+    for (size_t e = 0; e < fm.elements(); ++e) {
+      if (!fm.fractureZone[e]) continue;
+      const std::int32_t* t = &fm.triangles[3 * e];
+      double longest = 0;
+      for (int k = 0; k < 3; ++k)
+        longest = std::max(longest, std::hypot(fm.x0[2 * t[(k + 1) % 3]] - fm.x0[2 * t[k]],
+                                               fm.x0[2 * t[(k + 1) % 3] + 1] - fm.x0[2 * t[k] + 1]));
+      maxEdge = std::max(maxEdge, longest);
+      minAltitude = std::min(minAltitude, 2 * sys.references()[e].area0 / longest);
+      for (int k = 0; k < 3; ++k) minMass = std::min(minMass, sys.masses()[t[k]]);
+    }
+    if (maxEdge > 0) {
+      dtContact = fdem::CriticalTimeStepWithContact(0.0, fdem::ContactNodeStiffness(par.contactParameters, maxEdge,
+                                                                                      minAltitude), minMass);
+      if (par.damping == fdem::Damping::Local) dtContact /= std::sqrt(1.0 + par.localDamping);
+      dtCrit = 1.0 / std::sqrt(1.0 / (dtCrit * dtCrit) + 1.0 / (dtContact * dtContact));
+    }
   }
   double dt = fo.safety * dtCrit;
   if (fo.dt > 0) {
@@ -686,6 +921,10 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     std::snprintf(scaling, sizeof scaling, ", mass scaling to dt %g s adds %.3g %% of the mass", fo.massScaling,
                   100 * addedMass);
   const double setupTime = WallTime() - tSetup;
+  if (par.contact)
+    PetscCall(PetscPrintf(comm, "fdem: joint law %s, contact penalty %g Pa, friction %g (contact alone: dt %.4e s)\n",
+                          par.jointLaw.c_str(), par.contactParameters.penalty, par.contactParameters.friction,
+                          dtContact));
   PetscCall(PetscPrintf(comm,
                         "fdem: %zu triangles (%zu in the fracture zone), %zu nodes, %zu joints; dt_crit %.4e s "
                         "(omega_max %.4e rad/s), dt %.4e s%s; damping %s%s; TS %s\n",
@@ -703,7 +942,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   const PetscInt steps = run.steps;
   const double tEnd = run.time, runTime = run.wall;
   double residual, external;
-  sys.balance(o.loadFactor(tEnd), residual, external);
+  sys.balance(run.loadFactor, residual, external);
   const double K = sys.kineticEnergy(), W = sys.strainEnergy();
   const double rate = static_cast<double>(steps) * sys.elements() / runTime;
   PetscCall(PetscPrintf(comm,
@@ -748,6 +987,35 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         },
         [&](double x, double y) { return exact.stress(std::hypot(x, y), std::atan2(y, x)).tt; }, r.uError,
         r.hoopError);
+  }
+  if (par.jointLaw != "elastic" || fo.removalDiameter > 0) {
+    const fdem::FractureCounters& f = sys.fracture();
+    const double solids = 100.0 * f.removedArea / f.intactArea;
+    Json fr;
+    fr.set("joint_law", par.jointLaw)
+        .set("broken_joints", static_cast<long>(f.brokenJoints))
+        .set("broken_joint_ends", static_cast<long>(f.brokenEnds))
+        .set("removed_elements", static_cast<long>(f.removedElements))
+        .set("removed_area_m2", f.removedArea)
+        .set("solids_percent", solids)
+        .set("removal_diameter_m", fo.removalDiameter)
+        .set("fracture_energy_J_per_m", sys.fractureDissipated())
+        .set("friction_energy_J_per_m", f.frictionDissipated)
+        .set("contact_searches", static_cast<long>(f.contactSearches))
+        .set("final_confinement_Pa", run.loadFactor * o.problem.confinement)
+        .set("collapsed", run.collapsed);
+    if (!std::isnan(run.onsetConfinement)) fr.set("onset_confinement_Pa", run.onsetConfinement).set("onset_time_s", run.onsetTime);
+    if (!std::isnan(run.collapseConfinement))
+      fr.set("collapse_confinement_Pa", run.collapseConfinement).set("collapse_reason", run.collapseReason);
+    if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);
+    r.json.set("fracture", fr);
+    PetscCall(PetscPrintf(comm,
+                          "fdem: fracture: %zu joints broken, %zu elements removed, solids %.4g %%; onset %s, collapse "
+                          "%s\n",
+                          f.brokenJoints, f.removedElements, solids,
+                          std::isnan(run.onsetConfinement) ? "none" : (FormatReal(run.onsetConfinement / 1e6) + " MPa").c_str(),
+                          std::isnan(run.collapseConfinement) ? "none"
+                                                              : (FormatReal(run.collapseConfinement / 1e6) + " MPa").c_str()));
   }
   r.json.set("method", "fdem")
       .set("triangles", static_cast<long>(sys.elements()))

@@ -20,15 +20,29 @@ const char* SceneKindName(SceneKind k) {
     case SceneKind::Square: return "square";
     case SceneKind::QuarterDisc: return "quarter_disc";
     case SceneKind::QuarterSquare: return "quarter_square";
+    case SceneKind::Rectangle: return "rectangle";
+    case SceneKind::SolidDisc: return "solid_disc";
     case SceneKind::File: return "file";
   }
   return "?";
 }
 
 double SceneGeometry::outerDistance(double theta) const {
-  if (circularOuter() || kind == SceneKind::File) return R_o;
+  if (circularOuter() || kind == SceneKind::SolidDisc || kind == SceneKind::File) return R_o;
+  if (kind == SceneKind::Rectangle)
+    return 1.0 / std::max(std::fabs(std::cos(theta)) / (0.5 * width), std::fabs(std::sin(theta)) / (0.5 * height));
   const double a = 0.5 * L;
   return a / std::max(std::fabs(std::cos(theta)), std::fabs(std::sin(theta)));
+}
+
+void SetGeometryJson(const SceneGeometry& g, Json& j) {
+  if (g.kind == SceneKind::Rectangle) {
+    j.set("width_m", g.width).set("height_m", g.height).set("h_m", g.h);
+  } else if (g.kind == SceneKind::SolidDisc) {
+    j.set("R_o_m", g.R_o).set("platen_half_angle_deg", g.platenAngleDeg).set("h_m", g.h);
+  } else {
+    j.set("R_w_m", g.R_w).set("R_o_m", g.R_o).set("L_m", g.L).set("sector", g.sector);
+  }
 }
 
 Mesh::~Mesh() {
@@ -38,7 +52,8 @@ Mesh::~Mesh() {
 }
 
 PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptions& o) {
-  static const char* kinds[] = {"disc", "square", "quarter_disc", "quarter_square"};
+  static const char* kinds[] = {"disc", "square", "quarter_disc", "quarter_square", "rectangle", "solid_disc"};
+  constexpr PetscInt nKinds = sizeof kinds / sizeof kinds[0];
   static const char* formats[] = {"msh41", "msh22"};
   char buf[PETSC_MAX_PATH_LEN] = "";
   PetscBool set = PETSC_FALSE;
@@ -46,13 +61,29 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscBool binary = o.binary ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, "mesh_", "Geometry and mesh", "breakout");
-  PetscCall(PetscOptionsEList("-geometry", "Parametric scene: a disc or a square with a centred hole, or a quarter of either",
-                              "", kinds, 4, kinds[0], &kind, nullptr));
+  PetscCall(PetscOptionsEList("-geometry",
+                              "Parametric scene: a disc or a square with a centred hole, or a quarter of either; or a "
+                              "solid specimen with no hole (no 'well'): rectangle (UCS) or solid_disc (Brazilian)",
+                              "", kinds, nKinds, kinds[0], &kind, nullptr));
   PetscCall(PetscOptionsString("-file", "Mesh a user .geo with gmsh, or read a .msh (2.2 or 4.1); overrides -mesh_geometry",
                                "", buf, buf, sizeof buf, &set));
   PetscCall(PetscOptionsReal("-R_w", "Hole (well) radius [m]", "", o.R_w, &o.R_w, nullptr));
-  PetscCall(PetscOptionsReal("-R_o", "Outer radius of the disc [m]", "", o.R_o, &o.R_o, nullptr));
+  PetscCall(PetscOptionsReal("-R_o", "Outer radius of the disc [m] (the radius of solid_disc)", "", o.R_o, &o.R_o, nullptr));
   PetscCall(PetscOptionsReal("-L", "Edge length of the square [m]", "", o.L, &o.L, nullptr));
+  PetscCall(PetscOptionsReal("-width", "rectangle: width W along x [m], centred at the origin; 'left'/'right' at x = -/+ W/2",
+                             "", o.width, &o.width, nullptr));
+  PetscCall(PetscOptionsReal("-height",
+                             "rectangle: height H along y [m]; 'bottom'/'top' (the platens) at y = -/+ H/2, 'outer' all four sides",
+                             "", o.height, &o.height, nullptr));
+  PetscCall(PetscOptionsReal("-platen_angle",
+                             "solid_disc (radius -mesh_R_o): half-angle [deg] of the loading arcs 'top' and 'bottom' about "
+                             "+y and -y (a curved loading strip, as under the curved jaws of ISRM's Brazilian test: 5 gives "
+                             "a 10 deg contact arc); the rest of the circle is 'sides', all of it 'outer'",
+                             "", o.platenAngleDeg, &o.platenAngleDeg, nullptr));
+  PetscCall(PetscOptionsReal("-h",
+                             "Uniform element size of rectangle and solid_disc [m] (-mesh_h_well/-mesh_h_outer are for the "
+                             "scenes with a hole); 0: the specimen height / 40 (H, or the diameter 2 R_o)",
+                             "", o.h, &o.h, nullptr));
   PetscCall(PetscOptionsReal("-h_well", "Element size at the hole [m]", "", o.h_well, &o.h_well, nullptr));
   PetscCall(PetscOptionsReal("-h_outer", "Element size at the outer boundary [m] (linear grading in between)", "",
                              o.h_outer, &o.h_outer, nullptr));
@@ -78,10 +109,19 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   o.order = static_cast<int>(order);
   o.format = formats[format];
   o.binary = binary;
-  PetscCheck(o.R_w > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_R_w must be > 0, got %g", o.R_w);
-  PetscCheck(o.kind == SceneKind::File || o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare ||
+  const bool solid = IsSolidSpecimen(o.kind);
+  PetscCheck(solid || o.R_w > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_R_w must be > 0, got %g", o.R_w);
+  PetscCheck(solid || o.kind == SceneKind::File || o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare ||
                  o.R_o > o.R_w,
              comm, PETSC_ERR_USER_INPUT, "-mesh_R_o (%g) must exceed -mesh_R_w (%g)", o.R_o, o.R_w);
+  PetscCheck(o.kind != SceneKind::SolidDisc || o.R_o > 0, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_R_o must be > 0 for -mesh_geometry solid_disc, got %g", o.R_o);
+  // The solid specimens' values are checked whatever the scene: their defaults are valid.
+  PetscCheck(o.width > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_width must be > 0, got %g", o.width);
+  PetscCheck(o.height > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_height must be > 0, got %g", o.height);
+  PetscCheck(o.platenAngleDeg > 0 && o.platenAngleDeg < 90, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_platen_angle must lie in (0, 90) degrees, got %g", o.platenAngleDeg);
+  PetscCheck(o.h >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h must be >= 0 (0: the specimen height / 40), got %g", o.h);
   PetscCheck(!(o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare) || 0.5 * o.L > o.R_w, comm,
              PETSC_ERR_USER_INPUT, "-mesh_L (%g) must exceed the hole diameter 2*-mesh_R_w (%g)", o.L, 2 * o.R_w);
   PetscCheck(o.h_well > 0 && o.h_outer > 0, comm, PETSC_ERR_USER_INPUT,
@@ -89,7 +129,15 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",
              o.refine);
   PetscCheck(o.order == 1 || o.order == 2, comm, PETSC_ERR_USER_INPUT, "-mesh_order must be 1 or 2, got %d", o.order);
-  if (o.kind != SceneKind::File && 2 * M_PI * o.R_w / (o.h_well / std::pow(2.0, o.refine)) < 12)
+  const double hSolid = o.specimenSize() / std::pow(2.0, o.refine);
+  if (o.kind == SceneKind::SolidDisc && 2 * o.platenAngleDeg * M_PI / 180 * o.R_o / hSolid < 2)
+    PetscCall(PetscPrintf(comm, "breakout: warning: each loading arc (-mesh_platen_angle %g, radius %g) is shorter than two "
+                                "elements of size %g (-mesh_h): the platen load acts on very few nodes\n",
+                          o.platenAngleDeg, o.R_o, hSolid));
+  if (o.kind == SceneKind::Rectangle && std::min(o.width, o.height) / hSolid < 4)
+    PetscCall(PetscPrintf(comm, "breakout: warning: element size %g (-mesh_h) gives fewer than 4 elements across the %g x %g rectangle: "
+                                "expect a coarse answer\n", hSolid, o.width, o.height));
+  if (!solid && o.kind != SceneKind::File && 2 * M_PI * o.R_w / (o.h_well / std::pow(2.0, o.refine)) < 12)
     PetscCall(PetscPrintf(comm, "breakout: warning: -mesh_h_well %g gives fewer than 12 segments on the hole (radius %g): "
                                 "expect a coarse answer\n", o.h_well, o.R_w));
   PetscFunctionReturn(0);
@@ -307,6 +355,10 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   mesh.geometry.R_w = o.R_w;
   mesh.geometry.R_o = o.R_o;
   mesh.geometry.L = o.L;
+  mesh.geometry.width = o.width;
+  mesh.geometry.height = o.height;
+  mesh.geometry.platenAngleDeg = o.platenAngleDeg;
+  mesh.geometry.h = IsSolidSpecimen(o.kind) ? o.specimenSize() : 0.0;
   mesh.geometry.sector = (o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare) ? 0.25 : 1.0;
 
   // 1. gmsh on rank 0 (scene or .geo), or the user's .msh as it is.

@@ -249,6 +249,9 @@ PetscErrorCode SampleRay(const Mesh& mesh, double angle, int count, RayPoints& r
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCheck(count >= 2, comm, PETSC_ERR_USER_INPUT, "-output_profile_points must be >= 2, got %d", count);
+  PetscCheck(mesh.geometry.hasHole(), comm, PETSC_ERR_USER_INPUT,
+             "-output_profile: the profile ray runs from the hole wall (-mesh_R_w) outwards; -mesh_geometry %s is a solid "
+             "specimen with no hole", SceneKindName(mesh.geometry.kind));
   PetscCall(DMPlexGetHeightStratum(mesh.dm, 0, &cStart, &cEnd));
   PetscCall(DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd));
   // Straight-sided triangles of the local cells.

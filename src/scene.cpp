@@ -1,8 +1,9 @@
 // Parametric scenes with the gmsh C++ API (built-in "geo" kernel, so entity tags are ours).
 // Element size: a background field graded linearly in the distance from the centre, from
 // h_well at the hole to h_outer at the outer boundary (report 3.5: 75 mm uniform; 5.2: 1.5 mm;
-// 6.1: D x 0.025 at the hole to D x 20 at the edge). Uniform refinement is done by gmsh, which
-// places new boundary nodes on the circles, so that refinement studies converge at full order.
+// 6.1: D x 0.025 at the hole to D x 20 at the edge). The solid specimens (rectangle, solid disc:
+// no hole) take the uniform size -mesh_h. Uniform refinement is done by gmsh, which places new
+// boundary nodes on the circles, so that refinement studies converge at full order.
 #include <gmsh.h>
 
 #include <cmath>
@@ -78,9 +79,34 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
     const bool quarter = o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare;
     const bool disc = o.kind == SceneKind::Disc || o.kind == SceneKind::QuarterDisc;
     const double a = 0.5 * o.L;  // half edge of the square
-    std::vector<int> well, outer, left, right, top, bottom;
+    std::vector<int> well, outer, left, right, top, bottom, sides;
     int surface = -1;
-    if (!quarter) {
+    if (o.kind == SceneKind::Rectangle) {
+      // W x H centred at the origin: 'bottom'/'top' are the platens, 'left'/'right' the free sides.
+      const double hx = 0.5 * o.width, hy = 0.5 * o.height;
+      const int c0 = P(-hx, -hy), c1 = P(hx, -hy), c2 = P(hx, hy), c3 = P(-hx, hy);
+      bottom = {geo::addLine(c0, c1)};
+      right = {geo::addLine(c1, c2)};
+      top = {geo::addLine(c2, c3)};
+      left = {geo::addLine(c3, c0)};
+      outer = {bottom[0], right[0], top[0], left[0]};
+      surface = geo::addPlaneSurface({geo::addCurveLoop(outer)});
+    } else if (o.kind == SceneKind::SolidDisc) {
+      // Radius R_o; the loading arcs 'top' and 'bottom' span +-platen_angle about +y and -y, the
+      // rest is 'sides'. Counter-clockwise from angle 0, with points at 0, 90, 180 and 270 deg too
+      // (nodes on the axes, and every arc shorter than pi as gmsh needs).
+      const double alpha = o.platenAngleDeg * M_PI / 180.0, R = o.R_o;
+      const double angles[8] = {0.0, 0.5 * M_PI - alpha, 0.5 * M_PI, 0.5 * M_PI + alpha,
+                                M_PI, 1.5 * M_PI - alpha, 1.5 * M_PI, 1.5 * M_PI + alpha};
+      int q[8];
+      for (int i = 0; i < 8; ++i) q[i] = P(R * std::cos(angles[i]), R * std::sin(angles[i]));
+      for (int i = 0; i < 8; ++i) {
+        const int arc = geo::addCircleArc(q[i], centre, q[(i + 1) % 8]);
+        outer.push_back(arc);
+        (i == 1 || i == 2 ? top : i == 5 || i == 6 ? bottom : sides).push_back(arc);
+      }
+      surface = geo::addPlaneSurface({geo::addCurveLoop(outer)});
+    } else if (!quarter) {
       // Circles as four arcs (gmsh arcs must be shorter than pi); the first point at angle 0.
       int w[4], q[4];
       for (int i = 0; i < 4; ++i) {
@@ -126,21 +152,26 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
       }
     }
     geo::synchronize();
-    AddPhysical(1, well, "well");
+    if (!well.empty()) AddPhysical(1, well, "well");
     AddPhysical(1, outer, "outer");
     if (!left.empty()) AddPhysical(1, left, "left");
     if (!right.empty()) AddPhysical(1, right, "right");
     if (!top.empty()) AddPhysical(1, top, "top");
     if (!bottom.empty()) AddPhysical(1, bottom, "bottom");
+    if (!sides.empty()) AddPhysical(1, sides, "sides");
     AddPhysical(2, {surface}, "rock");
 
-    // Size grows linearly with the distance from the hole: h_well at r = R_w, h_outer at the
-    // outer boundary (r = R_o for a disc, the edge midpoint a for a square), constant beyond.
-    const double span = (disc ? o.R_o : a) - o.R_w;
     std::ostringstream f;
     f.precision(17);
-    f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << o.R_w << ")/" << span
-      << "))";
+    if (IsSolidSpecimen(o.kind)) {
+      f << o.specimenSize();  // uniform
+    } else {
+      // Size grows linearly with the distance from the hole: h_well at r = R_w, h_outer at the
+      // outer boundary (r = R_o for a disc, the edge midpoint a for a square), constant beyond.
+      const double span = (disc ? o.R_o : a) - o.R_w;
+      f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << o.R_w << ")/" << span
+        << "))";
+    }
     const int field = gmsh::model::mesh::field::add("MathEval");
     gmsh::model::mesh::field::setString(field, "F", f.str());
     gmsh::model::mesh::field::setAsBackgroundMesh(field);

@@ -435,3 +435,72 @@ TEST(Cli, AzimuthalAverageIsRefusedOnASquare) {
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.output.find("-output_profile_average 8"), std::string::npos) << r.output;
 }
+
+// Solid specimens (no hole): bad sizes are refused with the option and the value, and so is what
+// needs the hole or the well.
+TEST(CliBadInput, SolidSpecimenValues) {
+  ExpectFailure("bad-width", "-mesh_geometry rectangle -mesh_width 0", "-mesh_width must be > 0, got 0");
+  ExpectFailure("bad-width-neg", "-mesh_geometry rectangle -mesh_width -0.05", "-mesh_width must be > 0, got -0.05");
+  ExpectFailure("bad-height", "-mesh_geometry rectangle -mesh_height 0", "-mesh_height must be > 0, got 0");
+  ExpectFailure("bad-platen-0", "-mesh_geometry solid_disc -mesh_platen_angle 0",
+                "-mesh_platen_angle must lie in \\(0, 90\\) degrees, got 0");
+  ExpectFailure("bad-platen-90", "-mesh_geometry solid_disc -mesh_platen_angle 90",
+                "-mesh_platen_angle must lie in \\(0, 90\\) degrees, got 90");
+  ExpectFailure("bad-platen-neg", "-mesh_geometry solid_disc -mesh_platen_angle -5",
+                "-mesh_platen_angle must lie in \\(0, 90\\) degrees, got -5");
+  ExpectFailure("bad-h", "-mesh_geometry rectangle -mesh_h -0.001", "-mesh_h must be >= 0 .*got -0.001");
+  ExpectFailure("bad-disc-R", "-mesh_geometry solid_disc -mesh_R_o 0",
+                "-mesh_R_o must be > 0 for -mesh_geometry solid_disc, got 0");
+}
+
+TEST(CliBadInput, WhatNeedsAHoleIsRefusedOnASolidSpecimen) {
+  ExpectFailure("solid-flow", "-mesh_geometry rectangle",
+                "-mesh_geometry rectangle is a solid specimen.*-darcy_P_w \\(0\\.?\\) must equal -darcy_P_o \\(1e\\+06\\)");
+  ExpectFailure("solid-profile", "-mesh_geometry solid_disc -darcy_P_o 0 -output_profile p.csv",
+                "-output_profile p.csv: the profile ray .*-mesh_geometry solid_disc is a solid specimen with no hole");
+  ExpectFailure("solid-average", "-mesh_geometry solid_disc -darcy_P_o 0 -output_profile_average 8",
+                "-output_profile_average 8");
+  ExpectFailure("solid-flux", "-mesh_geometry rectangle -darcy_P_o 0 -darcy_flux_label top -darcy_flux 1e-6",
+                "-darcy_flux_label top: -mesh_geometry rectangle is a solid specimen with no well");
+  ExpectFailure("solid-darcy-once", "-mesh_geometry rectangle -darcy_P_o 0 -mech fe -couple_flow darcy_once",
+                "-couple_flow darcy_once: -mesh_geometry rectangle is a solid specimen");
+  ExpectFailure("solid-kirsch", "-mesh_geometry rectangle -darcy_P_o 0 -mech fe -load_outer far_field",
+                "-load_outer far_field: .*-mesh_geometry rectangle is a solid specimen");
+  ExpectFailure("solid-well-pressure", "-mesh_geometry solid_disc -darcy_P_o 0 -mech fdem -load_well_pressure 1e6",
+                "-load_well_pressure 1e\\+06: -mesh_geometry solid_disc is a solid specimen with no well");
+}
+
+// A solid specimen without mechanics: no Darcy solve (p = P_o on the whole boundary and no well
+// give the uniform P_o), the mesh, the fields and the summary with the specimen's geometry.
+TEST(Cli, SolidSpecimenRunsWithAUniformPorePressure) {
+  struct Case {
+    std::string name, args;
+    double area, p;
+  };
+  const double R = 0.025;
+  for (const Case& c : {Case{"rectangle", "-mesh_geometry rectangle -darcy_P_o 0", 0.05 * 0.1, 0.0},
+                        Case{"solid_disc", "-mesh_geometry solid_disc -mesh_R_o 0.025 -darcy_P_o 1e5 -darcy_P_w 1e5",
+                             M_PI * R * R, 1e5}}) {
+    const std::string dir = TempDir() + "/cli-solid-" + c.name;
+    const RunResult r = Breakout(c.args + " -output_dir " + dir);
+    ASSERT_EQ(r.exitCode, 0) << c.name << "\n" << r.output;
+    EXPECT_EQ(r.output.find("darcy:"), std::string::npos) << c.name << ": no Darcy solve\n" << r.output;
+    const std::string summary = ReadFile(dir + "/summary.json");
+    EXPECT_EQ(JsonValue(summary, "geometry"), "\"" + c.name + "\"");
+    EXPECT_EQ(JsonValue(summary, "R_w_m"), "") << "no hole radius";
+    EXPECT_EQ(JsonValue(summary, "unknowns"), "") << "no Darcy block";
+    EXPECT_EQ(JsonValue(summary, "h_m"), c.name == "rectangle" ? "0.0025" : "0.00125") << "the specimen height / 40";
+    if (c.name == "rectangle") {
+      EXPECT_EQ(JsonValue(summary, "width_m"), "0.05");
+      EXPECT_EQ(JsonValue(summary, "height_m"), "0.1");
+      EXPECT_NEAR(std::stod(JsonValue(summary, "area_m2")), c.area, 1e-12 * c.area);
+    } else {
+      EXPECT_EQ(JsonValue(summary, "platen_half_angle_deg"), "5");
+      EXPECT_NEAR(std::stod(JsonValue(summary, "area_m2")), c.area, c.area * (1.0 / 20) * (1.0 / 20) / 6);
+    }
+    const auto p = ReadDoubles(dir + "/fields.h5", "/vertex_fields/p");
+    ASSERT_FALSE(p.empty());
+    for (double v : p) ASSERT_EQ(v, c.p) << c.name << ": uniform pore pressure (no NaN at the centre)";
+    ExpectXdmfMatchesHdf5(dir, "fields", 4);  // topology, geometry, p, permeability
+  }
+}

@@ -27,6 +27,16 @@ struct MechanicsOptions {
   std::vector<double> scheduleTime = {0.0}, scheduleFactor = {1.0};
   double loadFactor(double t) const;
   double scheduleEnd() const { return scheduleTime.back(); }
+  // Staged loading of the confinement (the TWC procedure, report 4.5.1; FDEM): ramp until the
+  // first removal (or to stageFirst), hold until no element has been removed for the hold time,
+  // raise by `stageIncrease`, hold, ... up to `stageMax` or collapse (-load_staged, -load_stage_*).
+  bool stagedLoading = false;
+  double stageFirst = 0;  // [Pa]; 0: ramp until the onset of production
+  double stageIncrease = 0.1, stageMax = 0;
+  double stageRate = 0, stageHold = 0;  // [Pa/s], [s]; 0: the rules (increase x max per 10 P-wave
+                                        // transits of the domain; 20 transits)
+  double stageKineticRatio = 1e-3;      // the ramp pauses while E_k/E_s exceeds this (quasi-static rule)
+  bool staged() const { return stagedLoading; }
   MechanicsOptions() { problem.convention = analytic::TractionConvention::Total; }  // DESIGN.md's default
 };
 
@@ -47,6 +57,15 @@ struct FdemOptions {
   PetscInt checkEvery = 50;       // steps between stop-rule checks
   double monitorSeconds = 2.0;    // wall time between monitor lines
   double massScaling = 0;         // target dt [s] for selective mass scaling (0: off)
+  // Fracture (joint_law.hpp) and what follows it.
+  std::string jointLaw = "elastic";  // -fdem_joint_law: a registered law ("elastic", "munjiza-mixed")
+  double GI = 10, GII = 30, cohesion = 3.5e6, jointFriction = 0.39;  // Table 3.2.3.1 (TWC rock)
+  std::string softening = "exact";   // exact (area = G) | munjiza (3 G / f)
+  bool contact = true;               // contact between fragments once joints break
+  double contactPenalty = 0;         // 0: p_n (DefaultContactPenalty)
+  double contactFriction = -1;       // < 0: the joints' friction coefficient
+  double removalDiameter = 0;        // d_r of the removal circle at the hole centre [m] (0: none)
+  double collapseSolids = 20;        // [%] solids production at which the sample counts as collapsed
 };
 
 PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& opts);
@@ -74,6 +93,7 @@ struct FdemSeries {
   std::string h5Path, xmfPath, h5NameInXmf;  // empty h5Path: the CSV only
   PetscInt every = 0;                        // 0: the first and the final state only
   std::string csv;                           // step,t_s,load,kinetic_J,strain_J,out_of_balance (with header)
+  std::string solidsCsv;                     // fracture runs: the solids production over time (see RunFdem)
   TimeSeriesWriter writer;
 };
 
@@ -91,6 +111,13 @@ struct FdemTsRun {
   double time = 0, wall = 0;
   bool converged = false, stagnated = false;
   std::string reason;
+  // Fracture runs: confinement at the first removal and at collapse (NaN if none), the stage
+  // reached, whether the staged loading reached its last level.
+  double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
+  bool collapsed = false, stagesDone = false;
+  int stage = 0;
+  std::string collapseReason;
+  double loadFactor = 1;  // at the end
 };
 // With a series, snapshots of the state go to it (pressure: one value per element).
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& mech, const FdemOptions& fdem, double dt,

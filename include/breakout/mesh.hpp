@@ -1,6 +1,7 @@
 // Geometry and mesh: parametric gmsh scenes (disc or square with a centred hole, and their
-// quarters with symmetry lines), user .geo/.msh files, the DMPlex built from them, its labels
-// and its statistics.
+// quarters with symmetry lines; solid specimens with no hole for the laboratory calibration tests:
+// a rectangle (UCS) and a disc (Brazilian)), user .geo/.msh files, the DMPlex built from them, its
+// labels and its statistics.
 #pragma once
 #include <petscdmplex.h>
 
@@ -10,8 +11,11 @@
 
 namespace breakout {
 
-enum class SceneKind { Disc, Square, QuarterDisc, QuarterSquare, File };
+// The order of the parametric kinds is the order of -mesh_geometry's choices.
+enum class SceneKind { Disc, Square, QuarterDisc, QuarterSquare, Rectangle, SolidDisc, File };
 const char* SceneKindName(SceneKind k);
+// Solid specimens have no hole: no 'well' label, no R_w (the rectangle and the solid disc).
+inline bool IsSolidSpecimen(SceneKind k) { return k == SceneKind::Rectangle || k == SceneKind::SolidDisc; }
 
 // The labels breakout knows. A scene creates them under these names; a user file may use other
 // physical names, mapped with -mesh_label_<canonical> NAME.
@@ -26,6 +30,10 @@ struct MeshOptions {
   double R_w = 0.5;            // hole radius [m]
   double R_o = 3.0;            // outer radius of the disc [m]
   double L = 8.0;              // edge length of the square [m]
+  double width = 0.05;         // rectangle: W along x [m]
+  double height = 0.1;         // rectangle: H along y [m] (a UCS specimen, H = 2W)
+  double platenAngleDeg = 5.0; // solid disc: half-angle of the loading arcs about +y and -y [deg]
+  double h = 0.0;              // solid specimens: uniform element size [m]; 0: specimenHeight() / 40
   double h_well = 0.1;         // element size at the hole [m]
   double h_outer = 0.3;        // element size at the outer boundary [m]
   int refine = 0;              // uniform refinements (gmsh splits; new boundary nodes on the curves)
@@ -33,6 +41,11 @@ struct MeshOptions {
   std::string format = "msh41";  // msh41 or msh22, the file written for PETSc to read
   bool binary = true;
   std::vector<std::pair<std::string, std::string>> labelMap;  // canonical -> name in the file
+
+  // Solid specimens: the height along the loading axis y (H, or the diameter 2 R_o), and the
+  // uniform element size (-mesh_h, or that height / 40 where -mesh_h is 0).
+  double specimenHeight() const { return kind == SceneKind::SolidDisc ? 2 * R_o : height; }
+  double specimenSize() const { return h > 0 ? h : specimenHeight() / 40; }
 };
 
 // Registers and reads the -mesh_ options. `defaultOrder` is the geometric order used when
@@ -41,14 +54,26 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
 
 // Describes where the hole and the outer boundary are: used by the profile sampler and the
 // analytic references. For user files the values come from the -mesh_R_w/-mesh_R_o options.
+// Solid specimens (hasHole() false) have no R_w: what needs the hole (the profile ray, the Thiem
+// field, 'well') is refused on them (see the driver).
 struct SceneGeometry {
   SceneKind kind = SceneKind::Disc;
   double R_w = 0.5, R_o = 3.0, L = 8.0;
+  double width = 0.05, height = 0.1, platenAngleDeg = 5.0, h = 0.0;  // solid specimens (h: the size used)
   double sector = 1.0;  // fraction of the full circle the domain covers (0.25 for quarters)
   // Distance from the centre to the outer boundary along a ray at angle theta [rad].
   double outerDistance(double theta) const;
+  // An annulus or a quarter of one: circles r = const between R_w and R_o lie inside the mesh
+  // (the azimuthal profile average, the Thiem and thick-walled-cylinder references).
   bool circularOuter() const { return kind == SceneKind::Disc || kind == SceneKind::QuarterDisc; }
+  bool hasHole() const { return !IsSolidSpecimen(kind); }
 };
+
+class Json;
+// The geometry's keys of summary.json's "mesh" object: R_w_m, R_o_m, L_m, sector for the scenes
+// with a hole and user files; width_m, height_m (rectangle) or R_o_m, platen_half_angle_deg
+// (solid disc) and h_m for the solid specimens.
+void SetGeometryJson(const SceneGeometry& g, Json& json);
 
 struct MeshStats {
   PetscInt cells = 0, vertices = 0;

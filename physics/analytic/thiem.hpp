@@ -13,8 +13,11 @@ namespace breakout::analytic {
 struct Thiem {
   double R_w = 0.5, R_o = 3.0, P_w = 0.0, P_o = 1e6, k = 1e-13, mu = 1e-3;
 
-  double pressure(double r) const { return P_o - (P_o - P_w) * std::log(r / R_o) / std::log(R_w / R_o); }
-  double dpdr(double r) const { return (P_o - P_w) / (r * std::log(R_o / R_w)); }
+  // P_w = P_o: the uniform field, also at r = 0 (a solid specimen's centre; 0 * ln 0 would be NaN).
+  double pressure(double r) const {
+    return P_o == P_w ? P_o : P_o - (P_o - P_w) * std::log(r / R_o) / std::log(R_w / R_o);
+  }
+  double dpdr(double r) const { return P_o == P_w ? 0.0 : (P_o - P_w) / (r * std::log(R_o / R_w)); }
   double flowRate() const { return 2.0 * M_PI * k * (P_o - P_w) / (mu * std::log(R_o / R_w)); }
 
   // PETSc pointwise form (ctx: const Thiem*), for boundary data and error norms.

@@ -112,6 +112,20 @@ void FdemSystem::refreshContactCandidates() {
   contactDirty_ = false;
 }
 
+void FdemSystem::elementFractureFields(std::vector<double>& damage, std::vector<double>& broken,
+                                       std::vector<double>& mode, std::vector<double>& removed) const {
+  const std::size_t ne = ref_.size();
+  damage.assign(ne, 0.0), broken.assign(ne, 0.0), mode.assign(ne, 0.0), removed.assign(ne, 0.0);
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+    for (int s = 0; s < 2; ++s) {
+      const std::int32_t e = jointElements_[2 * j + s];
+      damage[e] = std::max({damage[e], jointState_.damage[2 * j], jointState_.damage[2 * j + 1]});
+      if (jointState_.broken[j] == 3) broken[e] = 1.0;
+      mode[e] = std::max(mode[e], static_cast<double>(jointState_.mode[j]));
+    }
+  for (std::size_t e = 0; e < ne; ++e) removed[e] = removed_[e];
+}
+
 double FdemSystem::fractureDissipated() const {
   double d = 0;
   for (double v : jointState_.dissipated) d += v;

@@ -99,6 +99,11 @@ class FdemSystem {
   const FractureCounters& fracture() const { return counters_; }
   double fractureDissipated() const;
   bool removed(std::size_t e) const { return removed_[e] != 0; }
+  const std::vector<std::int32_t>& jointElements() const { return jointElements_; }  // 2 per joint
+  // Per element, for the output: the largest damage of its joints' ends, 1 if one of its joints
+  // is broken, the failure mode of its joints (largest code: 1 I, 2 II, 3 mixed), removed or not.
+  void elementFractureFields(std::vector<double>& damage, std::vector<double>& broken, std::vector<double>& mode,
+                             std::vector<double>& removed) const;
   // Removes every fracture-zone element whose centroid lies within `radius` of (cx, cy)
   // (report 5.2.4): it stops carrying forces, its nodes are held still, its joints count as
   // broken, and its area is added to the removed area. Returns how many were removed.

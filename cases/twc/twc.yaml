@@ -1,0 +1,45 @@
+# The thick-walled-cylinder (TWC) solids-production test of the report (section 5.2; laboratory
+# procedure 4.5.1, data in cases/twc/lab.csv and docs/twc-lab.md): a hole of 19 mm in a disc of
+# 95 mm, 1.5 mm mesh, Table 3.2.3.1 rock and joints, the boundary pore pressure 0.12 MPa with the
+# Thiem field to 0 at the hole, confinement raised in stages: ramp until production starts, hold
+# until no element has been removed for the hold time, +10 %, ... up to 11.5 MPa or collapse.
+#   build/breakout -options_file cases/twc/twc.yaml
+#   python3 scripts/plot_solids.py output/twc
+# Numerical parameters and their rules (docs/fracture.md):
+#   fracture zone radius 25 mm (2.6 hole radii: where the Kirsch hoop stress is within 15 % of the
+#     far field; beyond it the rock stays a bonded continuum, no joints);
+#   removal circle d_r = D - 2 h = 16 mm (an element is produced once its centroid has moved an
+#     element size into the hole: the report does not state d_r);
+#   ramp rate: 10 % of the last level per 10 P-wave transits, paused while E_k/E_s > 1e-3;
+#   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact).
+mesh_geometry: disc
+mesh_R_w: 9.5e-3          # m
+mesh_R_o: 47.5e-3         # m
+mesh_h_well: 1.5e-3       # m
+mesh_h_outer: 1.5e-3      # m
+mech: fdem
+mech_rho: 2580            # kg/m^3 (Table 3.2.3.1)
+mech_E: 4.7e9             # Pa
+mech_nu: 0.26
+mech_alpha: 1.0
+couple_flow: thiem        # the report's analytic pore pressure
+darcy_P_w: 0              # Pa
+darcy_P_o: 0.12e6         # Pa, boundary pore pressure (Table 3.3.1)
+fdem_joint_law: munjiza-mixed
+fdem_ft: 0.81e6           # Pa
+fdem_GI: 10               # J/m^2
+fdem_cohesion: 3.5e6      # Pa
+fdem_joint_friction: 0.39
+fdem_GII: 30              # J/m^2
+fdem_pn: 2.35e11          # Pa
+fdem_pt: 2.35e12          # Pa
+fdem_fracture_radius: 25e-3     # m
+fdem_removal_diameter: 16e-3    # m
+fdem_damping: local
+load_convention: effective      # the report's
+load_confinement: 1.0e6         # Pa: the unit the staged factor scales
+load_staged: true
+load_stage_max: 11.5e6          # Pa
+load_stage_increase: 0.1
+load_well_pressure: 0
+output_series_every: 20000
