@@ -471,9 +471,9 @@ PetscErrorCode RegisterCentralDifference() {
 }
 
 struct FdemRunContext {
-  fdem::FdemSystem* sys;
-  const MechanicsOptions* mech;
-  const FdemOptions* opts;
+  fdem::FdemSystem* sys = nullptr;
+  const MechanicsOptions* mech = nullptr;
+  const FdemOptions* opts = nullptr;
   FdemSeries* series = nullptr;
   const std::vector<double>* elementPressure = nullptr;
   PetscInt lastSnapshot = -1;
@@ -550,6 +550,22 @@ PetscErrorCode MomentumRhs(TS ts, PetscReal t, Vec X, Vec Vdot, void* ctx) {
   PetscFunctionReturn(0);
 }
 
+// The energy balance of the run so far (system.hpp, EnergyLedger): the error is
+// |external - damping - (kinetic + strain + fracture + friction + removed)| / external.
+struct EnergyBalance {
+  double kinetic, strain, external, damping, fracture, friction, removed, error;
+};
+EnergyBalance Balance(const fdem::FdemSystem& sys) {
+  EnergyBalance e;
+  e.kinetic = sys.kineticEnergy(), e.strain = sys.strainEnergy();
+  e.external = sys.energy().external, e.damping = sys.energy().damping;
+  e.fracture = sys.fractureDissipated(), e.friction = sys.fracture().frictionDissipated;
+  e.removed = sys.fracture().removedEnergy;
+  const double stored = e.kinetic + e.strain + e.fracture + e.friction + e.removed;
+  e.error = std::fabs(e.external - e.damping - stored) / std::max(std::fabs(e.external), 1e-300);
+  return e;
+}
+
 // One snapshot of the FDEM state into the series: node displacement and velocity, element
 // stresses and pressure; a CSV row of the energies.
 PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
@@ -560,10 +576,14 @@ PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
   const double lambda = c.loadFactor(t);
   double residual, external;
   sys.balance(lambda, residual, external);
-  char row[256];
-  std::snprintf(row, sizeof row, "%" PetscInt_FMT ",%.9g,%.9g,%.9g,%.9g,%.9g\n", step, t, lambda, sys.kineticEnergy(),
-                sys.strainEnergy(), external > 0 ? residual / external : residual);
-  if (c.series->csv.empty()) c.series->csv = "step,t_s,load,kinetic_J,strain_J,out_of_balance\n";
+  char row[512];
+  const EnergyBalance e = Balance(sys);
+  std::snprintf(row, sizeof row, "%" PetscInt_FMT ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3e\n", step, t,
+                lambda, e.kinetic, e.strain, external > 0 ? residual / external : residual, e.external, e.damping,
+                e.fracture, e.friction, e.removed, e.error);
+  if (c.series->csv.empty())
+    c.series->csv = "step,t_s,load,kinetic_J,strain_J,out_of_balance,external_work_J,damping_J,fracture_J,friction_J,"
+                    "removed_J,energy_balance_error\n";
   c.series->csv += row;
   if (!c.series->writer.isOpen()) PetscFunctionReturn(0);
   const std::size_t n = sys.nodes();
@@ -781,7 +801,8 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, 2 * n, sys.state(), &U));
   PetscCall(TSCreate(PETSC_COMM_SELF, &ts));
   PetscCall(TSSetOptionsPrefix(ts, "fdem_"));
-  FdemRunContext ctx{&sys, &o, &fo};
+  FdemRunContext ctx;
+  ctx.sys = &sys, ctx.mech = &o, ctx.opts = &fo;
   ctx.dt = dt;
   ctx.series = series;
   ctx.elementPressure = elementPressure;
@@ -875,6 +896,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   fdem::FdemSystem sys;
   const std::string bad = sys.init(fm, par);
   PetscCheck(bad.empty(), comm, PETSC_ERR_USER_INPUT, "FDEM mesh: %s", bad.c_str());
+  sys.trackEnergy(true);
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
   double addedMass = 0;
   if (fo.massScaling > 0) ScaleMasses(sys, fm, fo, fo.massScaling, addedMass);
@@ -996,6 +1018,9 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         .set("broken_joints", static_cast<long>(f.brokenJoints))
         .set("broken_joint_ends", static_cast<long>(f.brokenEnds))
         .set("removed_elements", static_cast<long>(f.removedElements))
+        .set("joints_broken_in_mode_I", static_cast<long>(std::count(sys.jointState().mode.begin(), sys.jointState().mode.end(), 1)))
+        .set("joints_broken_in_mode_II", static_cast<long>(std::count(sys.jointState().mode.begin(), sys.jointState().mode.end(), 2)))
+        .set("joints_broken_in_mixed_mode", static_cast<long>(std::count(sys.jointState().mode.begin(), sys.jointState().mode.end(), 3)))
         .set("removed_area_m2", f.removedArea)
         .set("solids_percent", solids)
         .set("removal_diameter_m", fo.removalDiameter)
@@ -1016,6 +1041,18 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                           std::isnan(run.onsetConfinement) ? "none" : (FormatReal(run.onsetConfinement / 1e6) + " MPa").c_str(),
                           std::isnan(run.collapseConfinement) ? "none"
                                                               : (FormatReal(run.collapseConfinement / 1e6) + " MPa").c_str()));
+  }
+  {
+    const EnergyBalance e = Balance(sys);
+    Json eb;
+    eb.set("external_work_J_per_m", e.external).set("damping_J_per_m", e.damping).set("kinetic_J_per_m", e.kinetic)
+        .set("strain_J_per_m", e.strain).set("fracture_J_per_m", e.fracture).set("friction_J_per_m", e.friction)
+        .set("removed_J_per_m", e.removed).set("relative_error", e.error);
+    r.json.set("energy_balance", eb);
+    PetscCall(PetscPrintf(comm,
+                          "fdem: energy [J/m]: external work %.5g = damping %.5g + kinetic %.5g + strain %.5g + fracture "
+                          "%.5g + friction %.5g + removed %.5g (balance error %.2e)\n",
+                          e.external, e.damping, e.kinetic, e.strain, e.fracture, e.friction, e.removed, e.error));
   }
   r.json.set("method", "fdem")
       .set("triangles", static_cast<long>(sys.elements()))

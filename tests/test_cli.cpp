@@ -313,13 +313,24 @@ TEST(Cli, KirschCaseHoopStressAtTheWall) {
   EXPECT_GT(uFinal, 0);
   EXPECT_NEAR(uLast, uFinal, 1e-12 * uFinal);
   EXPECT_EQ(maxAbs(ReadDoubles(dir + "/series.h5", "/steps/0/vertex_fields/displacement")), 0.0);
-  // series.csv: one row per snapshot; the last meets the stop rule's out-of-balance tolerance.
+  // series.csv: one row per snapshot; the last meets the stop rule's out-of-balance tolerance,
+  // and the energy balance (external work = damping + stored) closes within the 2 % the issue
+  // asks of fracture runs (here, with no fracture, it is a check of the bookkeeping).
   std::istringstream csv(ReadFile(dir + "/series.csv"));
-  std::string line, last;
-  int rows = -1;
+  std::string line, header, last;
+  std::getline(csv, header);
+  int rows = 0;
   while (std::getline(csv, line)) ++rows, last = line;
   EXPECT_EQ(rows, static_cast<int>(times.size()));
-  EXPECT_LT(std::stod(last.substr(last.rfind(',') + 1)), 1e-6);
+  const auto names = SplitString(header, ','), values = SplitString(last, ',');
+  ASSERT_EQ(names.size(), values.size());
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? NAN : std::stod(values[it - names.begin()]);
+  };
+  EXPECT_LT(column("out_of_balance"), 1e-6);
+  EXPECT_LT(column("energy_balance_error"), 0.02);
+  EXPECT_GT(column("damping_J"), 0.0);
 }
 
 TEST(Cli, EveryOptionIsDocumented) {

@@ -30,6 +30,10 @@
 // Hand results (tested): a right-angled vertex of A (sides of half-width s) pushed into an edge of
 // B by d gives 3 p_c d^2 (1/a_B + 1/(2s)), growing as d^2; a flat edge of length L at depth d gives
 // p_c d L (3/a_A + 3/a_B) less O(d^2) corner terms (a_A, a_B the altitudes over the touching edges).
+// Cost (PairForces): after the exact box test a pair is tested for separation along the 6 edge
+// normals, with the barycentric coordinates of each triangle's vertices in the other, which the
+// clipping then reuses; only overlapping pairs clip their edges, and the clipping has no
+// data-dependent branches but the exits that skip an edge. bench/contact_bench.cpp measures it.
 //
 // ---- Penalty and time step ------------------------------------------------------------------
 // Rule: p_c = p_n of the joints (DESIGN.md: the report's p_n = 2.35e11 Pa for E = 4.7 GPa, i.e.
@@ -139,85 +143,132 @@ inline double TwiceArea(const double* t) { return (t[2] - t[0]) * (t[5] - t[1]) 
 inline double EdgePhi(const double* a, const double* b, double s) {
   const double r = 1.0 - s;
   const double m = std::min(std::min(r * a[0] + s * b[0], r * a[1] + s * b[1]), r * a[2] + s * b[2]);
-  return m > 0 ? 3.0 * m : 0.0;
+  // = m > 0 ? 3m : 0 bit for bit (m + |m| is exactly 2m or 0), but without a branch: GCC compiles
+  // the conditional, and 3 * std::max(0.0, m) too, to a jump, and at the ends of a clipped edge m
+  // is a round-off-sized number of either sign, so that jump is mispredicted about half the time.
+  return 1.5 * (m + std::fabs(m));
 }
 
-// One way: the contactor c pushed out of the target t's potential. Adds the nodal forces to fc and
-// ft (6 each); sign = +1 if c is the pair's first triangle (acc collects the force on it), -1 if
-// it is the second. True if any edge of c lies inside t.
-inline bool OneWay(const double* c, const double* t, double pc, double* fc, double* ft, double sign, Accumulator* acc) {
-  const double A2 = TwiceArea(t);
-  if (!(A2 > 0)) return false;  // a degenerate or inverted target has no potential
-  const double inv = 1.0 / A2;
-  double l[3][3];  // l[v][m]: l_m of target at contactor vertex v
+// l[v][m]: l_m of the target t (inv = 1/(2 area), area > 0) at vertex v of the contactor c.
+inline void VertexBarycentrics(const double* c, const double* t, double inv, double (*l)[3]) {
   for (int v = 0; v < 3; ++v) Barycentric(t, inv, c[2 * v], c[2 * v + 1], l[v]);
-  for (int m = 0; m < 3; ++m)  // the contactor lies outside one edge's line: no overlap
-    if (l[0][m] <= 0 && l[1][m] <= 0 && l[2][m] <= 0) return false;
+}
+
+// Separating-axis test on the target's three edge lines: true if all contactor vertices lie on or
+// outside one of them (l_m <= 0 at each). Two convex polygons whose interiors do not meet are
+// separated along an edge normal of one of them, so this test on both triangles (6 axes) catches
+// every pair without an overlap of positive area, before any clipping. Such a pair has no force
+// either way: the contactor edges meet the other triangle at most on its boundary, where phi = 0
+// (touching exactly, at zero overlap, gives zero force; clipping it would integrate a round-off-
+// sized phi at most).
+inline bool OutsideAnEdge(const double (*l)[3]) {
+  double d[3];  // the largest l_m over the contactor's vertices
+  for (int m = 0; m < 3; ++m) d[m] = std::max(std::max(l[0][m], l[1][m]), l[2][m]);
+  return std::min(std::min(d[0], d[1]), d[2]) <= 0;
+}
+
+inline void SortThree(double& x, double& y, double& z) {  // a sorting network: min/max, no branches
+  const double a = std::min(x, y), b = std::max(x, y);
+  const double c = std::min(b, z);
+  z = std::max(b, z), x = std::min(a, c), y = std::max(a, c);
+}
+
+// One way: the contactor c (its vertices' barycentric coordinates l in the target, as
+// VertexBarycentrics gives them) pushed out of the target's potential. Adds the nodal forces to fc
+// (contactor) and ft (target), 6 each; sign = +1 if c is the pair's first triangle (acc, if given,
+// collects the force on it and the contact point), -1 if it is the second. True if some edge of c
+// has a part inside the target.
+// The clipping, the break points and phi are computed without data-dependent branches (selects,
+// min/max, a sorting network): in a contact of neighbours across a broken joint whether an end of
+// an edge lies inside, or on which side of a sub-triangle boundary, depends on offsets of the size
+// of the jitter, so such branches are mispredicted about half the time and cost more than the six
+// divisions now done for every edge that is not skipped (bench/contact_bench.cpp: -20 % per pair).
+// Only the exits that skip an edge's work remain branches.
+inline bool EdgeForces(const double* c, const double (*l)[3], double pc, double* fc, double* ft, double sign,
+                       Accumulator* acc) {
   bool any = false;
   for (int v = 0; v < 3; ++v) {
     const int w = v == 2 ? 0 : v + 1;
     const double* a = l[v];
     const double* b = l[w];
-    // Clip the edge P(s) = c_v + s (c_w - c_v) to the target: all l_m(s) >= 0.
-    double lo = 0, hi = 1;
-    bool out = false;
+    // An edge on or outside one line l_m = 0 of the target has phi = 0 all along it: skipped before
+    // any division (about a third of the edges of the overlapping pairs of a jittered block).
+    if (std::min(std::min(std::max(a[0], b[0]), std::max(a[1], b[1])), std::max(a[2], b[2])) <= 0) continue;
+    // Clip P(s) = c_v + s (c_w - c_v) to the target: all l_m(s) >= 0. After the test above an end
+    // with l_m < 0 has l_m > 0 at the other, so the crossing a_m / (a_m - b_m) it selects is finite
+    // (where it is not selected it may be inf or NaN, and is dropped).
+    double in[3], out[3];
     for (int m = 0; m < 3; ++m) {
-      if (a[m] < 0) {
-        if (b[m] <= 0) {
-          out = true;
-          break;
-        }
-        lo = std::max(lo, a[m] / (a[m] - b[m]));
-      } else if (b[m] < 0) {
-        hi = std::min(hi, a[m] / (a[m] - b[m]));
-      }
+      const double r = a[m] / (a[m] - b[m]);
+      in[m] = a[m] < 0 ? r : 0.0;
+      out[m] = b[m] < 0 ? r : 1.0;
     }
-    if (out || !(hi > lo)) continue;
-    // Break points where the edge crosses from one sub-triangle to another (l_i = l_j).
+    const double lo = std::max(std::max(in[0], in[1]), in[2]), hi = std::min(std::min(out[0], out[1]), out[2]);
+    if (!(hi > lo)) continue;
+    // Break points where the edge crosses from one sub-triangle to another (l_i = l_j), clamped to
+    // [lo, hi]. l_i - l_j changes sign on the edge exactly where r = da / (da - db) lies in (0, 1);
+    // otherwise r is outside [0, 1] (or NaN, da = db = 0, which the max takes to lo). A clamped
+    // point gives a piece of length zero: an exact zero in the sums below.
     double s[5];
-    int ns = 1;
-    s[0] = lo;
+    s[0] = lo, s[4] = hi;
     for (int i = 0; i < 3; ++i) {
       const int j = i == 2 ? 0 : i + 1;
       const double da = a[i] - a[j], db = b[i] - b[j];
-      if ((da < 0 && db > 0) || (da > 0 && db < 0)) {
-        const double r = da / (da - db);
-        if (r > lo && r < hi) {
-          int k = ns++;
-          while (k > 1 && s[k - 1] > r) s[k] = s[k - 1], --k;
-          s[k] = r;
-        }
-      }
+      s[i + 1] = std::min(std::max(lo, da / (da - db)), hi);  // this order: min/max, not branches
     }
-    s[ns++] = hi;
-    // phi is linear on each piece: exact integrals of phi and s phi over [lo, hi].
+    SortThree(s[1], s[2], s[3]);
+    // phi is linear on each piece: exact integrals of phi and s phi over [lo, hi] (2Q and 6M).
     double Q = 0, M = 0, sa = s[0], pa = EdgePhi(a, b, sa);
-    for (int k = 1; k < ns; ++k) {
+    for (int k = 1; k < 5; ++k) {
       const double sb = s[k], pb = EdgePhi(a, b, sb), ds = sb - sa;
       Q += ds * (pa + pb);
       M += ds * (sa * (2 * pa + pb) + sb * (pa + 2 * pb));
       sa = sb, pa = pb;
     }
     if (!(Q > 0)) continue;
-    const double sbar = (M / 6.0) / (Q * 0.5);
-    Q *= 0.5;
-    // Outward normal times length of the edge v -> w (counter-clockwise): (dy, -dx).
+    // Outward normal times length of the edge v -> w (counter-clockwise): (dy, -dx). The edge's
+    // force F = -p_c (\int phi ds) m acts at sbar = \int s phi / \int phi: node w takes G = sbar F
+    // = -p_c (\int s phi ds) m and node v the rest (no division for sbar).
     const double mx = c[2 * w + 1] - c[2 * v + 1], my = c[2 * v] - c[2 * w];
-    const double Fx = -pc * Q * mx, Fy = -pc * Q * my;
-    fc[2 * v] += (1 - sbar) * Fx, fc[2 * v + 1] += (1 - sbar) * Fy;
-    fc[2 * w] += sbar * Fx, fc[2 * w + 1] += sbar * Fy;
-    for (int m = 0; m < 3; ++m) {
-      const double wm = (1 - sbar) * a[m] + sbar * b[m];
-      ft[2 * m] -= wm * Fx, ft[2 * m + 1] -= wm * Fy;
+    const double q = -pc * (0.5 * Q), g = -pc * (M * (1.0 / 6.0));
+    const double Fx = q * mx, Fy = q * my, Gx = g * mx, Gy = g * my;
+    fc[2 * v] += Fx - Gx, fc[2 * v + 1] += Fy - Gy;
+    fc[2 * w] += Gx, fc[2 * w + 1] += Gy;
+    for (int m = 0; m < 3; ++m) {  // the target's weights l_m at sbar: (1 - sbar) a_m + sbar b_m
+      ft[2 * m] -= a[m] * (Fx - Gx) + b[m] * Gx, ft[2 * m + 1] -= a[m] * (Fy - Gy) + b[m] * Gy;
     }
-    if (acc) {
-      const double px = c[2 * v] + sbar * (c[2 * w] - c[2 * v]), py = c[2 * v + 1] + sbar * (c[2 * w + 1] - c[2 * v + 1]);
-      const double F = std::sqrt(Fx * Fx + Fy * Fy);
+    if (acc) {  // |F| and |F| times the point of application c_v + sbar (c_w - c_v)
+      const double L = std::sqrt(mx * mx + my * my), F = -q * L, G = -g * L;
       acc->rx += sign * Fx, acc->ry += sign * Fy;
-      acc->w += F, acc->wx += F * px, acc->wy += F * py;
+      acc->w += F;
+      acc->wx += F * c[2 * v] + G * (c[2 * w] - c[2 * v]), acc->wy += F * c[2 * v + 1] + G * (c[2 * w + 1] - c[2 * v + 1]);
     }
     any = true;
   }
+  return any;
+}
+
+// The pair both ways, a as contactor on b, then b on a (Munjiza): adds to fa and fb (6 each); acc,
+// if given, collects the resultant on a and the contact point. A2a, A2b: TwiceArea of a and b (a
+// degenerate or inverted triangle has no potential: it is only a contactor). The barycentric
+// coordinates of each triangle's vertices in the other are computed once and serve both the
+// separating-axis test and the clipping; a pair separated along any of the 6 edge normals returns
+// before either direction clips an edge. True if the pair overlaps.
+inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double pc, double* fa, double* fb,
+                       Accumulator* acc) {
+  const bool ta = A2a > 0, tb = A2b > 0;
+  double la[3][3], lb[3][3];  // la: a's vertices in b, lb: b's vertices in a
+  if (tb) {
+    VertexBarycentrics(a, b, 1.0 / A2b, la);
+    if (OutsideAnEdge(la)) return false;
+  }
+  if (ta) {
+    VertexBarycentrics(b, a, 1.0 / A2a, lb);
+    if (OutsideAnEdge(lb)) return false;
+  }
+  bool any = false;
+  if (tb) any = EdgeForces(a, la, pc, fa, fb, +1.0, acc);
+  if (ta) any = EdgeForces(b, lb, pc, fb, fa, -1.0, acc) || any;
   return any;
 }
 
@@ -278,11 +329,11 @@ inline double OneWayPotential(const double* c, const double* t) {
 inline bool ContactPairForces(const double* a, const double* b, double pc, double* fa, double* fb,
                               double* point = nullptr, double* normal = nullptr) {
   contact_detail::Accumulator acc;
-  const bool ab = contact_detail::OneWay(a, b, pc, fa, fb, +1.0, &acc);
-  const bool ba = contact_detail::OneWay(b, a, pc, fb, fa, -1.0, &acc);
+  const bool touch =
+      contact_detail::PairForces(a, b, contact_detail::TwiceArea(a), contact_detail::TwiceArea(b), pc, fa, fb, &acc);
   if (point) point[0] = acc.w > 0 ? acc.wx / acc.w : 0.0, point[1] = acc.w > 0 ? acc.wy / acc.w : 0.0;
   if (normal) normal[0] = acc.rx, normal[1] = acc.ry;
-  return ab || ba;
+  return touch;
 }
 
 // W_AB = p_c \int_{A∩B} (phi_A + phi_B) dA: the elastic energy of the pair's potential force.
@@ -550,17 +601,15 @@ class ContactModel {
         continue;
       }
       double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
-      contact_detail::Accumulator acc;
-      const bool ab = contact_detail::OneWay(a, b, pc, fa, fb, +1.0, &acc);
-      const bool ba = contact_detail::OneWay(b, a, pc, fb, fa, -1.0, &acc);
-      if (!ab && !ba) {
+      const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
+      contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
+      if (!contact_detail::PairForces(a, b, A2a, A2b, pc, fa, fb, mu > 0 ? &acc : nullptr)) {
         hist_[k] = Spring{};
         continue;
       }
       ++st.touching;
       if (energy) st.normalEnergy += ContactPairPotential(a, b, pc);
       const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
-      const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
       if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
         const double nx = acc.rx / Fn, ny = acc.ry / Fn, tx = -ny, ty = nx;
         const double px = acc.wx / acc.w, py = acc.wy / acc.w;

@@ -121,6 +121,27 @@ inline double CstStrainEnergy(std::size_t ne, const std::int32_t* conn, const Cs
   return W;
 }
 
+// Power dissipated by the viscous stress 2 mu_d D of elements [0, ne) at (x, v): sum of
+// 2 mu_d (D : D) times the current area [W per m of thickness] (energy balance of viscous runs).
+inline double CstViscousPower(std::size_t ne, const std::int32_t* conn, const CstMaterial& m, const double* x,
+                              const double* v) {
+  if (m.damping == 0) return 0.0;
+  double P = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const std::int32_t a = conn[3 * e], b = conn[3 * e + 1], c = conn[3 * e + 2];
+    const double x1 = x[2 * b] - x[2 * a], x2 = x[2 * c] - x[2 * a];
+    const double y1 = x[2 * b + 1] - x[2 * a + 1], y2 = x[2 * c + 1] - x[2 * a + 1];
+    const double u1 = v[2 * b] - v[2 * a], u2 = v[2 * c] - v[2 * a];
+    const double w1 = v[2 * b + 1] - v[2 * a + 1], w2 = v[2 * c + 1] - v[2 * a + 1];
+    const double det = x1 * y2 - x2 * y1, id = 1.0 / det;
+    const double L00 = (u1 * y2 - u2 * y1) * id, L01 = (u2 * x1 - u1 * x2) * id;
+    const double L10 = (w1 * y2 - w2 * y1) * id, L11 = (w2 * x1 - w1 * x2) * id;
+    const double D01 = 0.5 * (L01 + L10);
+    P += 2.0 * m.damping * (L00 * L00 + L11 * L11 + 2.0 * D01 * D01) * 0.5 * det;
+  }
+  return P;
+}
+
 // Lumped masses: rho A0 / 3 to each node of each element (added to mass, 1 per node).
 inline void CstLumpedMass(std::size_t ne, const std::int32_t* conn, const CstReference* ref, double rho, double* mass) {
   for (std::size_t e = 0; e < ne; ++e)

@@ -53,6 +53,8 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   zone_.resize(ne, 0);
   removed_.assign(ne, 0);
   counters_ = FractureCounters();
+  energy_ = EnergyLedger();
+  freeDof_.clear();
   for (const auto& r : ref_) counters_.intactArea += r.area0;
   rebuildActive();
   if (par_.contact) {
@@ -63,7 +65,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   }
   contactCandidates_.clear();
   bondedPairs_.clear();
-  contactDirty_ = false;
+  contactDirty_ = par_.contact;  // the candidates are built before the first step
   return "";
 }
 
@@ -91,23 +93,28 @@ bool HeldByJoint(std::int32_t a, std::int32_t b, const void* ctx) {
 }
 }  // namespace
 
-// Contact candidates: the elements next to a broken joint end (only they can have a free face
-// that meets another element), and the pairs still held by a joint, excluded from contact.
+// Contact candidates: every fracture-zone element still in place, from the start (as in
+// Munjiza's codes), and the pairs still held by a joint, excluded. Contact cannot wait for a
+// joint to break: by then neighbours that meet only at a corner can overlap by the slip of the
+// broken joint (tens of microns in mode II), and switching contact on over such an overlap
+// creates its penalty energy out of nothing (measured: 300 J/m against 60 J/m of strain energy in
+// the TWC at the first break, and the run blew up). Contact on from the start resists those
+// overlaps as they form.
 void FdemSystem::refreshContactCandidates() {
-  std::vector<std::uint8_t> mark(ref_.size(), 0);
   bondedPairs_.clear();
   std::size_t broken = 0;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
     if (jointState_.broken[j] == 3) ++broken;
-    if (jointState_.broken[j] != 0) mark[a] = mark[b] = 1;
-    if (jointState_.broken[j] != 3 && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
+    // Held: both ends intact. Once one end has broken, contact sees the pair too, while its
+    // overlap is still the joint's closing, so the hand-over from joint to contact is smooth.
+    if (jointState_.broken[j] == 0 && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
   }
   std::sort(bondedPairs_.begin(), bondedPairs_.end());
   counters_.brokenJoints = broken;
   contactCandidates_.clear();
   for (std::size_t e = 0; e < ref_.size(); ++e)
-    if (mark[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
+    if (zone_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
   contact_.invalidate();
   contactDirty_ = false;
 }
@@ -161,7 +168,11 @@ std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius
   }
   if (count) {
     for (std::size_t j = 0; j < joints_.size(); ++j)
-      if (removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) jointState_.broken[j] = 3;
+      if ((removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) && jointState_.broken[j] != 3) {
+        if (par_.jointLaw != "elastic")  // the energy still stored in the joint leaves with the element
+          counters_.removedEnergy += JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X);
+        jointState_.broken[j] = 3;
+      }
     rebuildActive();
     contactDirty_ = true;
   }
@@ -239,6 +250,32 @@ unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const do
   return nonFinite;
 }
 
+// The same update, also summing the work of the loads (lambda f_ext + f_const, here inside fi
+// with the internal forces: fc is read to tell them apart) and of the local damping force over
+// the step, with the centred velocity (v_{n-1/2} + v_{n+1/2})/2 = (x_{n+1} - x_{n-1})/(2 dt): with
+// it the kinetic energy at half steps changes by exactly the work of all forces. Free components
+// only (free = 1 - constrained): the constrained ones are booked after the loop.
+unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, const double* __restrict fi,
+                            const double* __restrict fe, const double* __restrict fc, const double* __restrict freeDof,
+                            const double* __restrict im, double* __restrict X, double* __restrict V, double& loadWork,
+                            double& dampingWork) {
+  unsigned nonFinite = 0;
+  double wl = 0, wd = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double F0 = fi[i] + lambda * fe[i];
+    const double fd = V[i] != 0.0 ? -a * std::copysign(F0, V[i]) : 0.0;
+    const double vOld = V[i], vNew = vOld + dt * (F0 + fd) * im[i >> 1];
+    V[i] = vNew;
+    X[i] += dt * vNew;
+    const double vMid = 0.5 * (vOld + vNew) * dt * freeDof[i];
+    wl += (lambda * fe[i] + fc[i]) * vMid;
+    wd -= fd * vMid;  // dissipated: >= 0
+    nonFinite |= static_cast<unsigned>(!(std::fabs(vNew) <= std::numeric_limits<double>::max()));
+  }
+  loadWork += wl, dampingWork += wd;
+  return nonFinite;
+}
+
 }  // namespace
 
 bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinite) {
@@ -251,7 +288,22 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   const double a = local ? al : 0.0;  // branch-free: the loop vectorises
-  const unsigned nonFiniteSeen = UpdateState(2 * nodes(), dt, lambda, a, f_.data(), fext_.data(), invMass_.data(), X, V);
+  unsigned nonFiniteSeen;
+  if (trackEnergy_) {
+    if (freeDof_.size() != 2 * nodes()) {
+      freeDof_.resize(2 * nodes());
+      for (std::size_t i = 0; i < freeDof_.size(); ++i) freeDof_[i] = constrained_[i] ? 0.0 : 1.0;
+    }
+    if (par_.cst.damping != 0)  // viscous: 2 mu_d D : D over the elements, at the step's start
+      energy_.damping += dt * CstViscousPower(activeRef_.size(), activeConn_.data(), par_.cst, X, V);
+    nonFiniteSeen = UpdateStateTracked(2 * nodes(), dt, lambda, a, f_.data(), fext_.data(), fconst_.data(),
+                                       freeDof_.data(), invMass_.data(), X, V, energy_.external, energy_.damping);
+    // A constrained component moves at its prescribed velocity p: the loads and the reaction on it
+    // together balance the internal force, so they do the work -f_int p dt.
+    for (std::int32_t i : constrainedList_) energy_.external -= (f_[i] - fconst_[i]) * prescribed_[i] * dt;
+  } else {
+    nonFiniteSeen = UpdateState(2 * nodes(), dt, lambda, a, f_.data(), fext_.data(), invMass_.data(), X, V);
+  }
   // Constrained components (a short list) take their prescribed velocity, out of the hot loop.
   for (std::int32_t i : constrainedList_) {
     X[i] += dt * (prescribed_[i] - V[i]);

@@ -44,6 +44,14 @@ struct FdemParameters {
   double contactBuffer = 0;  // 0: DefaultContactBuffer(mean element size)
 };
 
+// Energy booked over the steps [J per m of thickness] (trackEnergy): the work of the loads and
+// constraints, and the energy dissipated by damping. With the stored energies the balance reads
+//   external - damping = kinetic + strain (elements, joints, contact) + fracture + friction + removed
+// (+ the initial stored energy, zero from rest).
+struct EnergyLedger {
+  double external = 0, damping = 0;
+};
+
 // What the fracture has done so far (counters and energies per metre of thickness).
 struct FractureCounters {
   std::size_t brokenEnds = 0, brokenJoints = 0, removedElements = 0;
@@ -82,6 +90,7 @@ class FdemSystem {
     if (!constrained_[2 * node + component]) constrainedList_.push_back(static_cast<std::int32_t>(2 * node + component));
     constrained_[2 * node + component] = 1;
     prescribed_[2 * node + component] = velocity;
+    freeDof_.clear();  // rebuilt by the next tracked step
     v()[2 * node + component] = velocity;
   }
   bool constrained(std::size_t dof) const { return constrained_[dof] != 0; }
@@ -97,6 +106,8 @@ class FdemSystem {
   // Fracture: joints' state, counters, the fracture energy dissipated so far [J/m].
   const JointState& jointState() const { return jointState_; }
   const FractureCounters& fracture() const { return counters_; }
+  void trackEnergy(bool on) { trackEnergy_ = on; }
+  const EnergyLedger& energy() const { return energy_; }
   double fractureDissipated() const;
   bool removed(std::size_t e) const { return removed_[e] != 0; }
   const std::vector<std::int32_t>& jointElements() const { return jointElements_; }  // 2 per joint
@@ -155,6 +166,9 @@ class FdemSystem {
   std::vector<std::uint64_t> bondedPairs_;
   bool contactDirty_ = false;
   FractureCounters counters_;
+  bool trackEnergy_ = false;
+  EnergyLedger energy_;
+  std::vector<double> freeDof_;
 };
 
 }  // namespace breakout::fdem
