@@ -64,13 +64,17 @@ add_executable(darcy_bench bench/darcy_bench.cpp)
 target_link_libraries(darcy_bench PRIVATE breakout_core)
 add_executable(fdem_bench bench/fdem_bench.cpp)
 target_link_libraries(fdem_bench PRIVATE breakout_core)
+add_executable(contact_bench bench/contact_bench.cpp)
+target_include_directories(contact_bench PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(contact_bench PRIVATE Eigen3::Eigen)
 add_executable(darcy_baseline bench/darcy_baseline.cpp)
 target_link_libraries(darcy_baseline PRIVATE breakout_core)
 add_custom_target(bench
   COMMAND ${CMAKE_SOURCE_DIR}/bench/run_darcy_bench.sh ${CMAKE_BINARY_DIR}
   COMMAND ${CMAKE_BINARY_DIR}/fdem_bench
+  COMMAND ${CMAKE_BINARY_DIR}/contact_bench
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/bench/speed_error.py $<TARGET_FILE:breakout>
-  DEPENDS darcy_bench darcy_baseline fdem_bench breakout WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+  DEPENDS darcy_bench darcy_baseline fdem_bench contact_bench breakout WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
 
 enable_testing()
 add_subdirectory(tests)

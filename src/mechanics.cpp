@@ -269,7 +269,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
                               "", softenings, 2, softenings[soft], &soft, nullptr));
   PetscCall(PetscOptionsBool("-contact", "Contact between fragments once joints break (with a breaking law)", "", contact,
                              &contact, nullptr));
-  PetscCall(PetscOptionsReal("-contact_penalty", "Contact penalty p_c [Pa] (0: the joints' p_n)", "", o.contactPenalty,
+  PetscCall(PetscOptionsReal("-contact_penalty",
+                             "Contact penalty p_c [Pa] (0: p_n a/(6h), the joints' closing stiffness, a the altitude "
+                             "onto a joint, h the joint's size)",
+                             "", o.contactPenalty,
                              &o.contactPenalty, nullptr));
   PetscCall(PetscOptionsReal("-contact_friction", "Coulomb friction of contacts (< 0: -fdem_joint_friction)", "",
                              o.contactFriction, &o.contactFriction, nullptr));
@@ -887,8 +890,22 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   par.fracture.softening = fo.softening == "munjiza" ? fdem::FractureMaterial::Softening::Munjiza
                                                      : fdem::FractureMaterial::Softening::Exact;
   par.contact = fo.contact && fo.jointLaw != "elastic";
-  par.contactParameters.penalty = fdem::DefaultContactPenalty(fo.contactPenalty > 0 ? fo.contactPenalty : fo.pn,
-                                                              o.problem.material.E);
+  // The contact penalty's rule: a face that was held by a joint meets contact with the joint's
+  // closing overlap delta; contact pushes back with 6 p_c delta L / a (Munjiza's potential over a
+  // flat overlap, a the altitude onto the face), the joint with p_n delta L / h. Equal for
+  // p_c = p_n a / (6 h): the hand-over then neither jumps in force nor creates energy (with
+  // p_c = p_n it created 2e-3 J/m per joint in the TWC and broke the energy balance by 4 %).
+  double altitudeOverH = 0;
+  for (size_t j = 0; j < fm.joints.size(); ++j) {
+    const auto& J = fm.joints[j];
+    const std::int32_t* t = &fm.triangles[3 * fm.jointElements[2 * j]];
+    const double L = std::hypot(fm.x0[2 * J.b1] - fm.x0[2 * J.a1], fm.x0[2 * J.b1 + 1] - fm.x0[2 * J.a1 + 1]);
+    const double area = 0.5 * std::fabs((fm.x0[2 * t[1]] - fm.x0[2 * t[0]]) * (fm.x0[2 * t[2] + 1] - fm.x0[2 * t[0] + 1]) -
+                                        (fm.x0[2 * t[2]] - fm.x0[2 * t[0]]) * (fm.x0[2 * t[1] + 1] - fm.x0[2 * t[0] + 1]));
+    altitudeOverH += 2 * area / L / J.h;
+  }
+  altitudeOverH = fm.joints.empty() ? 1.0 : altitudeOverH / fm.joints.size();
+  par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fo.pn * altitudeOverH / 6;
   par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : fo.jointFriction;
   PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0",

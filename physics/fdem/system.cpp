@@ -65,6 +65,13 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   }
   contactCandidates_.clear();
   bondedPairs_.clear();
+  nodeVertex_ = mesh.nodeVertex;
+  if (nodeVertex_.size() != nn)  // a mesh built by hand (tests, bench): every node its own vertex
+    for (std::size_t n = nodeVertex_.size(); n < nn; ++n) nodeVertex_.push_back(static_cast<std::int32_t>(n));
+  elementVertex_.resize(conn_.size());
+  for (std::size_t k = 0; k < conn_.size(); ++k) elementVertex_[k] = nodeVertex_[conn_[k]];
+  vertexDamaged_.assign(nodeVertex_.empty() ? 0 : *std::max_element(nodeVertex_.begin(), nodeVertex_.end()) + 1, 0);
+  jointDamagedSeen_.assign(joints_.size(), 0);
   contactDirty_ = par_.contact;  // the candidates are built before the first step
   return "";
 }
@@ -86,29 +93,48 @@ std::uint64_t PairKey(std::int32_t a, std::int32_t b) {
   if (a > b) std::swap(a, b);
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
 }
-// Contact exclusion: elements still held together by a joint (not fully broken).
 bool HeldByJoint(std::int32_t a, std::int32_t b, const void* ctx) {
-  const auto& bonded = *static_cast<const std::vector<std::uint64_t>*>(ctx);
-  return std::binary_search(bonded.begin(), bonded.end(), PairKey(a, b));
+  return static_cast<const FdemSystem*>(ctx)->heldTogether(a, b);
 }
 }  // namespace
 
-// Contact candidates: every fracture-zone element still in place, from the start (as in
-// Munjiza's codes), and the pairs still held by a joint, excluded. Contact cannot wait for a
-// joint to break: by then neighbours that meet only at a corner can overlap by the slip of the
-// broken joint (tens of microns in mode II), and switching contact on over such an overlap
-// creates its penalty energy out of nothing (measured: 300 J/m against 60 J/m of strain energy in
-// the TWC at the first break, and the run blew up). Contact on from the start resists those
-// overlaps as they form.
+// Contact candidates: every fracture-zone element still in place. Excluded from contact: pairs
+// still held together by undamaged joints -- face neighbours whose joint has no damage at either
+// end, and corner neighbours (one mesh vertex in common) while no joint end at that vertex is
+// damaged: their node copies are held at one point by the joints around it, so they cannot
+// overlap by more than the penalties' compliance. A pair joins contact at the damage onset of a
+// joint next to it, while its overlap is still that compliance, so the hand-over from joint to
+// contact is smooth. Waiting for the joint to break is not: by then a mode II break has slipped
+// tens of microns, corner neighbours overlap by as much, and switching contact on over such an
+// overlap creates its penalty energy out of nothing (measured in the TWC: 300 J/m of contact
+// energy against 60 J/m of strain energy at the first break, and the run blew up).
+bool FdemSystem::heldTogether(std::int32_t a, std::int32_t b) const {
+  const std::int32_t* va = &elementVertex_[3 * a];
+  const std::int32_t* vb = &elementVertex_[3 * b];
+  int shared = 0;
+  std::int32_t vertex = -1;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (va[i] == vb[k]) ++shared, vertex = va[i];
+  if (shared >= 2) return std::binary_search(bondedPairs_.begin(), bondedPairs_.end(), PairKey(a, b));
+  if (shared == 1) {  // held only while no joint end at any vertex of either is damaged: else one
+                      // can turn about the common vertex into the other
+    for (int i = 0; i < 3; ++i)
+      if (vertexDamaged_[va[i]] || vertexDamaged_[vb[i]]) return false;
+    return true;
+  }
+  (void)vertex;
+  return false;
+}
+
 void FdemSystem::refreshContactCandidates() {
   bondedPairs_.clear();
   std::size_t broken = 0;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
     if (jointState_.broken[j] == 3) ++broken;
-    // Held: both ends intact. Once one end has broken, contact sees the pair too, while its
-    // overlap is still the joint's closing, so the hand-over from joint to contact is smooth.
-    if (jointState_.broken[j] == 0 && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
+    const bool damaged = jointState_.damage[2 * j] > 0 || jointState_.damage[2 * j + 1] > 0 || jointState_.broken[j];
+    if (!damaged && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
   }
   std::sort(bondedPairs_.begin(), bondedPairs_.end());
   counters_.brokenJoints = broken;
@@ -117,6 +143,24 @@ void FdemSystem::refreshContactCandidates() {
     if (zone_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
   contact_.invalidate();
   contactDirty_ = false;
+}
+
+// Books the damage onset of joint ends (once each): their vertices and pairs join contact.
+bool FdemSystem::noteDamageOnset() {
+  bool any = false;
+  const double* D = jointState_.damage.data();
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (jointDamagedSeen_[j] == 3 || (D[2 * j] == 0 && D[2 * j + 1] == 0 && !jointState_.broken[j])) continue;
+    const Joint& J = joints_[j];
+    const std::int32_t ends[2] = {J.a1, J.b1};
+    for (int k = 0; k < 2; ++k)
+      if (!(jointDamagedSeen_[j] >> k & 1) && (D[2 * j + k] > 0 || (jointState_.broken[j] >> k & 1))) {
+        jointDamagedSeen_[j] |= static_cast<std::uint8_t>(1u << k);
+        vertexDamaged_[nodeVertex_[ends[k]]] = 1;
+        any = true;
+      }
+  }
+  return any;
 }
 
 void FdemSystem::elementFractureFields(std::vector<double>& damage, std::vector<double>& broken,
@@ -197,6 +241,7 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
   if (advance) {
     const std::size_t broke = law_(0, joints_.size(), joints_.data(), material, jointState_, x, f, time_);
     if (broke) counters_.brokenEnds += broke, contactDirty_ = true;
+    if (par_.contact && noteDamageOnset()) contactDirty_ = true;
   } else {
     scratchState_ = jointState_;  // (no allocation once sized)
     law_(0, joints_.size(), joints_.data(), material, scratchState_, x, f, time_);
@@ -204,8 +249,7 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
   if (par_.contact) {
     if (contactDirty_) refreshContactCandidates();
     if (!contactCandidates_.empty()) {
-      if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), conn_.data(), x, HeldByJoint,
-                          &bondedPairs_))
+      if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), conn_.data(), x, HeldByJoint, this))
         ++counters_.contactSearches;
       const ContactStep st = contact_.forces(conn_.data(), x, v, advance ? dt_ : 0.0, f);
       if (advance) {

@@ -143,6 +143,7 @@ class FdemSystem {
   bool addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance, const CstMaterial& cst);
   void rebuildActive();
   void refreshContactCandidates();
+  bool noteDamageOnset();
   FdemParameters par_;
   double time_ = 0, dt_ = 0;
   std::vector<double> x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_;
@@ -163,8 +164,17 @@ class FdemSystem {
   // by a joint (excluded from contact), sorted.
   ContactModel contact_;
   std::vector<std::int32_t> contactCandidates_;
-  std::vector<std::uint64_t> bondedPairs_;
+  std::vector<std::uint64_t> bondedPairs_;      // face pairs whose joint is undamaged at both ends
+  std::vector<std::int32_t> nodeVertex_;         // node -> mesh vertex
+  std::vector<std::int32_t> elementVertex_;      // 3 per element: the mesh vertex of each node
+  std::vector<std::uint8_t> vertexDamaged_;      // a joint end at this vertex has damage > 0
+  std::vector<std::uint8_t> jointDamagedSeen_;   // per joint: its damage onset has been booked
   bool contactDirty_ = false;
+ public:
+  // Contact exclusion (the search's predicate): pairs held by undamaged joints.
+  bool heldTogether(std::int32_t a, std::int32_t b) const;
+
+ private:
   FractureCounters counters_;
   bool trackEnergy_ = false;
   EnergyLedger energy_;
