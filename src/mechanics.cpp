@@ -1005,7 +1005,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   fdem::ElementStresses(sys, r.cellStress);
   if (series) PetscCall(series->writer.close());
   r.cellPressure = elementPressure;
-  r.reference = ReferenceFor(mesh, o);
+  // An elastic reference says nothing about a run that fractures: no errors are reported for it.
+  r.reference = par.jointLaw == "elastic" && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : "";
   if (r.reference == "poro_cylinder") {
     const analytic::PoroCylinder exact = PoroReference(o.problem);
     fdem::FdemErrors(

@@ -1,0 +1,143 @@
+// Fracture in the assembled FDEM system (joint law, contact, removal, energy ledger) on the TWC
+// geometry of report 5.2 (hole 19 mm, disc 95 mm), coarse: the invariants a fracture run must
+// keep, on hard cases.
+#include <cmath>
+
+#include "breakout/mechanics.hpp"
+#include "physics/fdem/loads.hpp"
+#include "physics/fdem/model.hpp"
+#include "physics/fdem/system.hpp"
+#include "support.hpp"
+
+using namespace breakout;
+using namespace breakout::test;
+
+namespace {
+
+MeshOptions TwcDisc(double h) {
+  MeshOptions mo;
+  mo.kind = SceneKind::Disc;
+  mo.R_w = 9.5e-3;
+  mo.R_o = 47.5e-3;
+  mo.h_well = h;
+  mo.h_outer = 2 * h;
+  return mo;
+}
+
+// Table 3.2.3.1 rock and joints.
+fdem::FdemParameters TwcRock(fdem::Damping damping) {
+  analytic::Elastic e;  // E 4.7 GPa, nu 0.26
+  fdem::FdemParameters p;
+  p.cst.G = e.G();
+  p.cst.lambda = e.lambda();
+  p.rho = 2580;
+  p.joint = {2.35e11, 2.35e12, 0.81e6};
+  p.jointLaw = "munjiza-mixed";
+  p.fracture.GI = 10, p.fracture.GII = 30, p.fracture.cohesion = 3.5e6, p.fracture.tanPhi = 0.39;
+  p.contact = true;
+  p.contactParameters.penalty = 2.35e11 * 0.87 / 6;  // the rule of RunFdem, p_n a/(6h), for near-equilateral cells
+  p.contactParameters.friction = 0.39;
+  p.damping = damping;
+  return p;
+}
+
+std::array<double, 2> Centroid(const fdem::FdemSystem& sys, std::size_t e) {
+  const std::int32_t* t = &sys.triangles()[3 * e];
+  return {(sys.x()[2 * t[0]] + sys.x()[2 * t[1]] + sys.x()[2 * t[2]]) / 3,
+          (sys.x()[2 * t[0] + 1] + sys.x()[2 * t[1] + 1] + sys.x()[2 * t[2] + 1]) / 3};
+}
+
+}  // namespace
+
+// A fragment ejected fast into the hole: the wall element on the +x axis is thrown inward at
+// 20 m/s (about 2 % of the P-wave speed, far above anything a quasi-static run sees). Its joints
+// break, it flies through the hole, and once its centroid enters the removal circle it is removed.
+// Undamped, nothing loaded: the initial kinetic energy must be found again as kinetic + strain +
+// fracture + friction + removed energy (no energy created beyond the 2 %); no NaN; removal
+// only inside d_r; the removed area is the element's.
+TEST(Fracture, FragmentEjectedIntoTheHoleIsRemovedWithoutCreatingEnergy) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDisc(3e-3), "fracture-eject");
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, {}, fm));
+  fdem::FdemSystem sys;
+  ASSERT_EQ(sys.init(fm, TwcRock(fdem::Damping::None)), "");
+  sys.trackEnergy(true);
+  // The zone element whose centroid is nearest to (R_w, 0).
+  std::size_t fragment = 0;
+  double best = INFINITY;
+  for (std::size_t e = 0; e < sys.elements(); ++e) {
+    const auto c = Centroid(sys, e);
+    const double d = std::hypot(c[0] - 9.5e-3, c[1]);
+    if (fm.fractureZone[e] && d < best) best = d, fragment = e;
+  }
+  for (int k = 0; k < 3; ++k) sys.v()[2 * sys.triangles()[3 * fragment + k]] = -20.0;
+  const double K0 = sys.kineticEnergy();
+  double omega;
+  const double dt = 0.5 * sys.criticalTimeStep(200, &omega);
+  const double removalRadius = 0.5 * 16e-3;
+  std::size_t bad;
+  bool nonFinite;
+  std::size_t removedAt = 0;
+  for (std::size_t step = 1; step <= 20000; ++step) {
+    sys.setTime(step * dt);
+    ASSERT_TRUE(sys.step(dt, 1.0, &bad, &nonFinite)) << "step " << step << (nonFinite ? ": NaN" : ": inverted");
+    if (step % 10 == 0 && sys.removeElementsWithin(0, 0, removalRadius) && !removedAt) removedAt = step;
+  }
+  ASSERT_GT(removedAt, 0u) << "the fragment never reached the removal circle";
+  for (std::size_t e = 0; e < sys.elements(); ++e)
+    if (sys.removed(e)) {
+      const auto c = Centroid(sys, e);
+      EXPECT_LT(std::hypot(c[0], c[1]), removalRadius) << "element " << e << " removed outside d_r";
+    }
+  EXPECT_TRUE(sys.removed(fragment));
+  EXPECT_NEAR(sys.fracture().removedArea, sys.references()[fragment].area0, 1e-12 * sys.references()[fragment].area0)
+      << "only the fragment left";
+  const double stored = sys.kineticEnergy() + sys.strainEnergy() + sys.fractureDissipated() +
+                        sys.fracture().frictionDissipated + sys.fracture().removedEnergy;
+  PetscPrintf(PETSC_COMM_WORLD,
+              "ejected fragment: removed at step %zu; K0 %.5e J/m, now kinetic %.4e + strain %.4e + fracture %.4e + "
+              "friction %.4e + removed %.4e = %.5e (relative %.2e); broken joint ends %zu\n",
+              removedAt, K0, sys.kineticEnergy(), sys.strainEnergy(), sys.fractureDissipated(),
+              sys.fracture().frictionDissipated, sys.fracture().removedEnergy, stored, (stored - K0) / K0,
+              sys.fracture().brokenEnds);
+  EXPECT_EQ(sys.energy().external, 0.0);
+  EXPECT_LT(stored, 1.02 * K0) << "energy created";
+  EXPECT_GT(stored, 0.98 * K0) << "energy lost";
+}
+
+// Near-collapse loading: the TWC at a confinement above its collapse (20 MPa, ramped in 20 P-wave
+// transits, so many joints break at once) with local damping: no NaN, and the energy balance
+// (external work = damping + stored + fracture + friction + removed) closes within 2 %.
+TEST(Fracture, NearCollapseLoadingKeepsTheEnergyBalance) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDisc(3e-3), "fracture-collapse");
+  ASSERT_TRUE(mesh);
+  MechanicsOptions o;
+  o.kind = MechKind::Fdem;
+  ElasticityProblem& p = o.problem;
+  p.flow.R_w = 9.5e-3, p.flow.R_o = 47.5e-3, p.flow.P_w = 0, p.flow.P_o = 0.12e6;
+  p.confinement = 20e6;
+  p.convention = analytic::TractionConvention::Effective;
+  const double transit = 0.095 / std::sqrt((p.material.lambda() + 2 * p.material.G()) / p.rho);
+  o.scheduleTime = {20 * transit};
+  o.scheduleFactor = {1.0};
+  FdemOptions f;
+  f.fractureRadius = 20e-3;
+  f.jointLaw = "munjiza-mixed";
+  f.removalDiameter = 16e-3;
+  f.monitorSeconds = 0;
+  f.stop = false;
+  f.maxTime = 40 * transit;
+  MechanicsResult r;
+  ASSERT_PETSC(RunFdem(*mesh, o, f, r));
+  const std::string json = r.json.str();
+  auto value = [&](const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    return at == std::string::npos ? NAN : std::stod(json.substr(at + key.size() + 4));
+  };
+  const double error = value("relative_error"), broken = value("broken_joints");
+  PetscPrintf(PETSC_COMM_WORLD, "near-collapse TWC: %g joints broken, solids %g %%, energy balance error %.3e\n", broken,
+              value("solids_percent"), error);
+  EXPECT_GT(broken, 20) << "the case must break many joints to mean something";
+  EXPECT_LT(error, 0.02);
+}
