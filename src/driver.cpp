@@ -262,6 +262,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
              "inside the mesh); use -output_profile_angle on this one",
              out.profileAverage);
   PetscCall(PrintMeshStats(mesh));
+  // The pore pressure decides whether 'well' and 'outer' carry loads (ElasticityProblem::labels).
+  mechOpts.problem.flow.P_o = darcyOpts.P_o, mechOpts.problem.flow.P_w = darcyOpts.P_w;
   if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist
   PetscCall(PetscLogStagePop());
   clock.add("mesh", WallTime() - t0);
@@ -380,6 +382,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         series.h5NameInXmf = "series.h5";
       }
       PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult, &series));
+      if (!series.platensCsv.empty()) {
+        PetscCall(WriteTextFileAtomic(stage.path("platens.csv"), series.platensCsv));
+        seriesFiles.push_back("platens.csv");
+      }
       if (!series.solidsCsv.empty()) {
         PetscCall(WriteTextFileAtomic(stage.path("solids.csv"), series.solidsCsv));
         seriesFiles.push_back("solids.csv");

@@ -51,7 +51,12 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 }  // namespace
 
 std::vector<std::string> ElasticityProblem::labels() const {
-  std::vector<std::string> l = {"well", "outer"};
+  // 'well' and 'outer' where something acts on them: a solid specimen (no hole) loaded by
+  // platens needs neither.
+  const bool wet = flow.P_o != 0 || flow.P_w != 0 || !vertexPressure.empty();
+  std::vector<std::string> l;
+  if (wellPressure != 0 || wet) l.push_back("well");
+  if (confinement != 0 || outerLoad != OuterLoad::Pressure || wet) l.push_back("outer");
   for (const auto& r : rollers) l.push_back(r.first);
   for (const auto& v : velocities) l.push_back(v.label);
   return l;
@@ -490,6 +495,8 @@ struct FdemRunContext {
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
+  const std::vector<FdemPlaten>* platens = nullptr;
+  std::vector<double> peakPlatenStress;
   double loadFactor(double t) const { return mech->staged() ? lambda : mech->loadFactor(t); }
   double dt = 0, wallStart = 0, lastMonitor = 0;
   double residualRatio = NAN, kineticRatio = NAN;
@@ -683,6 +690,28 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   PetscFunctionReturn(0);
 }
 
+// Every check: the reaction of each driven label, as a compressive stress over its width.
+void PlatenRow(FdemRunContext& c, PetscInt step, double t) {
+  if (!c.platens || c.platens->empty()) return;
+  if (c.peakPlatenStress.empty()) c.peakPlatenStress.assign(c.platens->size(), 0.0);
+  std::string row;
+  char buf[256];
+  for (size_t k = 0; k < c.platens->size(); ++k) {
+    const FdemPlaten& p = (*c.platens)[k];
+    const double reaction = -c.sys->forceOn(p.nodes, p.component);  // what the platen applies [N/m]
+    // Compressive positive: the platen pushes against its direction of motion's opposite side.
+    const double stress = (p.velocity < 0 ? -reaction : reaction) / p.width;
+    c.peakPlatenStress[k] = std::max(c.peakPlatenStress[k], stress);
+    std::snprintf(buf, sizeof buf, "%.9g,%" PetscInt_FMT ",%s,%.9g,%.9g,%.9g\n", t, step, p.label.c_str(), p.velocity * t,
+                  reaction, stress);
+    row += buf;
+  }
+  if (c.series) {
+    if (c.series->platensCsv.empty()) c.series->platensCsv = "t_s,step,label,displacement_m,reaction_N_per_m,stress_Pa\n";
+    c.series->platensCsv += row;
+  }
+}
+
 PetscErrorCode PostStep(TS ts) {
   FdemRunContext* c;
   PetscInt step;
@@ -694,6 +723,7 @@ PetscErrorCode PostStep(TS ts) {
   c->steps = step;
   const FdemOptions& o = *c->opts;
   if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
+  if (step % o.checkEvery == 0) PlatenRow(*c, step, t);
   const double now = WallTime();
   const bool monitor = o.monitorSeconds > 0 && now - c->lastMonitor >= o.monitorSeconds;
   if (step % o.checkEvery == 0 && (c->fracture || c->mech->staged())) PetscCall(FractureCheck(ts, *c, step, t));
@@ -794,7 +824,8 @@ void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOpti
 }  // namespace
 
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, const FdemOptions& fo, double dt,
-                             FdemTsRun& run, FdemSeries* series, const std::vector<double>* elementPressure) {
+                             FdemTsRun& run, FdemSeries* series, const std::vector<double>* elementPressure,
+                             const std::vector<FdemPlaten>* platens) {
   PetscFunctionBeginUser;
   // TS on the state vector [x | v] (wraps the system's array, no copy).
   const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
@@ -809,6 +840,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.dt = dt;
   ctx.series = series;
   ctx.elementPressure = elementPressure;
+  ctx.platens = platens;
   ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;
   ctx.removalRadius = 0.5 * fo.removalDiameter;
   {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
@@ -859,6 +891,9 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
   run.stagesDone = ctx.stagesDone, run.stage = ctx.stage;
   run.loadFactor = ctx.loadFactor(run.time);
+  if (platens)
+    for (size_t k = 0; k < platens->size() && k < ctx.peakPlatenStress.size(); ++k)
+      run.peakPlatenStress.emplace_back((*platens)[k].label, ctx.peakPlatenStress[k]);
   if (ctx.fracture) SolidsRow(ctx, run.steps, run.time);
   PetscCall(Snapshot(ctx, run.steps, run.time));  // the final state
   PetscCall(TSDestroy(&ts));
@@ -976,8 +1011,21 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   for (size_t e = 0; e < sys.elements(); ++e) elementPressure[e] = CellPressure(mesh, o.problem, e);  // element = cell
   if (series && !series->h5Path.empty())
     PetscCall(series->writer.open(series->h5Path, series->xmfPath, series->h5NameInXmf, fm.x0, fm.triangles));
+  std::vector<FdemPlaten> platens;
+  for (const auto& v : o.problem.velocities) {
+    FdemPlaten p;
+    p.label = v.label, p.component = v.component, p.velocity = v.value, p.nodes = fm.nodesOf(v.label);
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::int32_t n : p.nodes) lo = std::min(lo, fm.x0[2 * n + 1 - v.component]), hi = std::max(hi, fm.x0[2 * n + 1 - v.component]);
+    p.width = hi - lo;
+    if (p.width > 0) platens.push_back(p);
+  }
   FdemTsRun run;
-  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure));
+  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure, &platens));
+  for (const auto& [label, peak] : run.peakPlatenStress) {
+    PetscCall(PetscPrintf(comm, "fdem: platen '%s': peak compressive stress %.5g MPa\n", label.c_str(), peak / 1e6));
+    r.json.set("peak_platen_stress_Pa_" + label, peak);
+  }
   const PetscInt steps = run.steps;
   const double tEnd = run.time, runTime = run.wall;
   double residual, external;

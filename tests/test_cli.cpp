@@ -515,3 +515,33 @@ TEST(Cli, SolidSpecimenRunsWithAUniformPorePressure) {
     ExpectXdmfMatchesHdf5(dir, "fields", 4);  // topology, geometry, p, permeability
   }
 }
+
+// The UCS calibration scene (cases/ucs) on a coarse mesh (H/20): the emergent peak platen stress
+// lies within the 25 % of Mohr-Coulomb's 2 c cos(phi)/(1 - sin(phi)) = 10.25 MPa for the
+// Table 3.2.3.1 rock, the specimen softens after the peak (the last stress below 80 % of the
+// peak), the two platens' peaks agree within 15 % (the failure releases a stress wave that
+// reaches them at different times) and the energy balance closes within 2 %.
+TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
+  const std::string dir = TempDir() + "/cli-ucs";
+  const RunResult r = Breakout("-options_file " + Source("cases/ucs/ucs.yaml") +
+                               " -mesh_h 5e-3 -output_series_every 0 -fdem_monitor_seconds 0 -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  const double top = std::stod(JsonValue(summary, "peak_platen_stress_Pa_top"));
+  const double bottom = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
+  const double phi = std::atan(0.39), mohrCoulomb = 2 * 3.5e6 * std::cos(phi) / (1 - std::sin(phi));
+  std::istringstream csv(ReadFile(dir + "/platens.csv"));
+  std::string line, last;
+  while (std::getline(csv, line))
+    if (line.find(",top,") != std::string::npos) last = line;
+  ASSERT_FALSE(last.empty());
+  const double final = std::stod(last.substr(last.rfind(',') + 1));
+  const double error = std::stod(JsonValue(summary, "relative_error"));
+  PetscPrintf(PETSC_COMM_WORLD, "UCS (H/20): peak %.4g MPa (top), %.4g MPa (bottom), Mohr-Coulomb %.4g MPa (%+.1f %%); "
+              "final %.3g MPa; energy balance %.2e\n", top / 1e6, bottom / 1e6, mohrCoulomb / 1e6,
+              100 * (top / mohrCoulomb - 1), final / 1e6, error);
+  EXPECT_NEAR(top, mohrCoulomb, 0.25 * mohrCoulomb);
+  EXPECT_NEAR(bottom, top, 0.15 * top);
+  EXPECT_LT(final, 0.8 * top);
+  EXPECT_LT(error, 0.02);
+}

@@ -94,6 +94,7 @@ struct FdemSeries {
   PetscInt every = 0;                        // 0: the first and the final state only
   std::string csv;                           // step,t_s,load,kinetic_J,strain_J,out_of_balance (with header)
   std::string solidsCsv;                     // fracture runs: the solids production over time (see RunFdem)
+  std::string platensCsv;                    // driven labels (-load_velocity): force and stress over time
   TimeSeriesWriter writer;
 };
 
@@ -118,11 +119,23 @@ struct FdemTsRun {
   int stage = 0;
   std::string collapseReason;
   double loadFactor = 1;  // at the end
+  // Driven labels (-load_velocity): the largest compressive stress each transmitted [Pa]
+  // (reaction over the label's width across the driven direction).
+  std::vector<std::pair<std::string, double>> peakPlatenStress;
 };
 // With a series, snapshots of the state go to it (pressure: one value per element).
+// A driven label whose reaction is recorded (-load_velocity): its nodes and its width across the
+// driven component.
+struct FdemPlaten {
+  std::string label;
+  int component = 1;
+  double velocity = 0, width = 0;
+  std::vector<std::int32_t> nodes;
+};
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& mech, const FdemOptions& fdem, double dt,
                              FdemTsRun& run, FdemSeries* series = nullptr,
-                             const std::vector<double>* elementPressure = nullptr);
+                             const std::vector<double>* elementPressure = nullptr,
+                             const std::vector<FdemPlaten>* platens = nullptr);
 
 PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& opts, MechanicsResult& result);
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& opts, const FdemOptions& fdem,

@@ -246,17 +246,20 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     scratchState_ = jointState_;  // (no allocation once sized)
     law_(0, joints_.size(), joints_.data(), material, scratchState_, x, f, time_);
   }
-  if (par_.contact) {
+  if (par_.contact && advance) {
     if (contactDirty_) refreshContactCandidates();
     if (!contactCandidates_.empty()) {
       if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), conn_.data(), x, HeldByJoint, this))
         ++counters_.contactSearches;
-      const ContactStep st = contact_.forces(conn_.data(), x, v, advance ? dt_ : 0.0, f);
-      if (advance) {
-        counters_.frictionDissipated += st.dissipation;
-        counters_.contactPairs = st.pairs, counters_.contactTouching = st.touching;
-      }
+      const ContactStep st = contact_.forces(conn_.data(), x, v, dt_, f);
+      counters_.frictionDissipated += st.dissipation;
+      counters_.contactPairs = st.pairs, counters_.contactTouching = st.touching;
     }
+  } else if (par_.contact && !contactCandidates_.empty()) {
+    // An observation (balance, output) must not change the run: the pair list and the friction
+    // springs are read from a copy (no allocation once its buffers have grown).
+    contactScratch_ = contact_;
+    contactScratch_.forces(conn_.data(), x, v, 0.0, f);
   }
   return true;
 }

@@ -105,6 +105,13 @@ class FdemSystem {
   double time() const { return time_; }
   // Fracture: joints' state, counters, the fracture energy dissipated so far [J/m].
   const JointState& jointState() const { return jointState_; }
+  // Sum of component `comp` of the forces of the last step (internal, contact and constant: what
+  // a driven boundary must balance) over `nodes`; the platen's reaction is minus this.
+  double forceOn(const std::vector<std::int32_t>& nodes, int comp) const {
+    double F = 0;
+    for (std::int32_t n : nodes) F += f_[2 * n + comp];
+    return F;
+  }
   const FractureCounters& fracture() const { return counters_; }
   void trackEnergy(bool on) { trackEnergy_ = on; }
   const EnergyLedger& energy() const { return energy_; }
@@ -162,7 +169,7 @@ class FdemSystem {
   std::vector<CstReference> activeRef_;
   // Contact: candidates (elements next to a broken joint end), and the element pairs still held
   // by a joint (excluded from contact), sorted.
-  ContactModel contact_;
+  ContactModel contact_, contactScratch_;
   std::vector<std::int32_t> contactCandidates_;
   std::vector<std::uint64_t> bondedPairs_;      // face pairs whose joint is undamaged at both ends
   std::vector<std::int32_t> nodeVertex_;         // node -> mesh vertex
