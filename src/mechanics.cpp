@@ -496,7 +496,7 @@ struct FdemRunContext {
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
-  std::vector<double> peakPlatenStress;
+  std::vector<double> peakPlatenStress, peakPlatenForce;
   double loadFactor(double t) const { return mech->staged() ? lambda : mech->loadFactor(t); }
   double dt = 0, wallStart = 0, lastMonitor = 0;
   double residualRatio = NAN, kineticRatio = NAN;
@@ -694,6 +694,7 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
 void PlatenRow(FdemRunContext& c, PetscInt step, double t) {
   if (!c.platens || c.platens->empty()) return;
   if (c.peakPlatenStress.empty()) c.peakPlatenStress.assign(c.platens->size(), 0.0);
+  if (c.peakPlatenForce.empty()) c.peakPlatenForce.assign(c.platens->size(), 0.0);
   std::string row;
   char buf[256];
   for (size_t k = 0; k < c.platens->size(); ++k) {
@@ -702,6 +703,7 @@ void PlatenRow(FdemRunContext& c, PetscInt step, double t) {
     // Compressive positive: the platen pushes against its direction of motion's opposite side.
     const double stress = (p.velocity < 0 ? -reaction : reaction) / p.width;
     c.peakPlatenStress[k] = std::max(c.peakPlatenStress[k], stress);
+    c.peakPlatenForce[k] = std::max(c.peakPlatenForce[k], stress * p.width);
     std::snprintf(buf, sizeof buf, "%.9g,%" PetscInt_FMT ",%s,%.9g,%.9g,%.9g\n", t, step, p.label.c_str(), p.velocity * t,
                   reaction, stress);
     row += buf;
@@ -893,7 +895,8 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.loadFactor = ctx.loadFactor(run.time);
   if (platens)
     for (size_t k = 0; k < platens->size() && k < ctx.peakPlatenStress.size(); ++k)
-      run.peakPlatenStress.emplace_back((*platens)[k].label, ctx.peakPlatenStress[k]);
+      run.peakPlatenStress.emplace_back((*platens)[k].label, ctx.peakPlatenStress[k]),
+          run.peakPlatenForce.emplace_back((*platens)[k].label, ctx.peakPlatenForce[k]);
   if (ctx.fracture) SolidsRow(ctx, run.steps, run.time);
   PetscCall(Snapshot(ctx, run.steps, run.time));  // the final state
   PetscCall(TSDestroy(&ts));
@@ -1026,6 +1029,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     PetscCall(PetscPrintf(comm, "fdem: platen '%s': peak compressive stress %.5g MPa\n", label.c_str(), peak / 1e6));
     r.json.set("peak_platen_stress_Pa_" + label, peak);
   }
+  for (const auto& [label, force] : run.peakPlatenForce) r.json.set("peak_platen_force_N_per_m_" + label, force);
   const PetscInt steps = run.steps;
   const double tEnd = run.time, runTime = run.wall;
   double residual, external;

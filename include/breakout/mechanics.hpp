@@ -121,7 +121,7 @@ struct FdemTsRun {
   double loadFactor = 1;  // at the end
   // Driven labels (-load_velocity): the largest compressive stress each transmitted [Pa]
   // (reaction over the label's width across the driven direction).
-  std::vector<std::pair<std::string, double>> peakPlatenStress;
+  std::vector<std::pair<std::string, double>> peakPlatenStress, peakPlatenForce;  // and the force [N/m]
 };
 // With a series, snapshots of the state go to it (pressure: one value per element).
 // A driven label whose reaction is recorded (-load_velocity): its nodes and its width across the
