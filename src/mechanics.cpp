@@ -497,6 +497,7 @@ struct FdemRunContext {
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
   std::vector<double> peakPlatenStress, peakPlatenForce;
+  double peakMeanPlatenStress = 0, peakMeanPlatenForce = 0;  // of the platens' mean at one time
   double loadFactor(double t) const { return mech->staged() ? lambda : mech->loadFactor(t); }
   double dt = 0, wallStart = 0, lastMonitor = 0;
   double residualRatio = NAN, kineticRatio = NAN;
@@ -697,6 +698,7 @@ void PlatenRow(FdemRunContext& c, PetscInt step, double t) {
   if (c.peakPlatenForce.empty()) c.peakPlatenForce.assign(c.platens->size(), 0.0);
   std::string row;
   char buf[256];
+  double meanStress = 0, meanForce = 0;
   for (size_t k = 0; k < c.platens->size(); ++k) {
     const FdemPlaten& p = (*c.platens)[k];
     const double reaction = -c.sys->forceOn(p.nodes, p.component);  // what the platen applies [N/m]
@@ -704,10 +706,15 @@ void PlatenRow(FdemRunContext& c, PetscInt step, double t) {
     const double stress = (p.velocity < 0 ? -reaction : reaction) / p.width;
     c.peakPlatenStress[k] = std::max(c.peakPlatenStress[k], stress);
     c.peakPlatenForce[k] = std::max(c.peakPlatenForce[k], stress * p.width);
+    meanStress += stress / c.platens->size(), meanForce += stress * p.width / c.platens->size();
     std::snprintf(buf, sizeof buf, "%.9g,%" PetscInt_FMT ",%s,%.9g,%.9g,%.9g\n", t, step, p.label.c_str(), p.velocity * t,
                   reaction, stress);
     row += buf;
   }
+  // The platens' mean at one time: a stress wave (the failure's release) raises one platen while
+  // it unloads the other; the mean is the specimen's quasi-static load.
+  c.peakMeanPlatenStress = std::max(c.peakMeanPlatenStress, meanStress);
+  c.peakMeanPlatenForce = std::max(c.peakMeanPlatenForce, meanForce);
   if (c.series) {
     if (c.series->platensCsv.empty()) c.series->platensCsv = "t_s,step,label,displacement_m,reaction_N_per_m,stress_Pa\n";
     c.series->platensCsv += row;
@@ -897,6 +904,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
     for (size_t k = 0; k < platens->size() && k < ctx.peakPlatenStress.size(); ++k)
       run.peakPlatenStress.emplace_back((*platens)[k].label, ctx.peakPlatenStress[k]),
           run.peakPlatenForce.emplace_back((*platens)[k].label, ctx.peakPlatenForce[k]);
+  run.peakMeanPlatenStress = ctx.peakMeanPlatenStress, run.peakMeanPlatenForce = ctx.peakMeanPlatenForce;
   if (ctx.fracture) SolidsRow(ctx, run.steps, run.time);
   PetscCall(Snapshot(ctx, run.steps, run.time));  // the final state
   PetscCall(TSDestroy(&ts));
@@ -1030,6 +1038,12 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     r.json.set("peak_platen_stress_Pa_" + label, peak);
   }
   for (const auto& [label, force] : run.peakPlatenForce) r.json.set("peak_platen_force_N_per_m_" + label, force);
+  if (!run.peakPlatenStress.empty()) {
+    r.json.set("peak_mean_platen_stress_Pa", run.peakMeanPlatenStress)
+        .set("peak_mean_platen_force_N_per_m", run.peakMeanPlatenForce);
+    PetscCall(PetscPrintf(comm, "fdem: platens: peak of their mean stress %.5g MPa, force %.5g kN/m\n",
+                          run.peakMeanPlatenStress / 1e6, run.peakMeanPlatenForce / 1e3));
+  }
   const PetscInt steps = run.steps;
   const double tEnd = run.time, runTime = run.wall;
   double residual, external;

@@ -122,6 +122,7 @@ struct FdemTsRun {
   // Driven labels (-load_velocity): the largest compressive stress each transmitted [Pa]
   // (reaction over the label's width across the driven direction).
   std::vector<std::pair<std::string, double>> peakPlatenStress, peakPlatenForce;  // and the force [N/m]
+  double peakMeanPlatenStress = 0, peakMeanPlatenForce = 0;  // the peak of the platens' mean
 };
 // With a series, snapshots of the state go to it (pressure: one value per element).
 // A driven label whose reaction is recorded (-load_velocity): its nodes and its width across the
