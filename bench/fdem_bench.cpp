@@ -151,6 +151,52 @@ void TimeIntegration(const Model& m, const CstMaterial& mat, const JointMaterial
               ts / best[2], best[1] / best[0] - 1, best[2] / best[0] - 1);
 }
 
+// Fracture throughput: the munjiza-mixed law with contact over every element, a share of the
+// joints broken from the start (pre-existing cracks, so contact is active across them), against
+// the bonded elastic law on the same mesh in the same run.
+void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMaterial& jm, double brokenShare,
+                        long steps) {
+  Model m = Build(n, h);
+  fdem::FdemMesh fm;
+  fm.x0 = m.x;
+  fm.triangles = m.conn;
+  fm.joints = m.joints;
+  for (const auto& j : m.joints) fm.jointElements.push_back(j.a1 / 3), fm.jointElements.push_back(j.a2 / 3);
+  fm.fractureZone.assign(m.ref.size(), 1);
+  for (size_t i = 0; i < m.x.size() / 2; ++i)  // the grid vertex of each node copy
+    fm.nodeVertex.push_back(static_cast<std::int32_t>(std::lround(m.x[2 * i] / h) + (n + 1) * std::lround(m.x[2 * i + 1] / h)));
+  double rate[2] = {0, 0};
+  size_t pairs = 0;
+  for (int law = 0; law < 2; ++law) {
+    fdem::FdemParameters par;
+    par.cst = mat;
+    par.joint = jm;
+    par.damping = fdem::Damping::Local;
+    if (law == 1) {
+      par.jointLaw = "munjiza-mixed";
+      par.fracture.GI = 10, par.fracture.GII = 30, par.fracture.cohesion = 3.5e6, par.fracture.tanPhi = 0.39;
+      par.contact = true;
+      par.contactParameters.penalty = jm.pn * 0.707 / 6;  // p_n a/(6h) for these right triangles
+      par.contactParameters.friction = 0.39;
+    }
+    fdem::FdemSystem sys;
+    sys.init(fm, par);
+    if (law == 1)
+      for (size_t j = 0; j < sys.joints(); j += static_cast<size_t>(std::lround(1.0 / brokenShare))) sys.breakJoint(j);
+    for (size_t i = 0; i < 2 * sys.nodes(); ++i) sys.v()[i] = 1e-4 * std::sin(0.1 * i);
+    const double dt = 0.5 * sys.criticalTimeStep(50);
+    size_t bad;
+    bool nonFinite;
+    for (int w = 0; w < 3; ++w) sys.step(dt, 1.0, &bad, &nonFinite);  // contact list built
+    const double t0 = Now();
+    for (long s = 0; s < steps; ++s) sys.step(dt, 1.0, &bad, &nonFinite);
+    rate[law] = static_cast<double>(sys.elements()) * steps / (Now() - t0);
+    if (law == 1) pairs = sys.fracture().contactPairs;
+  }
+  std::printf("%zu,%zu,%.2f,%zu,%ld,%.4g,%.4g,%.3f\n", m.ref.size(), m.joints.size(), brokenShare, pairs, steps,
+              rate[0], rate[1], rate[1] / rate[0]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -221,6 +267,14 @@ int main(int argc, char** argv) {
     Model m = Build(static_cast<int>(std::lround(std::sqrt(target / 2.0))), 0.01);
     for (auto d : {fdem::Damping::None, fdem::Damping::Local})
       TimeIntegration(m, mat, jm, std::max(20L, 10000000L / static_cast<long>(m.ref.size())), d);
+  }
+  std::printf("\nfracture and contact (munjiza-mixed, contact over every element, a share of the joints broken;\n"
+              "local damping) against bonded (elastic joints) on the same mesh\n"
+              "triangles,joints,broken_share,contact_pairs,steps,bonded_tri_steps_per_s,fracture_tri_steps_per_s,ratio\n");
+  for (long target : {10000L, 100000L}) {
+    if (target > maxTriangles) break;
+    const int n = static_cast<int>(std::lround(std::sqrt(target / 2.0)));
+    FractureThroughput(n, 0.01, mat, jm, 0.1, std::max(20L, 4000000L / target));
   }
   PetscCall(PetscFinalize());
   return 0;

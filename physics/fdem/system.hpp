@@ -114,6 +114,13 @@ class FdemSystem {
   }
   const FractureCounters& fracture() const { return counters_; }
   void trackEnergy(bool on) { trackEnergy_ = on; }
+  // A joint broken from the start (a pre-existing crack; benchmarks and tests): both ends broken,
+  // damage 1; contact takes over at the next step.
+  void breakJoint(std::size_t j) {
+    jointState_.broken[j] = 3;
+    jointState_.damage[2 * j] = jointState_.damage[2 * j + 1] = 1.0;
+    contactDirty_ = par_.contact;
+  }
   const EnergyLedger& energy() const { return energy_; }
   double fractureDissipated() const;
   bool removed(std::size_t e) const { return removed_[e] != 0; }
