@@ -517,10 +517,11 @@ TEST(Cli, SolidSpecimenRunsWithAUniformPorePressure) {
 }
 
 // The UCS calibration scene (cases/ucs) on a coarse mesh (H/20): the emergent strength (the peak
-// of the two platens' mean stress) lies within the 25 % of Mohr-Coulomb's 2 c cos(phi)/(1 - sin(phi)) = 10.25 MPa for the
+// stress through the held bottom platen: what the specimen transmits; the driven top platen also
+// pushes against the local damping's drag on the failing region after the onset) lies within the 25 % of Mohr-Coulomb's 2 c cos(phi)/(1 - sin(phi)) = 10.25 MPa for the
 // Table 3.2.3.1 rock, the specimen softens after the peak (the last stress below 80 % of the
-// peak), the two platens' peaks agree within 15 % (the failure releases a stress wave that
-// reaches them at different times) and the energy balance closes within 2 %.
+// peak), the driven platen's peak is within 15 % of the held one's and the energy balance closes
+// within 2 %.
 TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   const std::string dir = TempDir() + "/cli-ucs";
   const RunResult r = Breakout("-options_file " + Source("cases/ucs/ucs.yaml") +
@@ -528,7 +529,7 @@ TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::string summary = ReadFile(dir + "/summary.json");
   const double top = std::stod(JsonValue(summary, "peak_platen_stress_Pa_top"));
-  const double ucs = std::stod(JsonValue(summary, "peak_mean_platen_stress_Pa"));
+  const double ucs = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
   const double bottom = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
   const double phi = std::atan(0.39), mohrCoulomb = 2 * 3.5e6 * std::cos(phi) / (1 - std::sin(phi));
   std::istringstream csv(ReadFile(dir + "/platens.csv"));
@@ -538,7 +539,7 @@ TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   ASSERT_FALSE(last.empty());
   const double final = std::stod(last.substr(last.rfind(',') + 1));
   const double error = std::stod(JsonValue(summary, "relative_error"));
-  PetscPrintf(PETSC_COMM_WORLD, "UCS (H/20): peak of the platens' mean %.4g MPa, Mohr-Coulomb %.4g MPa (%+.1f %%); "
+  PetscPrintf(PETSC_COMM_WORLD, "UCS (H/20): peak through the held platen %.4g MPa, Mohr-Coulomb %.4g MPa (%+.1f %%); "
               "peaks top %.4g, bottom %.4g MPa; final %.3g MPa; energy balance %.2e\n", ucs / 1e6, mohrCoulomb / 1e6,
               100 * (ucs / mohrCoulomb - 1), top / 1e6, bottom / 1e6, final / 1e6, error);
   EXPECT_NEAR(ucs, mohrCoulomb, 0.25 * mohrCoulomb);

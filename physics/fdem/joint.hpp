@@ -46,21 +46,29 @@ inline double JointEndEnergy(const JointMaterial& m, double h, double delta, dou
   return W + (delta > dt ? m.ft * (delta - dt) : 0.0);
 }
 
+// Sum over the two ends of a joint of (L/2) endEnergy(delta, slip): the trapezoidal rule of the
+// forces, with the mean edge direction u, the normal n = (u_y, -u_x) and the end openings and
+// slips (x_two - x_one).n, .u. The energies of every joint law go through it (not hot).
+template <class EndEnergy>
+inline double JointEnergy(const Joint& J, const double* x, EndEnergy endEnergy) {
+  const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
+  const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
+  const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
+  const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+  double W = 0;
+  for (int k = 0; k < 2; ++k) {
+    const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+    W += 0.5 * L * endEnergy(k, dx * nx + dy * ny, dx * ux + dy * uy);
+  }
+  return W;
+}
+
 // Strain energy of joints [begin, end) (same trapezoidal rule as the forces).
 inline double JointStrainEnergy(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& m,
                                 const double* x) {
   double W = 0;
-  for (std::size_t j = begin; j < end; ++j) {
-    const Joint& J = joints[j];
-    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
-    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
-    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
-    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
-    for (int k = 0; k < 2; ++k) {
-      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
-      W += 0.5 * L * JointEndEnergy(m, J.h, dx * nx + dy * ny, dx * ux + dy * uy);
-    }
-  }
+  for (std::size_t j = begin; j < end; ++j)
+    W += JointEnergy(joints[j], x, [&](int, double delta, double slip) { return JointEndEnergy(m, joints[j].h, delta, slip); });
   return W;
 }
 

@@ -330,15 +330,9 @@ inline double JointStrainEnergyFracture(std::size_t begin, std::size_t end, cons
   double W = 0;
   for (std::size_t j = begin; j < end; ++j) {
     if (state.broken[j] == 3) continue;
-    const Joint& J = joints[j];
-    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
-    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
-    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
-    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
-    for (int k = 0; k < 2; ++k) {
-      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
-      W += 0.5 * L * JointEndStoredEnergy(m, J.h, dx * nx + dy * ny, dx * ux + dy * uy, state.damage[2 * j + k]);
-    }
+    W += JointEnergy(joints[j], x, [&](int k, double delta, double slip) {
+      return JointEndStoredEnergy(m, joints[j].h, delta, slip, state.damage[2 * j + k]);
+    });
   }
   return W;
 }
