@@ -547,3 +547,37 @@ TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   EXPECT_LT(final, 0.8 * top);
   EXPECT_LT(error, 0.02);
 }
+
+// The staged confinement (the TWC procedure, -load_staged) on a coarse TWC disc with intact
+// joints (nothing breaks, nothing is removed): ramp to the first level, then +10 % per stage up to
+// the last: 2, 2.2, 2.42, 2.662 MPa, four stages; solids.csv's confinement never decreases and ends
+// at the last level; the run ends by itself (stages_done) with its energy balance closed.
+TEST(Cli, StagedConfinementRaisesTenPercentPerStageToTheLastLevel) {
+  const std::string dir = TempDir() + "/cli-staged";
+  const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
+                               " -mesh_h_well 6e-3 -mesh_h_outer 8e-3 -fdem_joint_law elastic -load_stage_first 2e6"
+                               " -load_stage_max 2.662e6 -output_series_every 0 -fdem_monitor_seconds 0 -output_dir " +
+                               dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  EXPECT_EQ(JsonValue(summary, "stages"), "4");
+  EXPECT_EQ(JsonValue(summary, "stages_done"), "true");
+  EXPECT_NEAR(std::stod(JsonValue(summary, "final_confinement_Pa")), 2.662e6, 1e-6 * 2.662e6);
+  EXPECT_LT(std::stod(JsonValue(summary, "relative_error")), 0.02);
+  std::istringstream csv(ReadFile(dir + "/solids.csv"));
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line.substr(0, 16), "t_s,confinement_");
+  double previous = -1, last = 0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    const auto v = SplitString(line, ',');
+    const double confinement = std::stod(v[1]);
+    EXPECT_GE(confinement, previous - 1e-9 * std::fabs(previous)) << line;
+    EXPECT_EQ(std::stod(v[4]), 0.0) << "no solids with intact joints";
+    previous = last = confinement;
+    ++rows;
+  }
+  EXPECT_GT(rows, 4);
+  EXPECT_NEAR(last, 2.662e6, 1e-6 * 2.662e6);
+}
