@@ -119,8 +119,17 @@ print("| case | level | cells | u L2 rel. error | order | hoop stress L2 rel. er
 print("|---|---|---|---|---|---|---|---|")
 for r in rows:
     print("| " + " | ".join(r) + " |")
-for title, pattern in (("Kirsch, exact tractions (FDEM)", r"^FDEM Kirsch, exact tractions: level (\d+), (\d+) cells, u L2 rel. error (\S+) \(order (\S+)\), hoop stress (\S+) \(order (\S+)\)"),
-                       ("Case c, total, Darcy P1 pressure (FDEM)", r"^FDEM poro case c, total, Darcy pressure: level (\d+)(), u L2 rel. error (\S+) \(order (\S+)\), hoop stress (\S+) \(order (\S+)\)")):
+k = re.findall(r"^poro case c, total, Darcy pressure: level (\d+), FDEM u L2 rel. error (\S+) \(order (\S+)\), hoop (\S+) "
+               r"\(order (\S+)\); FE P1 u (\S+) \(order (\S+)\), hoop (\S+) \(order (\S+)\); FDEM-FE gap (\S+)", fdem, re.M)
+if k:
+    print("\nCase c, total convention, with the pore pressure of a Darcy P1 solve (the FE path takes it as PETSc's "
+          "auxiliary field):\n")
+    print("| level | FDEM u error | order | FDEM hoop error | order | FE P1 u error | order | FE P1 hoop error | order "
+          "| FDEM-FE gap |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in k:
+        print("| " + " | ".join(r) + " |")
+for title, pattern in (("Kirsch, exact tractions (FDEM)", r"^FDEM Kirsch, exact tractions: level (\d+), (\d+) cells, u L2 rel. error (\S+) \(order (\S+)\), hoop stress (\S+) \(order (\S+)\)"),):
     k = re.findall(pattern, fdem, re.M)
     if k:
         print("\n| %s level | cells | u L2 rel. error | order | hoop stress L2 rel. error | order |" % title)
