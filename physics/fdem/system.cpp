@@ -46,6 +46,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
     return "unknown joint law '" + par_.jointLaw + "' (registered: " + names + ")";
   }
   par_.fracture.pn = par_.joint.pn, par_.fracture.pt = par_.joint.pt, par_.fracture.ft = par_.joint.ft;
+  elasticLaw_ = par_.jointLaw == "elastic";  // decided once, not per step
   jointState_ = JointState();
   jointState_.resize(joints_.size());
   jointElements_ = mesh.jointElements;
@@ -213,7 +214,7 @@ std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius
   if (count) {
     for (std::size_t j = 0; j < joints_.size(); ++j)
       if ((removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) && jointState_.broken[j] != 3) {
-        if (par_.jointLaw != "elastic")  // the energy still stored in the joint leaves with the element
+        if (!elasticLaw_)  // the energy still stored in the joint leaves with the element
           counters_.removedEnergy += JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X);
         jointState_.broken[j] = 3;
       }
@@ -236,8 +237,8 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     if (bad) *bad = static_cast<std::size_t>(activeIds_[b]);
     return false;
   }
-  const void* material = par_.jointLaw == "elastic" ? static_cast<const void*>(&par_.joint)
-                                                     : static_cast<const void*>(&par_.fracture);
+  // "elastic" takes the intact JointMaterial, the other laws the FractureMaterial.
+  const void* material = elasticLaw_ ? static_cast<const void*>(&par_.joint) : static_cast<const void*>(&par_.fracture);
   if (advance) {
     const std::size_t broke = law_(0, joints_.size(), joints_.data(), material, jointState_, x, f, time_);
     if (broke) counters_.brokenEnds += broke, contactDirty_ = true;
@@ -383,7 +384,7 @@ double FdemSystem::kineticEnergy() const {
 
 double FdemSystem::strainEnergy() const {
   double W = CstStrainEnergy(activeRef_.size(), activeConn_.data(), activeRef_.data(), par_.cst, x());
-  W += par_.jointLaw == "elastic"
+  W += elasticLaw_
            ? JointStrainEnergy(0, joints_.size(), joints_.data(), par_.joint, x())
            : JointStrainEnergyFracture(0, joints_.size(), joints_.data(), par_.fracture, jointState_, x());
   if (par_.contact && !contactCandidates_.empty()) W += contact_.potentialEnergy(conn_.data(), x());

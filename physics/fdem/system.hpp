@@ -168,6 +168,7 @@ class FdemSystem {
   std::vector<Joint> joints_;
   // Fracture: the law, its state (and a scratch copy for evaluations that must not advance it).
   JointLawKernel law_ = nullptr;
+  bool elasticLaw_ = true;
   JointState jointState_, scratchState_;
   std::vector<std::int32_t> jointElements_;      // 2 per joint
   std::vector<std::uint8_t> zone_, removed_;     // per element
