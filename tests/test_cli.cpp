@@ -248,6 +248,25 @@ TEST(CliBadInput, JointPenalties) {
   ExpectFailure("bad-pt", kFdem + "-fdem_pt 0", "-fdem_pt must be > 0, got 0");
 }
 
+// Fracture, contact, removal and staged loading: each bad value is refused with its option.
+TEST(CliBadInput, FractureAndStagedLoading) {
+  ExpectFailure("bad-law", kFdem + "-fdem_joint_law crumbly", "-fdem_joint_law crumbly is not a registered law");
+  ExpectFailure("bad-GI", kFdem + "-fdem_GI 0", "-fdem_GI and -fdem_GII must be > 0, got 0\\.? and 30");
+  ExpectFailure("bad-cohesion", kFdem + "-fdem_cohesion -1", "-fdem_cohesion must be > 0, got -1");
+  ExpectFailure("bad-friction", kFdem + "-fdem_joint_friction -0.1", "-fdem_joint_friction must be >= 0, got -0.1");
+  ExpectFailure("bad-contact-penalty", kFdem + "-fdem_contact_penalty -1", "-fdem_contact_penalty must be >= 0, got -1");
+  ExpectFailure("bad-removal", kFdem + "-fdem_removal_diameter -1", "-fdem_removal_diameter must be >= 0, got -1");
+  ExpectFailure("removal-without-zone", kFdem + "-fdem_removal_diameter 0.8",
+                "-fdem_removal_diameter 0.8: only fracture-zone elements can be removed");
+  ExpectFailure("bad-collapse", kFdem + "-fdem_collapse_solids 0", "-fdem_collapse_solids must lie in \\(0, 100\\], got 0");
+  ExpectFailure("bad-stage-increase", kFdem + "-load_confinement 1e6 -load_staged -load_stage_increase 0",
+                "-load_stage_increase must be > 0, got 0");
+  ExpectFailure("bad-stage-first", kFdem + "-load_confinement 1e6 -load_staged -load_stage_first 2e6",
+                "-load_stage_first 2e\\+06 is above -load_stage_max 1e\\+06");
+  ExpectFailure("staged-and-ramp", kFdem + "-load_confinement 1e6 -load_staged -load_ramp_time 1",
+                "give -load_staged or -load_ramp_time/-load_schedule, not both");
+}
+
 TEST(CliBadInput, DegenerateElementAtTheStart) {
   ExpectFailure("degenerate", "-mech fdem -darcy_P_o 0 -mesh_file " + Source("tests/data/degenerate.msh"),
                 "element 2 is inverted or degenerate at the start: nodes \\(0, 0\\), \\(0.5, 0\\), \\(1, 0\\)");
