@@ -217,6 +217,8 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
 PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, FdemOptions& o) {
   const char* dampings[] = {"none", "viscous", "local"};
   const char* tsTypes[] = {"cd", "basicsymplectic"};
+  const char* scopes[] = {"all", "bonded"};
+  PetscInt scope = o.dampingScope == "all" ? 0 : 1;
   PetscInt damping = o.damping == "none" ? 0 : o.damping == "viscous" ? 1 : 2, ts = o.tsType == "cd" ? 0 : 1;
   PetscFunctionBeginUser;
   PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE, stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
@@ -240,6 +242,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
                               "", dampings, 3, dampings[damping], &damping, nullptr));
   PetscCall(PetscOptionsReal("-local_damping", "Local damping coefficient (0..1)", "", o.localDamping, &o.localDamping,
                              nullptr));
+  PetscCall(PetscOptionsEList("-damping_scope",
+                              "Local damping on all nodes, or only on bonded elements (bonded: an element with a fully "
+                              "broken joint moves undamped, so fragments are not held back)",
+                              "", scopes, 2, scopes[scope], &scope, nullptr));
   PetscCall(PetscOptionsReal("-damping_ratio", "Viscous: fraction of critical damping at the highest frequency, sets mu_d",
                              "", o.dampingRatio, &o.dampingRatio, nullptr));
   PetscCall(PetscOptionsReal("-safety", "Time step as a fraction of the computed critical step", "", o.safety, &o.safety,
@@ -307,6 +313,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   o.dtOverride = dtOverride;
   o.stop = stop;
   o.damping = dampings[damping];
+  o.dampingScope = scopes[scope];
   o.tsType = tsTypes[ts];
   PetscCheck(o.pn > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pn must be > 0, got %g", o.pn);
   PetscCheck(o.pt > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pt must be > 0, got %g", o.pt);
@@ -930,6 +937,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   par.damping = fo.damping == "local" ? fdem::Damping::Local : fo.damping == "viscous" ? fdem::Damping::Viscous
                                                                                        : fdem::Damping::None;
   par.localDamping = fo.localDamping;
+  par.dampBondedOnly = fo.dampingScope == "bonded";
   par.jointLaw = fo.jointLaw;
   par.fracture.GI = fo.GI, par.fracture.GII = fo.GII, par.fracture.cohesion = fo.cohesion;
   par.fracture.tanPhi = fo.jointFriction;
@@ -1015,7 +1023,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                         "(omega_max %.4e rad/s), dt %.4e s%s; damping %s%s; TS %s\n",
                         sys.elements(), static_cast<size_t>(std::count(fm.fractureZone.begin(), fm.fractureZone.end(), 1)),
                         sys.nodes(), sys.joints(), dtCrit, omega, dt, fo.dt > dtCrit ? " (ABOVE dt_crit: override)" : "",
-                        fo.damping.c_str(), scaling,
+                        (fo.damping + (fo.damping == "local" ? " (" + fo.dampingScope + ")" : "")).c_str(), scaling,
                         fo.tsType.c_str()));
 
   std::vector<double> elementPressure(sys.elements());
@@ -1147,6 +1155,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("dt_s", dt)
       .set("omega_max_rad_per_s", omega)
       .set("damping", fo.damping)
+      .set("damping_scope", fo.dampingScope)
       .set("mass_scaling_added_fraction", addedMass)
       .set("ts", fo.tsType)
       .set("steps", static_cast<long>(steps))

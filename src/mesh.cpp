@@ -87,6 +87,11 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCall(PetscOptionsReal("-h_well", "Element size at the hole [m]", "", o.h_well, &o.h_well, nullptr));
   PetscCall(PetscOptionsReal("-h_outer", "Element size at the outer boundary [m] (linear grading in between)", "",
                              o.h_outer, &o.h_outer, nullptr));
+  PetscCall(PetscOptionsReal("-h_radius",
+                             "Scenes with a hole: the size -mesh_h_well holds out to this radius, then grows linearly to "
+                             "-mesh_h_outer at the outer boundary (a fine fracture zone in a coarse continuum; 0: the hole "
+                             "radius) [m]",
+                             "", o.h_radius, &o.h_radius, nullptr));
   PetscCall(PetscOptionsInt("-refine", "Uniform refinements by gmsh (new boundary nodes lie on the curves)", "",
                             refine, &refine, nullptr));
   PetscCall(PetscOptionsInt("-order", "Geometric order of the elements (1 straight, 2 curved); default: the Darcy degree",
@@ -124,6 +129,7 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCheck(o.h >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h must be >= 0 (0: the specimen height / 40), got %g", o.h);
   PetscCheck(!(o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare) || 0.5 * o.L > o.R_w, comm,
              PETSC_ERR_USER_INPUT, "-mesh_L (%g) must exceed the hole diameter 2*-mesh_R_w (%g)", o.L, 2 * o.R_w);
+  PetscCheck(o.h_radius >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h_radius must be >= 0, got %g", o.h_radius);
   PetscCheck(o.h_well > 0 && o.h_outer > 0, comm, PETSC_ERR_USER_INPUT,
              "-mesh_h_well (%g) and -mesh_h_outer (%g) must be > 0", o.h_well, o.h_outer);
   PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",

@@ -6,6 +6,7 @@
 // boundary nodes on the circles, so that refinement studies converge at full order.
 #include <gmsh.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -166,10 +167,12 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
     if (IsSolidSpecimen(o.kind)) {
       f << o.specimenSize();  // uniform
     } else {
-      // Size grows linearly with the distance from the hole: h_well at r = R_w, h_outer at the
-      // outer boundary (r = R_o for a disc, the edge midpoint a for a square), constant beyond.
-      const double span = (disc ? o.R_o : a) - o.R_w;
-      f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << o.R_w << ")/" << span
+      // Size grows linearly with the distance from the hole: h_well out to r0 = max(R_w, h_radius),
+      // h_outer at the outer boundary (r = R_o for a disc, the edge midpoint a for a square),
+      // constant beyond.
+      const double r0 = std::max(o.R_w, o.h_radius);
+      const double span = std::max((disc ? o.R_o : a) - r0, 1e-12 * o.R_w);
+      f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << r0 << ")/" << span
         << "))";
     }
     const int field = gmsh::model::mesh::field::add("MathEval");

@@ -106,6 +106,72 @@ TEST(Fracture, FragmentEjectedIntoTheHoleIsRemovedWithoutCreatingEnergy) {
   EXPECT_GT(stored, 0.98 * K0) << "energy lost";
 }
 
+// Damping scope "bonded" (-fdem_damping_scope): Cundall's local damping a |F| sign(v) stands in
+// for the quasi-static loading of the intact rock; once an element has a broken joint it must
+// move by its own dynamics. A wall element with both its joints broken is pushed into the hole by
+// a constant force of g per unit mass: undamped, the central-difference update gives exactly
+// x_n = g dt^2 n (n + 1)/2, while the "all" scope holds it back to (1 - a) of that. The element
+// moves away from its neighbours, so no contact acts. Both elements beside a broken joint move
+// undamped: the fragment and its two neighbours, nine nodes.
+TEST(Fracture, BondedDampingScopeLetsLooseElementsMoveUndamped) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDisc(3e-3), "fracture-scope");
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, {}, fm));
+  std::size_t fragment = 0;
+  {
+    fdem::FdemSystem probe;
+    ASSERT_EQ(probe.init(fm, TwcRock(fdem::Damping::Local)), "");
+    double best = INFINITY;
+    for (std::size_t e = 0; e < probe.elements(); ++e) {
+      const auto c = Centroid(probe, e);
+      const double d = std::hypot(c[0] - 9.5e-3, c[1]);
+      if (fm.fractureZone[e] && d < best) best = d, fragment = e;
+    }
+  }
+  const double g = 100.0;  // m/s^2, along -x (into the hole)
+  const int steps = 2000;
+  double moved[2] = {0, 0};
+  std::size_t undamped[2] = {0, 0};
+  for (int bondedOnly = 0; bondedOnly < 2; ++bondedOnly) {
+    fdem::FdemParameters par = TwcRock(fdem::Damping::Local);
+    par.dampBondedOnly = bondedOnly;
+    fdem::FdemSystem sys;
+    ASSERT_EQ(sys.init(fm, par), "");
+    std::size_t broken = 0;
+    for (std::size_t j = 0; j < sys.joints(); ++j)
+      if (sys.jointElements()[2 * j] == static_cast<std::int32_t>(fragment) ||
+          sys.jointElements()[2 * j + 1] == static_cast<std::int32_t>(fragment))
+        sys.breakJoint(j), ++broken;
+    ASSERT_EQ(broken, 2u) << "a wall element: one edge on the hole, two joints";
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t n = sys.triangles()[3 * fragment + k];
+      sys.externalForce()[2 * n] = -g * sys.masses()[n];
+    }
+    undamped[bondedOnly] = sys.undampedNodes();
+    const double x0 = Centroid(sys, fragment)[0];
+    const double dt = 0.5 * sys.criticalTimeStep(200);
+    std::size_t bad;
+    bool nonFinite;
+    for (int n = 1; n <= steps; ++n) {
+      sys.setTime(n * dt);
+      ASSERT_TRUE(sys.step(dt, 1.0, &bad, &nonFinite));
+    }
+    moved[bondedOnly] = (x0 - Centroid(sys, fragment)[0]) / (g * dt * dt * steps * (steps + 1) / 2.0);
+  }
+  PetscPrintf(PETSC_COMM_WORLD,
+              "loose element pushed by g: travel / undamped travel = %.6f (scope all, a = 0.8), %.9f (scope bonded); "
+              "undamped nodes %zu and %zu\n",
+              moved[0], moved[1], undamped[0], undamped[1]);
+  EXPECT_EQ(undamped[0], 0u);
+  EXPECT_EQ(undamped[1], 9u) << "the loose element and its two neighbours across the broken joints";
+  EXPECT_NEAR(moved[1], 1.0, 1e-9) << "the loose element must move undamped";
+  // Scope all: the first step starts from v = 0 (no damping), then each step adds (1 - a) g dt:
+  // x_n = g dt^2 (n + (1 - a) n (n - 1)/2).
+  const double n = steps, held = (n + 0.2 * n * (n - 1) / 2) / (n * (n + 1) / 2);
+  EXPECT_NEAR(moved[0], held, 1e-9) << "scope all: local damping takes a = 0.8 of the push";
+}
+
 // Near-collapse loading: the TWC at a confinement above its collapse (20 MPa, ramped in 20 P-wave
 // transits, so many joints break at once) with local damping: no NaN, and the energy balance
 // (external work = damping + stored + fracture + friction + removed) closes within 2 %.

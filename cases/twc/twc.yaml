@@ -11,12 +11,17 @@
 #   removal circle d_r = D - 2 h = 16 mm (an element is produced once its centroid has moved an
 #     element size into the hole: the report does not state d_r);
 #   ramp rate: 10 % of the last level per 10 P-wave transits, paused while E_k/E_s > 1e-3;
-#   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact).
+#   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact);
+#   local damping (Cundall, 0.8) on the bonded elements only: an element with a broken joint moves
+#     undamped, so the fragments fall into the hole by their own dynamics (docs/fracture.md);
+#   mesh 1.5 mm out to 27 mm (the fracture zone and one element beyond), graded to 6 mm at the
+#     outer boundary, where the rock stays a bonded continuum.
 mesh_geometry: disc
 mesh_R_w: 9.5e-3          # m
 mesh_R_o: 47.5e-3         # m
 mesh_h_well: 1.5e-3       # m
-mesh_h_outer: 1.5e-3      # m
+mesh_h_outer: 6e-3        # m
+mesh_h_radius: 27e-3      # m
 mech: fdem
 mech_rho: 2580            # kg/m^3 (Table 3.2.3.1)
 mech_E: 4.7e9             # Pa
@@ -36,6 +41,7 @@ fdem_pt: 2.35e12          # Pa
 fdem_fracture_radius: 25e-3     # m
 fdem_removal_diameter: 16e-3    # m
 fdem_damping: local
+fdem_damping_scope: bonded
 load_convention: effective      # the report's
 load_confinement: 1.0e6         # Pa: the unit the staged factor scales
 load_staged: true

@@ -45,6 +45,7 @@ struct FdemOptions {
   double fractureRadius = -1;  // -fdem_fracture_radius: < 0 all cells, 0 none, > 0 the radius [m]
   std::string damping = "local";  // none | viscous | local
   double localDamping = 0.8;      // Cundall's coefficient
+  std::string dampingScope = "all";  // local damping on all nodes, or only on bonded elements
   double dampingRatio = 0.5;      // viscous: ratio of critical damping at the highest frequency
   double safety = 0.8;            // dt = safety * dt_crit
   double dt = 0;                  // requested step (0: safety * dt_crit)

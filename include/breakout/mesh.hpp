@@ -36,6 +36,7 @@ struct MeshOptions {
   double h = 0.0;              // solid specimens: uniform element size [m]; 0: specimenHeight() / 40
   double h_well = 0.1;         // element size at the hole [m]
   double h_outer = 0.3;        // element size at the outer boundary [m]
+  double h_radius = 0;         // h_well held out to this radius, graded beyond it [m] (0: R_w)
   int refine = 0;              // uniform refinements (gmsh splits; new boundary nodes on the curves)
   int order = 1;               // geometric order of the elements (2: curved, isoparametric)
   std::string format = "msh41";  // msh41 or msh22, the file written for PETSc to read

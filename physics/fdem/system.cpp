@@ -74,6 +74,8 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   vertexDamaged_.assign(nodeVertex_.empty() ? 0 : *std::max_element(nodeVertex_.begin(), nodeVertex_.end()) + 1, 0);
   jointDamagedSeen_.assign(joints_.size(), 0);
   contactDirty_ = par_.contact;  // the candidates are built before the first step
+  nodeDamping_.clear();
+  if (par_.damping == Damping::Local && par_.dampBondedOnly) refreshNodeDamping();
   return "";
 }
 
@@ -178,6 +180,19 @@ void FdemSystem::elementFractureFields(std::vector<double>& damage, std::vector<
   for (std::size_t e = 0; e < ne; ++e) removed[e] = removed_[e];
 }
 
+// Damping scope "bonded": the nodes of an element with a fully broken joint, or removed, move
+// undamped (each node belongs to one element in the fracture zone).
+void FdemSystem::refreshNodeDamping() {
+  nodeDamping_.assign(nodes(), par_.localDamping);
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (jointState_.broken[j] != 3) continue;
+    for (int s = 0; s < 2; ++s) {
+      const std::int32_t e = jointElements_[2 * j + s];
+      for (int k = 0; k < 3; ++k) nodeDamping_[conn_[3 * e + k]] = 0.0;
+    }
+  }
+}
+
 double FdemSystem::fractureDissipated() const {
   double d = 0;
   for (double v : jointState_.dissipated) d += v;
@@ -220,6 +235,7 @@ std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius
       }
     rebuildActive();
     contactDirty_ = true;
+    if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   return count;
 }
@@ -241,7 +257,10 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
   const void* material = elasticLaw_ ? static_cast<const void*>(&par_.joint) : static_cast<const void*>(&par_.fracture);
   if (advance) {
     const std::size_t broke = law_(0, joints_.size(), joints_.data(), material, jointState_, x, f, time_);
-    if (broke) counters_.brokenEnds += broke, contactDirty_ = true;
+    if (broke) {
+      counters_.brokenEnds += broke, contactDirty_ = true;
+      if (!nodeDamping_.empty()) refreshNodeDamping();
+    }
     if (par_.contact && noteDamageOnset()) contactDirty_ = true;
   } else {
     scratchState_ = jointState_;  // (no allocation once sized)
@@ -272,7 +291,8 @@ bool FdemSystem::acceleration(const double* x, const double* v, double lambda, d
   const double al = par_.localDamping;
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
     double F = f_[i] + lambda * fext_[i];
-    if (local) F -= v[i] != 0.0 ? al * std::copysign(F, v[i]) : 0.0;
+    const double ai = nodeDamping_.empty() ? al : nodeDamping_[i / 2];
+    if (local) F -= v[i] != 0.0 ? ai * std::copysign(F, v[i]) : 0.0;
     a[i] = constrained_[i] ? 0.0 : F * invMass_[i / 2];
   }
   return true;
@@ -284,13 +304,16 @@ namespace {
 // restrict-qualified and branch-free so that it vectorises (the compiler cannot prove the arrays
 // distinct otherwise). Returns non-zero if a velocity is not finite (an integer OR: vectorises,
 // where a floating-point test with an early exit would not).
-unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const double* __restrict fi,
-                     const double* __restrict fe, const double* __restrict im, double* __restrict X,
-                     double* __restrict V) {
+// PerNode: the coefficient of node i is an[i/2] (damping scope "bonded"), else the scalar a.
+template <bool PerNode>
+unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const double* __restrict an,
+                     const double* __restrict fi, const double* __restrict fe, const double* __restrict im,
+                     double* __restrict X, double* __restrict V) {
   unsigned nonFinite = 0;
   for (std::size_t i = 0; i < n; ++i) {
     double F = fi[i] + lambda * fe[i];
-    F -= V[i] != 0.0 ? a * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
+    const double ai = PerNode ? an[i >> 1] : a;
+    F -= V[i] != 0.0 ? ai * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
     V[i] += dt * F * im[i >> 1];
     X[i] += dt * V[i];
     nonFinite |= static_cast<unsigned>(!(std::fabs(V[i]) <= std::numeric_limits<double>::max()));
@@ -303,7 +326,8 @@ unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const do
 // the step, with the centred velocity (v_{n-1/2} + v_{n+1/2})/2 = (x_{n+1} - x_{n-1})/(2 dt): with
 // it the kinetic energy at half steps changes by exactly the work of all forces. Free components
 // only (free = 1 - constrained): the constrained ones are booked after the loop.
-unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, const double* __restrict fi,
+unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, const double* __restrict an,
+                            const double* __restrict fi,
                             const double* __restrict fe, const double* __restrict fc, const double* __restrict freeDof,
                             const double* __restrict im, double* __restrict X, double* __restrict V, double& loadWork,
                             double& dampingWork) {
@@ -311,7 +335,8 @@ unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, c
   double wl = 0, wd = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double F0 = fi[i] + lambda * fe[i];
-    const double fd = V[i] != 0.0 ? -a * std::copysign(F0, V[i]) : 0.0;
+    const double ai = an ? an[i >> 1] : a;
+    const double fd = V[i] != 0.0 ? -ai * std::copysign(F0, V[i]) : 0.0;
     const double vOld = V[i], vNew = vOld + dt * (F0 + fd) * im[i >> 1];
     V[i] = vNew;
     X[i] += dt * vNew;
@@ -344,13 +369,19 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
     }
     if (par_.cst.damping != 0)  // viscous: 2 mu_d D : D over the elements, at the step's start
       energy_.damping += dt * CstViscousPower(activeRef_.size(), activeConn_.data(), par_.cst, X, V);
-    nonFiniteSeen = UpdateStateTracked(2 * nodes(), dt, lambda, a, f_.data(), fext_.data(), fconst_.data(),
+    const double* an = local && !nodeDamping_.empty() ? nodeDamping_.data() : nullptr;
+    nonFiniteSeen = UpdateStateTracked(2 * nodes(), dt, lambda, a, an, f_.data(), fext_.data(), fconst_.data(),
                                        freeDof_.data(), invMass_.data(), X, V, energy_.external, energy_.damping);
     // A constrained component moves at its prescribed velocity p: the loads and the reaction on it
     // together balance the internal force, so they do the work -f_int p dt.
     for (std::int32_t i : constrainedList_) energy_.external -= (f_[i] - fconst_[i]) * prescribed_[i] * dt;
   } else {
-    nonFiniteSeen = UpdateState(2 * nodes(), dt, lambda, a, f_.data(), fext_.data(), invMass_.data(), X, V);
+    if (local && !nodeDamping_.empty())
+      nonFiniteSeen = UpdateState<true>(2 * nodes(), dt, lambda, a, nodeDamping_.data(), f_.data(), fext_.data(),
+                                        invMass_.data(), X, V);
+    else
+      nonFiniteSeen = UpdateState<false>(2 * nodes(), dt, lambda, a, nullptr, f_.data(), fext_.data(),
+                                         invMass_.data(), X, V);
   }
   // Constrained components (a short list) take their prescribed velocity, out of the hot loop.
   for (std::int32_t i : constrainedList_) {

@@ -33,6 +33,11 @@ struct FdemParameters {
   double rho = 2580;
   Damping damping = Damping::Local;
   double localDamping = 0.8;
+  // Local damping on every node (false), or only on the elements still bonded (true): once an
+  // element has a fully broken joint its nodes move undamped, so a detached fragment's motion
+  // is its dynamics (stress release, contact, friction), not the damping's drag. The damping
+  // stands in for the quasi-static loading of the intact rock, which is what it is for.
+  bool dampBondedOnly = false;
   // The joint law by its registry name (joint_law.hpp): "elastic" (intact, never breaks) or
   // "munjiza-mixed" (softening and breakage); its material (p_n, p_t, f_t as `joint`, and G_I,
   // c, tan phi, G_II, the softening length rule).
@@ -120,6 +125,7 @@ class FdemSystem {
     jointState_.broken[j] = 3;
     jointState_.damage[2 * j] = jointState_.damage[2 * j + 1] = 1.0;
     contactDirty_ = par_.contact;
+    if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   const EnergyLedger& energy() const { return energy_; }
   double fractureDissipated() const;
@@ -194,6 +200,16 @@ class FdemSystem {
   bool trackEnergy_ = false;
   EnergyLedger energy_;
   std::vector<double> freeDof_;
+  // Per node, the local damping coefficient (dampBondedOnly): a, or 0 on a broken element.
+  std::vector<double> nodeDamping_;
+  void refreshNodeDamping();
+ public:
+  // Nodes moving undamped (dampBondedOnly), for the output and tests.
+  std::size_t undampedNodes() const {
+    std::size_t n = 0;
+    for (double a : nodeDamping_) n += a == 0.0;
+    return n;
+  }
 };
 
 }  // namespace breakout::fdem
