@@ -219,6 +219,8 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   const char* tsTypes[] = {"cd", "basicsymplectic"};
   const char* scopes[] = {"all", "bonded"};
   PetscInt scope = o.dampingScope == "all" ? 0 : 1;
+  const char* initialStates[] = {"rest", "static_fe"};
+  PetscInt initial = o.initialState == "rest" ? 0 : 1;
   PetscInt damping = o.damping == "none" ? 0 : o.damping == "viscous" ? 1 : 2, ts = o.tsType == "cd" ? 0 : 1;
   PetscFunctionBeginUser;
   PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE, stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
@@ -268,6 +270,11 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
                              &o.monitorSeconds, nullptr));
   PetscCall(PetscOptionsReal("-mass_scaling", "Selective mass scaling to this dt [s] (quasi-static only; 0: off)", "",
                              o.massScaling, &o.massScaling, nullptr));
+  PetscCall(PetscOptionsEList("-initial_state",
+                              "Start from rest (loads applied by the schedule) or from the static FE equilibrium of the "
+                              "full loads (static_fe: P1 on the same mesh, the joints unloaded; the far field needs no "
+                              "wave transits to load)",
+                              "", initialStates, 2, initialStates[initial], &initial, nullptr));
   PetscCall(PetscOptionsString("-joint_law", lawHelp.c_str(), "", law, law, sizeof law, nullptr));
   PetscCall(PetscOptionsReal("-GI", "Mode I fracture energy G_I [J/m^2]", "", o.GI, &o.GI, nullptr));
   PetscCall(PetscOptionsReal("-GII", "Mode II fracture energy G_II [J/m^2]", "", o.GII, &o.GII, nullptr));
@@ -314,6 +321,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   o.stop = stop;
   o.damping = dampings[damping];
   o.dampingScope = scopes[scope];
+  o.initialState = initialStates[initial];
   o.tsType = tsTypes[ts];
   PetscCheck(o.pn > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pn must be > 0, got %g", o.pn);
   PetscCheck(o.pt > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pt must be > 0, got %g", o.pt);
@@ -500,6 +508,7 @@ struct FdemRunContext {
   bool holding = false, stagesDone = false, collapsed = false;
   double stageTarget = 0, rampRate = 0, phaseStart = 0, lastRemoval = -INFINITY, lastCheckTime = 0;
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
+  double firstBreakLoadFactor = NAN, firstBreakTime = NAN;
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
@@ -569,7 +578,8 @@ PetscErrorCode MomentumRhs(TS ts, PetscReal t, Vec X, Vec Vdot, void* ctx) {
 }
 
 // The energy balance of the run so far (system.hpp, EnergyLedger): the error is
-// |external - damping - (kinetic + strain + fracture + friction + removed)| / external.
+// |initial + external - damping - (kinetic + strain + fracture + friction + removed)| /
+// (|external| + |initial|).
 struct EnergyBalance {
   double kinetic, strain, external, damping, fracture, friction, removed, error;
 };
@@ -580,7 +590,9 @@ EnergyBalance Balance(const fdem::FdemSystem& sys) {
   e.fracture = sys.fractureDissipated(), e.friction = sys.fracture().frictionDissipated;
   e.removed = sys.fracture().removedEnergy;
   const double stored = e.kinetic + e.strain + e.fracture + e.friction + e.removed;
-  e.error = std::fabs(e.external - e.damping - stored) / std::max(std::fabs(e.external), 1e-300);
+  const double initial = sys.energy().initial;  // a run started loaded (-fdem_initial_state static_fe)
+  e.error = std::fabs(initial + e.external - e.damping - stored) /
+            std::max(std::fabs(e.external) + std::fabs(initial), 1e-300);
   return e;
 }
 
@@ -649,6 +661,11 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   const double P = m.problem.confinement, dtCheck = t - c.lastCheckTime;
   c.lastCheckTime = t;
   bool changed = false;
+  if (std::isnan(c.firstBreakTime) && sys.fracture().brokenEnds > 0) {
+    c.firstBreakTime = t, c.firstBreakLoadFactor = c.loadFactor(t);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: first joint broken at t = %.4e s, load factor %.4g\n", t,
+                          c.firstBreakLoadFactor));
+  }
   if (c.removalRadius > 0) {
     const std::size_t removed = sys.removeElementsWithin(0.0, 0.0, c.removalRadius);
     if (removed) {
@@ -904,6 +921,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.stagnated = ctx.stagnated;
   run.reason = TSConvergedReasons[reason];
   run.onsetConfinement = ctx.onsetConfinement, run.onsetTime = ctx.onsetTime;
+  run.firstBreakLoadFactor = ctx.firstBreakLoadFactor, run.firstBreakTime = ctx.firstBreakTime;
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
   run.stagesDone = ctx.stagesDone, run.stage = ctx.stage;
   run.loadFactor = ctx.loadFactor(run.time);
@@ -919,6 +937,73 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(ISDestroy(&isq));
   PetscCall(ISDestroy(&isp));
 
+  PetscFunctionReturn(0);
+}
+
+// Where the wall broke: the elements with a fully broken joint (or removed), at their reference
+// centroids. The azimuth is the axial mean (of 2 theta: a breakout has two opposite lobes, so the
+// angle counts mod 180 deg) from +x in (-90, 90]; the spread is the axial circular standard
+// deviation, sqrt(-2 ln R)/2 with R the mean resultant length of 2 theta; the depth is the
+// largest radius among them minus the hole radius.
+struct Breakout {
+  std::size_t elements = 0;
+  double azimuthDeg = NAN, spreadDeg = NAN, depth = NAN;
+};
+Breakout MeasureBreakout(const fdem::FdemSystem& sys, const fdem::FdemMesh& fm, double holeRadius) {
+  std::vector<double> damage, broken, mode, removed;
+  sys.elementFractureFields(damage, broken, mode, removed);
+  Breakout b;
+  double c2 = 0, s2 = 0, rMax = 0;
+  for (std::size_t e = 0; e < sys.elements(); ++e) {
+    if (broken[e] == 0 && removed[e] == 0) continue;
+    const std::int32_t* t = &fm.triangles[3 * e];
+    const double x = (fm.x0[2 * t[0]] + fm.x0[2 * t[1]] + fm.x0[2 * t[2]]) / 3;
+    const double y = (fm.x0[2 * t[0] + 1] + fm.x0[2 * t[1] + 1] + fm.x0[2 * t[2] + 1]) / 3;
+    const double th = std::atan2(y, x);
+    c2 += std::cos(2 * th), s2 += std::sin(2 * th);
+    rMax = std::max(rMax, std::hypot(x, y));
+    ++b.elements;
+  }
+  if (b.elements == 0) return b;
+  const double R = std::hypot(c2, s2) / b.elements;
+  b.azimuthDeg = 0.5 * std::atan2(s2, c2) * 180 / M_PI;
+  b.spreadDeg = R > 0 ? 0.5 * std::sqrt(-2 * std::log(R)) * 180 / M_PI : 90;
+  b.depth = rMax - holeRadius;
+  return b;
+}
+
+// -fdem_initial_state static_fe: the FDEM starts from the static P1 equilibrium of the full loads
+// on the same mesh (every node copy of a vertex takes the vertex's displacement), at rest. The
+// far field is then loaded without the tens of wave transits of the whole domain a ramp from rest
+// needs, which in a field-scale scene (8 m square, 5 mm elements at the hole) is most of the run.
+// The joints start unloaded: they take their share in a transient of the size of their
+// compliance, E/p_n of the strain, which the damping removes. The state is that of the loads at
+// the load factor of t = 0 (linear: the FE solution of the full loads times it); the stored
+// energy enters the energy balance as its initial term.
+PetscErrorCode StartFromStaticFe(const Mesh& mesh, const MechanicsOptions& o, const fdem::FdemMesh& fm,
+                                 fdem::FdemSystem& sys) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
+  PetscFunctionBeginUser;
+  const double lambda0 = o.loadFactor(0.0);
+  PetscCheck(lambda0 > 0 && !o.staged(), comm, PETSC_ERR_USER_INPUT,
+             "-fdem_initial_state static_fe starts from the equilibrium of the loads at t = 0: the load factor must be "
+             "> 0 there (a -load_schedule starting above 0; not -load_ramp_time or -load_staged), got %g",
+             lambda0);
+  PetscCheck(o.problem.velocities.empty(), comm, PETSC_ERR_USER_INPUT,
+             "-fdem_initial_state static_fe: -load_velocity (platens) has no static FE equilibrium to start from");
+  StaticElasticity fe;
+  const double t0 = WallTime();
+  PetscCall(fe.setup(mesh, 1, o.problem));
+  PetscCall(fe.solve());
+  std::vector<double> u;
+  PetscCall(fe.vertexDisplacement(u));
+  double* X = sys.x();
+  for (std::size_t n = 0; n < sys.nodes(); ++n)
+    for (int c = 0; c < 2; ++c) X[2 * n + c] = fm.x0[2 * n + c] + lambda0 * u[2 * fm.nodeVertex[n] + c];
+  sys.bookInitialEnergy();
+  PetscCall(PetscPrintf(comm, "fdem: initial state: static FE P1 equilibrium of the loads at factor %g (%" PetscInt_FMT
+                              " unknowns, %.3g s), stored energy %.5g J/m\n",
+                        lambda0, fe.globalDofs(), WallTime() - t0, sys.energy().initial));
   PetscFunctionReturn(0);
 }
 
@@ -969,6 +1054,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   PetscCheck(bad.empty(), comm, PETSC_ERR_USER_INPUT, "FDEM mesh: %s", bad.c_str());
   sys.trackEnergy(true);
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
+  if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
   double addedMass = 0;
   if (fo.massScaling > 0) ScaleMasses(sys, fm, fo, fo.massScaling, addedMass);
   sys.refreshMasses();
@@ -1125,6 +1211,21 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     if (!std::isnan(run.collapseConfinement))
       fr.set("collapse_confinement_Pa", run.collapseConfinement).set("collapse_reason", run.collapseReason);
     if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);
+    if (!std::isnan(run.firstBreakTime))
+      fr.set("first_break_time_s", run.firstBreakTime).set("first_break_load_factor", run.firstBreakLoadFactor);
+    if (mesh.geometry.R_w > 0 && !IsSolidSpecimen(mesh.geometry.kind)) {
+      const Breakout b = MeasureBreakout(sys, fm, mesh.geometry.R_w);
+      if (b.elements > 0) {
+        fr.set("breakout_elements", static_cast<long>(b.elements))
+            .set("breakout_azimuth_deg", b.azimuthDeg)
+            .set("breakout_spread_deg", b.spreadDeg)
+            .set("breakout_depth_m", b.depth);
+        PetscCall(PetscPrintf(comm,
+                              "fdem: breakout: %zu elements with a broken joint, centred on azimuth %.1f deg (mod 180, "
+                              "from +x; spread %.1f deg), reaching %.4g m beyond the wall (%.2f R)\n",
+                              b.elements, b.azimuthDeg, b.spreadDeg, b.depth, b.depth / mesh.geometry.R_w));
+      }
+    }
     r.json.set("fracture", fr);
     PetscCall(PetscPrintf(comm,
                           "fdem: fracture: %zu joints broken, %zu elements removed, solids %.4g %%; onset %s, collapse "
@@ -1156,6 +1257,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("omega_max_rad_per_s", omega)
       .set("damping", fo.damping)
       .set("damping_scope", fo.dampingScope)
+      .set("initial_state", fo.initialState)
       .set("mass_scaling_added_fraction", addedMass)
       .set("ts", fo.tsType)
       .set("steps", static_cast<long>(steps))

@@ -567,6 +567,54 @@ TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   EXPECT_LT(error, 0.02);
 }
 
+// Triaxial (plane-strain biaxial) compression: the UCS specimen with sigma_3 = 2 MPa on its sides
+// (cases/triaxial). The peak axial stress through the held platen must lie within 25 % of
+// Mohr-Coulomb's sigma_1 = UCS + sigma_3 (1 + sin phi)/(1 - sin phi) (the UCS scene's tolerance),
+// above the UCS (confinement strengthens), with the energy balance closed. H/20, run to 1.3x the
+// peak strain.
+TEST(Cli, TriaxialSceneFailsNearTheMohrCoulombPeak) {
+  const std::string dir = TempDir() + "/cli-triaxial";
+  const RunResult r = Breakout("-options_file " + Source("cases/triaxial/triaxial.yaml") +
+                               " -mesh_h 5e-3 -fdem_max_time 8e-3 -output_series_every 0 -fdem_monitor_seconds 0"
+                               " -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  const double peak = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
+  const double phi = std::atan(0.39), s3 = 2e6;
+  const double ucs = 2 * 3.5e6 * std::cos(phi) / (1 - std::sin(phi));
+  const double mohrCoulomb = ucs + s3 * (1 + std::sin(phi)) / (1 - std::sin(phi));
+  const double error = std::stod(JsonValue(summary, "relative_error"));
+  PetscPrintf(PETSC_COMM_WORLD, "triaxial (H/20, sigma_3 2 MPa): peak through the held platen %.4g MPa, Mohr-Coulomb "
+              "%.4g MPa (%+.1f %%); energy balance %.2e\n", peak / 1e6, mohrCoulomb / 1e6,
+              100 * (peak / mohrCoulomb - 1), error);
+  EXPECT_NEAR(peak, mohrCoulomb, 0.25 * mohrCoulomb);
+  EXPECT_GT(peak, 1.1 * ucs) << "the confinement must raise the peak above the UCS";
+  EXPECT_LT(error, 0.02);
+}
+
+// The field well (report 6.1, cases/field-well) before failure: the full 40 D square under the
+// far-field stresses (pure traction: the static FE start pins the rigid-body modes), started from
+// the static FE equilibrium (-fdem_initial_state static_fe) with intact (elastic) joints, coarse
+// (10 mm at the hole), run for 2.5 transits of the fracture zone while the joints take their load.
+// sigma_tt at the wall on the x axis within the 3 % of Kirsch's 3 sigma_y - sigma_x; the
+// energy balance, whose initial term is the FE state's stored energy, closed.
+TEST(Cli, FieldWellElasticStageMatchesKirsch) {
+  const std::string dir = TempDir() + "/cli-field-well";
+  const RunResult r = Breakout("-options_file " + Source("cases/field-well/field-well.yaml") +
+                               " -mesh_h_well 0.01 -fdem_joint_law elastic -fdem_max_time 3e-4 -output_series_every 0"
+                               " -fdem_monitor_seconds 0 -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  EXPECT_EQ(JsonValue(summary, "initial_state"), "\"static_fe\"");
+  const double wall = std::stod(JsonValue(summary, "wall_hoop_effective_stress_Pa"));
+  const double kirsch = -(3 * 25.51e6 - 12.76e6);
+  const double balance = std::stod(JsonValue(summary, "relative_error"));
+  PetscPrintf(PETSC_COMM_WORLD, "field well, elastic stage (10 mm): wall hoop %.5g MPa, Kirsch %.5g MPa (%+.2f %%); "
+              "energy balance %.2e\n", wall / 1e6, kirsch / 1e6, 100 * (wall / kirsch - 1), balance);
+  EXPECT_NEAR(wall, kirsch, 0.03 * std::fabs(kirsch));
+  EXPECT_LT(balance, 1e-3);
+}
+
 // The staged confinement (the TWC procedure, -load_staged) on a coarse TWC disc with intact
 // joints (nothing breaks, nothing is removed): ramp to the first level, then +10 % per stage up to
 // the last: 2, 2.2, 2.42, 2.662 MPa, four stages; solids.csv's confinement never decreases and ends

@@ -58,6 +58,7 @@ struct FdemOptions {
   PetscInt checkEvery = 50;       // steps between stop-rule checks
   double monitorSeconds = 2.0;    // wall time between monitor lines
   double massScaling = 0;         // target dt [s] for selective mass scaling (0: off)
+  std::string initialState = "rest";  // rest | static_fe (start from the static FE equilibrium, loaded)
   // Fracture (joint_law.hpp) and what follows it.
   std::string jointLaw = "elastic";  // -fdem_joint_law: a registered law ("elastic", "munjiza-mixed")
   double GI = 10, GII = 30, cohesion = 3.5e6, jointFriction = 0.39;  // Table 3.2.3.1 (TWC rock)
@@ -116,6 +117,7 @@ struct FdemTsRun {
   // Fracture runs: confinement at the first removal and at collapse (NaN if none), the stage
   // reached, whether the staged loading reached its last level.
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
+  double firstBreakLoadFactor = NAN, firstBreakTime = NAN;  // the first fully broken joint end
   bool collapsed = false, stagesDone = false;
   int stage = 0;
   std::string collapseReason;

@@ -23,6 +23,61 @@ PetscErrorCode ExactDisplacement(PetscInt, PetscReal, const PetscReal x[], Petsc
   return 0;
 }
 
+// A pure-traction problem (no roller, nothing fixed: the far-field square) has the rigid-body
+// modes in its null space, and the direct solve fails. Pinning removes them without changing the
+// stresses: vertex A (least x; least |y| among those) fixed in x and y, vertex B (largest x)
+// fixed in y; B - A is not vertical, so the rotation is removed too. The pinned solution is the
+// free one plus a rigid motion. Each rank marks its copy of A and B (found by coordinates).
+PetscErrorCode PinRigidModes(DM dm, const char* name) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
+  PetscInt vStart, vEnd;
+  Vec coords;
+  PetscSection cs;
+  const PetscScalar* xc;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMGetCoordinateSection(dm, &cs));
+  PetscCall(VecGetArrayRead(coords, &xc));
+  auto at = [&](PetscInt v, double* X) -> PetscErrorCode {
+    PetscInt off;
+    PetscFunctionBeginUser;
+    PetscCall(PetscSectionGetOffset(cs, v, &off));
+    X[0] = PetscRealPart(xc[off]);
+    X[1] = PetscRealPart(xc[off + 1]);
+    PetscFunctionReturn(0);
+  };
+  double ends[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // A, B
+  for (int k = 0; k < 2; ++k) {
+    const double sign = k == 0 ? 1.0 : -1.0;  // A: least x; B: largest x
+    double best[2] = {INFINITY, INFINITY}, key = INFINITY;
+    for (PetscInt v = vStart; v < vEnd; ++v) {
+      double X[2] = {0.0, 0.0};
+      PetscCall(at(v, X));
+      const double kx = sign * X[0];
+      if (kx < key - 1e-12 * std::fabs(key) || (std::fabs(kx - key) <= 1e-12 * std::fabs(key) && std::fabs(X[1]) < std::fabs(best[1])))
+        key = kx, best[0] = X[0], best[1] = X[1];
+    }
+    struct {
+      double value;
+      int rank;
+    } mine{key, 0}, global;
+    MPI_Comm_rank(comm, &mine.rank);
+    PetscCallMPI(MPI_Allreduce(&mine, &global, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm));
+    if (mine.rank == global.rank) ends[k][0] = best[0], ends[k][1] = best[1];
+    PetscCallMPI(MPI_Bcast(ends[k], 2, MPI_DOUBLE, global.rank, comm));
+  }
+  PetscCall(DMCreateLabel(dm, name));
+  for (PetscInt v = vStart; v < vEnd; ++v) {
+    double X[2] = {0.0, 0.0};
+    PetscCall(at(v, X));
+    for (int k = 0; k < 2; ++k)
+      if (X[0] == ends[k][0] && X[1] == ends[k][1]) PetscCall(DMSetLabelValue(dm, name, v, k + 1));
+  }
+  PetscCall(VecRestoreArrayRead(coords, &xc));
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 StaticElasticity::~StaticElasticity() {
@@ -96,6 +151,16 @@ PetscErrorCode StaticElasticity::setup(const Mesh& mesh, int degree, const Elast
     const PetscInt comp = component;
     PetscCall(DMAddBoundary(dm_, DM_BC_ESSENTIAL, name.c_str(), label, static_cast<PetscInt>(values.size()),
                             values.data(), 0, 1, &comp, (void (*)(void))Zero, nullptr, nullptr, nullptr));
+  }
+  if (p.rollers.empty()) {  // pure traction: pin the rigid-body modes (PinRigidModes)
+    DMLabel label;
+    PetscCall(PinRigidModes(dm_, "rigid_pins"));
+    PetscCall(DMGetLabel(dm_, "rigid_pins", &label));
+    const PetscInt both[2] = {0, 1}, a = 1, b = 2, y = 1;
+    PetscCall(DMAddBoundary(dm_, DM_BC_ESSENTIAL, "pin_a", label, 1, &a, 0, 2, both, (void (*)(void))Zero, nullptr,
+                            nullptr, nullptr));
+    PetscCall(DMAddBoundary(dm_, DM_BC_ESSENTIAL, "pin_b", label, 1, &b, 0, 1, &y, (void (*)(void))Zero, nullptr,
+                            nullptr, nullptr));
   }
   const char* names[2] = {"well", "outer"};
   for (int i = 0; i < 2; ++i) {

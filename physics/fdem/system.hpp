@@ -51,10 +51,12 @@ struct FdemParameters {
 
 // Energy booked over the steps [J per m of thickness] (trackEnergy): the work of the loads and
 // constraints, and the energy dissipated by damping. With the stored energies the balance reads
-//   external - damping = kinetic + strain (elements, joints, contact) + fracture + friction + removed
-// (+ the initial stored energy, zero from rest).
+//   initial + external - damping = kinetic + strain (elements, joints, contact) + fracture + friction
+//   + removed
+// (initial: the energy stored at the start, zero from rest).
 struct EnergyLedger {
   double external = 0, damping = 0;
+  double initial = 0;  // stored at the start (a run started from a loaded equilibrium)
 };
 
 // What the fracture has done so far (counters and energies per metre of thickness).
@@ -128,6 +130,9 @@ class FdemSystem {
     if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   const EnergyLedger& energy() const { return energy_; }
+  // Books the energy stored in the current state as the initial energy of the balance (after
+  // the state was set to a loaded equilibrium).
+  void bookInitialEnergy() { energy_.initial = kineticEnergy() + strainEnergy(); }
   double fractureDissipated() const;
   bool removed(std::size_t e) const { return removed_[e] != 0; }
   const std::vector<std::int32_t>& jointElements() const { return jointElements_; }  // 2 per joint
