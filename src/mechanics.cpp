@@ -508,7 +508,7 @@ struct FdemRunContext {
   bool holding = false, stagesDone = false, collapsed = false;
   double stageTarget = 0, rampRate = 0, phaseStart = 0, lastRemoval = -INFINITY, lastCheckTime = 0;
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
-  double firstBreakLoadFactor = NAN, firstBreakTime = NAN;
+  double firstBreakLoadFactor = NAN, firstBreakTime = NAN, onsetLoadFactor = NAN;
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
@@ -671,9 +671,10 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
     if (removed) {
       c.lastRemoval = t, changed = true;
       if (std::isnan(c.onsetConfinement)) {
-        c.onsetConfinement = c.loadFactor(t) * P, c.onsetTime = t;
-        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: onset of solids production at t = %.4e s, confinement %.4g MPa\n",
-                              t, c.onsetConfinement / 1e6));
+        c.onsetConfinement = c.loadFactor(t) * P, c.onsetTime = t, c.onsetLoadFactor = c.loadFactor(t);
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                              "fdem: onset of solids production at t = %.4e s, confinement %.4g MPa (load factor %.4g)\n",
+                              t, c.onsetConfinement / 1e6, c.onsetLoadFactor));
       }
     }
   }
@@ -922,6 +923,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.reason = TSConvergedReasons[reason];
   run.onsetConfinement = ctx.onsetConfinement, run.onsetTime = ctx.onsetTime;
   run.firstBreakLoadFactor = ctx.firstBreakLoadFactor, run.firstBreakTime = ctx.firstBreakTime;
+  run.onsetLoadFactor = ctx.onsetLoadFactor;
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
   run.stagesDone = ctx.stagesDone, run.stage = ctx.stage;
   run.loadFactor = ctx.loadFactor(run.time);
@@ -1046,6 +1048,12 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   altitudeOverH = fm.joints.empty() ? 1.0 : altitudeOverH / fm.joints.size();
   par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fo.pn * altitudeOverH / 6;
   par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : fo.jointFriction;
+  PetscCheck(fo.removalDiameter == 0 || (mesh.geometry.hasHole() && fo.removalDiameter < 2 * mesh.geometry.R_w), comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_removal_diameter %g m must be smaller than the hole's diameter %g m (-mesh_R_w %g m; a solid specimen has "
+             "no hole): the wall elements would be removed at once",
+             fo.removalDiameter, mesh.geometry.hasHole() ? 2 * mesh.geometry.R_w : 0.0,
+             mesh.geometry.hasHole() ? mesh.geometry.R_w : 0.0);
   PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0",
              fo.removalDiameter);
@@ -1202,12 +1210,16 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         .set("removed_area_m2", f.removedArea)
         .set("solids_percent", solids)
         .set("removal_diameter_m", fo.removalDiameter)
+        .set("removed_centroid_radius_max_m", f.removedRadiusMax)
         .set("fracture_energy_J_per_m", sys.fractureDissipated())
         .set("friction_energy_J_per_m", f.frictionDissipated)
         .set("contact_searches", static_cast<long>(f.contactSearches))
         .set("final_confinement_Pa", run.loadFactor * o.problem.confinement)
         .set("collapsed", run.collapsed);
-    if (!std::isnan(run.onsetConfinement)) fr.set("onset_confinement_Pa", run.onsetConfinement).set("onset_time_s", run.onsetTime);
+    if (!std::isnan(run.onsetConfinement))
+      fr.set("onset_confinement_Pa", run.onsetConfinement)
+          .set("onset_load_factor", run.onsetLoadFactor)
+          .set("onset_time_s", run.onsetTime);
     if (!std::isnan(run.collapseConfinement))
       fr.set("collapse_confinement_Pa", run.collapseConfinement).set("collapse_reason", run.collapseReason);
     if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);

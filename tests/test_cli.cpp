@@ -258,6 +258,8 @@ TEST(CliBadInput, FractureAndStagedLoading) {
   ExpectFailure("bad-removal", kFdem + "-fdem_removal_diameter -1", "-fdem_removal_diameter must be >= 0, got -1");
   ExpectFailure("removal-without-zone", kFdem + "-fdem_removal_diameter 0.8",
                 "-fdem_removal_diameter 0.8: only fracture-zone elements can be removed");
+  ExpectFailure("removal-above-hole", kFdem + "-fdem_fracture_radius 2 -fdem_removal_diameter 1.2",
+                "-fdem_removal_diameter 1.2 m must be smaller than the hole's diameter 1\\.? m");
   ExpectFailure("bad-collapse", kFdem + "-fdem_collapse_solids 0", "-fdem_collapse_solids must lie in \\(0, 100\\], got 0");
   ExpectFailure("bad-stage-increase", kFdem + "-load_confinement 1e6 -load_staged -load_stage_increase 0",
                 "-load_stage_increase must be > 0, got 0");
@@ -613,6 +615,81 @@ TEST(Cli, FieldWellElasticStageMatchesKirsch) {
               "energy balance %.2e\n", wall / 1e6, kirsch / 1e6, 100 * (wall / kirsch - 1), balance);
   EXPECT_NEAR(wall, kirsch, 0.03 * std::fabs(kirsch));
   EXPECT_LT(balance, 1e-3);
+}
+
+// The field well's breakout (report 6.1, cases/field-well), coarse (10 mm at the hole): from the
+// static FE equilibrium at 1.4 times the in-situ stresses (started from 1.35 and ramped to 1.55,
+// this mesh's wall does not break; from 1.4 its first joints break in the start transient), the
+// far field rises at the case's rate, 10 % per ms, to 1.625 times at 1.5 ms. The wall breaks on the sigma_min azimuth, where Kirsch's hoop stress is largest: the
+// breakout's axial mean azimuth within the issue's 15 deg of the x axis (0 mod 180), its spread
+// narrower than a uniform ring's, its depth inside the fracture zone; no energy created.
+TEST(Cli, FieldWellBreaksOutOnTheMinimumStressAzimuth) {
+  const std::string dir = TempDir() + "/cli-field-well-breakout";
+  const RunResult r = Breakout("-options_file " + Source("cases/field-well/field-well.yaml") +
+                               " -mesh_h_well 0.01 -load_schedule 0,1.4,1.5e-3,1.625 -fdem_max_time 1.5e-3"
+                               " -output_series_every 0 -fdem_monitor_seconds 0 -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  ASSERT_FALSE(JsonValue(summary, "breakout_azimuth_deg").empty()) << "nothing broke:\n" << r.output;
+  const double azimuth = std::stod(JsonValue(summary, "breakout_azimuth_deg"));
+  const double spread = std::stod(JsonValue(summary, "breakout_spread_deg"));
+  const double depth = std::stod(JsonValue(summary, "breakout_depth_m"));
+  const long elements = std::stol(JsonValue(summary, "breakout_elements"));
+  const double firstBreak = std::stod(JsonValue(summary, "first_break_load_factor"));
+  const double balance = std::stod(JsonValue(summary, "relative_error"));
+  PetscPrintf(PETSC_COMM_WORLD, "field well breakout (10 mm): %ld elements, azimuth %.1f deg, spread %.1f deg, depth "
+              "%.3g m; first break at load factor %.3g; energy balance %.2e\n", elements, azimuth, spread, depth,
+              firstBreak, balance);
+  EXPECT_GE(elements, 10);
+  EXPECT_LE(std::fabs(azimuth), 15.0) << "the breakout must centre on the sigma_min (x) azimuth";
+  EXPECT_LT(spread, 30.0) << "two lobes, not a ring (a uniform ring has no defined axial mean)";
+  EXPECT_GT(depth, 0.0);
+  EXPECT_LT(depth, 0.2 - 0.1) << "inside the fracture zone";
+  EXPECT_LT(balance, 0.02);
+}
+
+// The TWC scene itself (cases/twc), small and fast: 4 mm at the hole, to 12 ms (the staged ramp
+// reaches about 10 MPa). The invariants of a solids-production run: production starts (onset
+// printed and in summary.json, at a confinement within the staged range), elements are removed
+// only with their centroid inside the removal circle d_r/2 = 8 mm, the solids and the confinement
+// in solids.csv never decrease, and the energy balance closes within the issue's 2 %.
+TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
+  const std::string dir = TempDir() + "/cli-twc-small";
+  const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
+                               " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
+                               " -fdem_monitor_seconds 0 -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  ASSERT_FALSE(JsonValue(summary, "onset_confinement_Pa").empty()) << "no production:\n" << r.output;
+  const double onset = std::stod(JsonValue(summary, "onset_confinement_Pa"));
+  const long removed = std::stol(JsonValue(summary, "removed_elements"));
+  const double rMax = std::stod(JsonValue(summary, "removed_centroid_radius_max_m"));
+  const double balance = std::stod(JsonValue(summary, "relative_error"));
+  EXPECT_NE(r.output.find("onset of solids production"), std::string::npos);
+  EXPECT_GT(onset, 0.0);
+  EXPECT_LE(onset, 11.5e6);
+  EXPECT_GE(removed, 1);
+  EXPECT_LT(rMax, 0.5 * 16e-3) << "an element was removed outside the removal circle";
+  EXPECT_LT(balance, 0.02);
+  std::istringstream csv(ReadFile(dir + "/solids.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line.rfind("t_s,confinement_Pa,removed_elements,removed_area_m2,solids_percent", 0), 0u) << line;
+  double lastSolids = 0, lastConfinement = 0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_GE(v.size(), 5u);
+    EXPECT_GE(v[4], lastSolids) << "solids decreased: " << line;
+    EXPECT_GE(v[1], lastConfinement * (1 - 1e-12)) << "confinement decreased: " << line;
+    lastSolids = v[4], lastConfinement = v[1], ++rows;
+  }
+  EXPECT_GT(rows, 5);
+  EXPECT_GT(lastSolids, 0.0);
+  PetscPrintf(PETSC_COMM_WORLD, "TWC small (4 mm): onset %.4g MPa, %ld removed (solids %.3g %%, centroids within %.4g m), "
+              "energy balance %.2e, %d solids rows\n", onset / 1e6, removed, lastSolids, rMax, balance, rows);
 }
 
 // The staged confinement (the TWC procedure, -load_staged) on a coarse TWC disc with intact

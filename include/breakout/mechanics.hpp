@@ -118,6 +118,7 @@ struct FdemTsRun {
   // reached, whether the staged loading reached its last level.
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN;  // the first fully broken joint end
+  double onsetLoadFactor = NAN;                              // the load factor at the first removal
   bool collapsed = false, stagesDone = false;
   int stage = 0;
   std::string collapseReason;

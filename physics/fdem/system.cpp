@@ -102,12 +102,12 @@ bool HeldByJoint(std::int32_t a, std::int32_t b, const void* ctx) {
 }  // namespace
 
 // Contact candidates: every fracture-zone element still in place. Excluded from contact: pairs
-// still held together by undamaged joints -- face neighbours whose joint has no damage at either
-// end, and corner neighbours (one mesh vertex in common) while no joint end at that vertex is
-// damaged: their node copies are held at one point by the joints around it, so they cannot
-// overlap by more than the penalties' compliance. A pair joins contact at the damage onset of a
-// joint next to it, while its overlap is still that compliance, so the hand-over from joint to
-// contact is smooth. Waiting for the joint to break is not: by then a mode II break has slipped
+// still held together by joints -- face neighbours while neither end of their joint is broken,
+// and corner neighbours (one mesh vertex in common) while no joint end at any of their vertices
+// is damaged: their node copies are held at one point by the joints around it, so they cannot
+// overlap by more than the penalties' compliance. A corner pair joins contact at the damage onset
+// of a joint next to it, while its overlap is still that compliance, so the hand-over from joint
+// to contact is smooth. Waiting for the joint to break is not: by then a mode II break has slipped
 // tens of microns, corner neighbours overlap by as much, and switching contact on over such an
 // overlap creates its penalty energy out of nothing (measured in the TWC: 300 J/m of contact
 // energy against 60 J/m of strain energy at the first break, and the run blew up).
@@ -136,8 +136,12 @@ void FdemSystem::refreshContactCandidates() {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
     if (jointState_.broken[j] == 3) ++broken;
-    const bool damaged = jointState_.damage[2 * j] > 0 || jointState_.damage[2 * j + 1] > 0 || jointState_.broken[j];
-    if (!damaged && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
+    // A face pair stays with its joint until an end breaks: the joint carries the closing
+    // penalty whatever its damage (joint_law.hpp), and two triangles on either side of a straight
+    // edge cannot overlap by sliding along it, only by the closure, which p_c = p_n a/(6h) hands
+    // over without a jump. (Contact on top of a damaged joint doubled the closing stiffness and
+    // was most of the contact work before anything broke.)
+    if (!jointState_.broken[j] && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
   }
   std::sort(bondedPairs_.begin(), bondedPairs_.end());
   counters_.brokenJoints = broken;
@@ -221,6 +225,7 @@ std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius
       }
     }
     counters_.removedEnergy += W;
+    counters_.removedRadiusMax = std::max(counters_.removedRadiusMax, std::sqrt(gx * gx + gy * gy));
     removed_[e] = 1;
     counters_.removedArea += ref_[e].area0;
     ++counters_.removedElements;

@@ -65,6 +65,7 @@ struct FractureCounters {
   double removedArea = 0, intactArea = 0;  // [m^2]
   double frictionDissipated = 0;           // [J/m]
   double removedEnergy = 0;                // kinetic + strain energy carried away by removed elements [J/m]
+  double removedRadiusMax = 0;             // largest centroid distance from the circle's centre at removal [m]
   std::size_t contactPairs = 0, contactTouching = 0, contactSearches = 0;
 };
 
@@ -190,7 +191,7 @@ class FdemSystem {
   // by a joint (excluded from contact), sorted.
   ContactModel contact_, contactScratch_;
   std::vector<std::int32_t> contactCandidates_;
-  std::vector<std::uint64_t> bondedPairs_;      // face pairs whose joint is undamaged at both ends
+  std::vector<std::uint64_t> bondedPairs_;      // face pairs whose joint has no broken end
   std::vector<std::int32_t> nodeVertex_;         // node -> mesh vertex
   std::vector<std::int32_t> elementVertex_;      // 3 per element: the mesh vertex of each node
   std::vector<std::uint8_t> vertexDamaged_;      // a joint end at this vertex has damage > 0
