@@ -80,6 +80,12 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
                              "+y and -y (a curved loading strip, as under the curved jaws of ISRM's Brazilian test: 5 gives "
                              "a 10 deg contact arc); the rest of the circle is 'sides', all of it 'outer'",
                              "", o.platenAngleDeg, &o.platenAngleDeg, nullptr));
+  PetscBool embed = o.embedDiameter ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-embed_diameter",
+                             "solid_disc: put element edges along the loaded diameter x = 0 (the Brazilian test's crack "
+                             "path; a diagnosis of the mesh's orientation bias, not the default)",
+                             "", embed, &embed, nullptr));
+  o.embedDiameter = embed;
   PetscCall(PetscOptionsReal("-h",
                              "Uniform element size of rectangle and solid_disc [m] (-mesh_h_well/-mesh_h_outer are for the "
                              "scenes with a hole); 0: the specimen height / 40 (H, or the diameter 2 R_o)",

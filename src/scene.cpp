@@ -80,7 +80,7 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
     const bool quarter = o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare;
     const bool disc = o.kind == SceneKind::Disc || o.kind == SceneKind::QuarterDisc;
     const double a = 0.5 * o.L;  // half edge of the square
-    std::vector<int> well, outer, left, right, top, bottom, sides;
+    std::vector<int> well, outer, left, right, top, bottom, sides, diameter;
     int surface = -1;
     if (o.kind == SceneKind::Rectangle) {
       // W x H centred at the origin: 'bottom'/'top' are the platens, 'left'/'right' the free sides.
@@ -107,6 +107,7 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
         (i == 1 || i == 2 ? top : i == 5 || i == 6 ? bottom : sides).push_back(arc);
       }
       surface = geo::addPlaneSurface({geo::addCurveLoop(outer)});
+      if (o.embedDiameter) diameter = {geo::addLine(q[6], centre), geo::addLine(centre, q[2])};
     } else if (!quarter) {
       // Circles as four arcs (gmsh arcs must be shorter than pi); the first point at angle 0.
       int w[4], q[4];
@@ -153,6 +154,7 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
       }
     }
     geo::synchronize();
+    if (!diameter.empty()) gmsh::model::mesh::embed(1, diameter, 2, surface);
     if (!well.empty()) AddPhysical(1, well, "well");
     AddPhysical(1, outer, "outer");
     if (!left.empty()) AddPhysical(1, left, "left");

@@ -33,6 +33,7 @@ struct MeshOptions {
   double width = 0.05;         // rectangle: W along x [m]
   double height = 0.1;         // rectangle: H along y [m] (a UCS specimen, H = 2W)
   double platenAngleDeg = 5.0; // solid disc: half-angle of the loading arcs about +y and -y [deg]
+  bool embedDiameter = false;  // solid disc: element edges along the loaded diameter (x = 0)
   double h = 0.0;              // solid specimens: uniform element size [m]; 0: specimenHeight() / 40
   double h_well = 0.1;         // element size at the hole [m]
   double h_outer = 0.3;        // element size at the outer boundary [m]
