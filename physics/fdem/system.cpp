@@ -73,6 +73,16 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   for (std::size_t k = 0; k < conn_.size(); ++k) elementVertex_[k] = nodeVertex_[conn_[k]];
   vertexDamaged_.assign(nodeVertex_.empty() ? 0 : *std::max_element(nodeVertex_.begin(), nodeVertex_.end()) + 1, 0);
   jointDamagedSeen_.assign(joints_.size(), 0);
+  // The joints at each mesh vertex (CSR), for heldAround.
+  fanStart_.assign(vertexDamaged_.size() + 1, 0);
+  for (const Joint& J : joints_) ++fanStart_[nodeVertex_[J.a1] + 1], ++fanStart_[nodeVertex_[J.b1] + 1];
+  for (std::size_t v = 0; v + 1 < fanStart_.size(); ++v) fanStart_[v + 1] += fanStart_[v];
+  fanJoints_.resize(fanStart_.back());
+  {
+    std::vector<std::int32_t> fill(fanStart_.begin(), fanStart_.end() - 1);
+    for (std::size_t j = 0; j < joints_.size(); ++j)
+      for (std::int32_t n : {joints_[j].a1, joints_[j].b1}) fanJoints_[fill[nodeVertex_[n]]++] = static_cast<std::int32_t>(j);
+  }
   contactDirty_ = par_.contact;  // the candidates are built before the first step
   nodeDamping_.clear();
   if (par_.damping == Damping::Local && par_.dampBondedOnly) refreshNodeDamping();
@@ -103,11 +113,11 @@ bool HeldByJoint(std::int32_t a, std::int32_t b, const void* ctx) {
 
 // Contact candidates: every fracture-zone element still in place. Excluded from contact: pairs
 // still held together by joints -- face neighbours while neither end of their joint is broken,
-// and corner neighbours (one mesh vertex in common) while no joint end at any of their vertices
-// is damaged: their node copies are held at one point by the joints around it, so they cannot
+// and corner neighbours (one mesh vertex in common) while a chain of undamaged joints around that
+// vertex links them (heldAround): their node copies are then held at one point, so they cannot
 // overlap by more than the penalties' compliance. A corner pair joins contact at the damage onset
-// of a joint next to it, while its overlap is still that compliance, so the hand-over from joint
-// to contact is smooth. Waiting for the joint to break is not: by then a mode II break has slipped
+// of the last joint linking it, while its overlap is still that compliance, so the hand-over from
+// joint to contact is smooth. Waiting for the joint to break is not: by then a mode II break has slipped
 // tens of microns, corner neighbours overlap by as much, and switching contact on over such an
 // overlap creates its penalty energy out of nothing (measured in the TWC: 300 J/m of contact
 // energy against 60 J/m of strain energy at the first break, and the run blew up).
@@ -120,14 +130,40 @@ bool FdemSystem::heldTogether(std::int32_t a, std::int32_t b) const {
     for (int k = 0; k < 3; ++k)
       if (va[i] == vb[k]) ++shared, vertex = va[i];
   if (shared >= 2) return std::binary_search(bondedPairs_.begin(), bondedPairs_.end(), PairKey(a, b));
-  if (shared == 1) {  // held only while no joint end at any vertex of either is damaged: else one
-                      // can turn about the common vertex into the other
-    for (int i = 0; i < 3; ++i)
-      if (vertexDamaged_[va[i]] || vertexDamaged_[vb[i]]) return false;
-    return true;
-  }
-  (void)vertex;
+  if (shared == 1) return heldAround(vertex, a, b);
   return false;
+}
+
+// Corner neighbours a and b (common vertex v) are held while a chain of undamaged joints around
+// v links them: the elements of v's fan with its undamaged joints as links (a small union-find),
+// a and b in one component. Such a chain bounds their relative motion by the penalties'
+// compliance, so they cannot overlap by more; once both ways round v hold a damaged joint they
+// join contact, while the overlap is still that compliance (the damage onset of the last link).
+bool FdemSystem::heldAround(std::int32_t v, std::int32_t a, std::int32_t b) const {
+  constexpr int kMax = 32;
+  std::int32_t element[kMax];
+  int parent[kMax], m = 0;
+  auto index = [&](std::int32_t e) {
+    for (int i = 0; i < m; ++i)
+      if (element[i] == e) return i;
+    if (m == kMax) return -1;
+    element[m] = e, parent[m] = m;
+    return m++;
+  };
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const double* D = jointState_.damage.data();
+  for (std::int32_t k = fanStart_[v]; k < fanStart_[v + 1]; ++k) {
+    const std::int32_t j = fanJoints_[k];
+    if (D[2 * j] > 0 || D[2 * j + 1] > 0 || jointState_.broken[j]) continue;
+    const int i0 = index(jointElements_[2 * j]), i1 = index(jointElements_[2 * j + 1]);
+    if (i0 < 0 || i1 < 0) return false;  // an unusually large fan: let contact decide
+    parent[root(i0)] = root(i1);
+  }
+  const int ia = index(a), ib = index(b);
+  return ia >= 0 && ib >= 0 && root(ia) == root(ib);
 }
 
 void FdemSystem::refreshContactCandidates() {

@@ -202,6 +202,10 @@ class FdemSystem {
   bool heldTogether(std::int32_t a, std::int32_t b) const;
 
  private:
+  bool heldAround(std::int32_t vertex, std::int32_t a, std::int32_t b) const;
+  std::vector<std::int32_t> fanStart_, fanJoints_;  // per mesh vertex, its joints (CSR)
+
+ private:
   FractureCounters counters_;
   bool trackEnergy_ = false;
   EnergyLedger energy_;
