@@ -173,7 +173,8 @@ TEST(Fracture, BondedDampingScopeLetsLooseElementsMoveUndamped) {
 }
 
 // Near-collapse loading: the TWC at a confinement above its collapse (20 MPa, ramped in 20 P-wave
-// transits, so many joints break at once) with local damping: no NaN, and the energy balance
+// transits, so many joints break at once) with local damping, at the report's stiff tangential
+// penalty (p_t = 2.35e12 Pa = 500 E) and the computed time step: no NaN, and the energy balance
 // (external work = damping + stored + fracture + friction + removed) closes within 2 %.
 TEST(Fracture, NearCollapseLoadingKeepsTheEnergyBalance) {
   auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDisc(3e-3), "fracture-collapse");
