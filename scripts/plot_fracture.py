@@ -73,9 +73,13 @@ def main():
     ax.set_ylabel("y [m]")
     title = "%s: fracture pattern, snapshot %d" % (summary.get("case", os.path.basename(a.out_dir.rstrip("/"))), k)
     if fracture:
-        title += "\n%d joints broken, %d elements removed (solids %.3g %%), confinement %.3g MPa" % (
-            fracture.get("broken_joints", 0), fracture.get("removed_elements", 0), fracture.get("solids_percent", 0),
-            fracture.get("final_confinement_Pa", 0) / 1e6)
+        title += "\n%d joints broken, %d elements removed (solids %.3g %%)" % (
+            fracture.get("broken_joints", 0), fracture.get("removed_elements", 0), fracture.get("solids_percent", 0))
+        if fracture.get("final_confinement_Pa", 0) > 0:
+            title += ", confinement %.3g MPa" % (fracture["final_confinement_Pa"] / 1e6)
+        if "breakout_azimuth_deg" in fracture:
+            title += "\nbreakout: azimuth %.1f deg (mod 180, from +x), spread %.1f deg" % (
+                fracture["breakout_azimuth_deg"], fracture["breakout_spread_deg"])
     ax.set_title(title, fontsize=10)
     print("plot_fracture: snapshot %d, %d elements with damage > 0, %d next to a broken joint, %d removed"
           % (k, int((damage > 0).sum()), int((broken > 0).sum()), int((removed > 0).sum())))
