@@ -8,8 +8,9 @@
 # Numerical parameters and their rules (docs/fracture.md):
 #   fracture zone radius 25 mm (2.6 hole radii: where the Kirsch hoop stress is within 15 % of the
 #     far field; beyond it the rock stays a bonded continuum, no joints);
-#   removal circle d_r = D - 2 h = 16 mm (an element is produced once its centroid has moved an
-#     element size into the hole: the report does not state d_r);
+#   removal circle d_r = D - 2 x 1.5 mm = 16 mm (an element is produced once its centroid is
+#     1.5 mm inside the hole, the case's element size; the report does not state d_r): fixed, not
+#     scaled with a mesh override, so a mesh study compares the same definition of produced;
 #   ramp rate: 10 % of the last level per 10 P-wave transits, paused while E_k/E_s > 1e-3;
 #   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact);
 #   local damping (Cundall, 0.8) on the bonded elements only: an element with a broken joint moves
