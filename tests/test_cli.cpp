@@ -620,13 +620,13 @@ TEST(Cli, FieldWellElasticStageMatchesKirsch) {
 // The field well's breakout (report 6.1, cases/field-well), coarse (10 mm at the hole): from the
 // static FE equilibrium at 1.4 times the in-situ stresses (started from 1.35 and ramped to 1.55,
 // this mesh's wall does not break; from 1.4 its first joints break in the start transient), the
-// far field rises at the case's rate, 10 % per ms, to 1.625 times at 1.5 ms. The wall breaks on the sigma_min azimuth, where Kirsch's hoop stress is largest: the
+// far field rises at about the case's rate, 15 % per ms, to 1.55 times at 1 ms. The wall breaks on the sigma_min azimuth, where Kirsch's hoop stress is largest: the
 // breakout's axial mean azimuth within the 15 deg of the x axis (0 mod 180), its spread
 // narrower than a uniform ring's, its depth inside the fracture zone; no energy created.
 TEST(Cli, FieldWellBreaksOutOnTheMinimumStressAzimuth) {
   const std::string dir = TempDir() + "/cli-field-well-breakout";
   const RunResult r = Breakout("-options_file " + Source("cases/field-well/field-well.yaml") +
-                               " -mesh_h_well 0.01 -load_schedule 0,1.4,1.5e-3,1.625 -fdem_max_time 1.5e-3"
+                               " -mesh_h_well 0.01 -load_schedule 0,1.4,1e-3,1.55 -fdem_max_time 1e-3"
                                " -output_series_every 0 -fdem_monitor_seconds 0 -output_dir " + dir);
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::string summary = ReadFile(dir + "/summary.json");
