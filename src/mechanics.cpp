@@ -993,6 +993,13 @@ PetscErrorCode StartFromStaticFe(const Mesh& mesh, const MechanicsOptions& o, co
              lambda0);
   PetscCheck(o.problem.velocities.empty(), comm, PETSC_ERR_USER_INPUT,
              "-fdem_initial_state static_fe: -load_velocity (platens) has no static FE equilibrium to start from");
+  // The seepage force is not scaled by the load factor (FdemSystem::constantForce), the FE
+  // solution is: with pore pressure the two agree only at factor 1.
+  const bool wet = o.problem.flow.P_o != 0 || o.problem.flow.P_w != 0 || !o.problem.vertexPressure.empty();
+  PetscCheck(!wet || std::fabs(lambda0 - 1.0) < 1e-12, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_initial_state static_fe with pore pressure needs the load factor 1 at t = 0 (the seepage force is "
+             "not scaled by it), got %g",
+             lambda0);
   StaticElasticity fe;
   const double t0 = WallTime();
   PetscCall(fe.setup(mesh, 1, o.problem));

@@ -258,6 +258,9 @@ TEST(CliBadInput, FractureAndStagedLoading) {
   ExpectFailure("bad-removal", kFdem + "-fdem_removal_diameter -1", "-fdem_removal_diameter must be >= 0, got -1");
   ExpectFailure("removal-without-zone", kFdem + "-fdem_removal_diameter 0.8",
                 "-fdem_removal_diameter 0.8: only fracture-zone elements can be removed");
+  ExpectFailure("static-fe-from-zero", kFdem + "-fdem_initial_state static_fe -load_ramp_time 1",
+                "-fdem_initial_state static_fe starts from the equilibrium of the loads at t = 0: the load factor must "
+                "be > 0 there");
   ExpectFailure("removal-above-hole", kFdem + "-fdem_fracture_radius 2 -fdem_removal_diameter 1.2",
                 "-fdem_removal_diameter 1.2 m must be smaller than the hole's diameter 1\\.? m");
   ExpectFailure("bad-collapse", kFdem + "-fdem_collapse_solids 0", "-fdem_collapse_solids must lie in \\(0, 100\\], got 0");
