@@ -367,6 +367,7 @@ unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const do
 // the step, with the centred velocity (v_{n-1/2} + v_{n+1/2})/2 = (x_{n+1} - x_{n-1})/(2 dt): with
 // it the kinetic energy at half steps changes by exactly the work of all forces. Free components
 // only (free = 1 - constrained): the constrained ones are booked after the loop.
+template <bool PerNode>
 unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, const double* __restrict an,
                             const double* __restrict fi,
                             const double* __restrict fe, const double* __restrict fc, const double* __restrict freeDof,
@@ -376,7 +377,7 @@ unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, c
   double wl = 0, wd = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double F0 = fi[i] + lambda * fe[i];
-    const double ai = an ? an[i >> 1] : a;
+    const double ai = PerNode ? an[i >> 1] : a;
     const double fd = V[i] != 0.0 ? -ai * std::copysign(F0, V[i]) : 0.0;
     const double vOld = V[i], vNew = vOld + dt * (F0 + fd) * im[i >> 1];
     V[i] = vNew;
@@ -410,9 +411,9 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
     }
     if (par_.cst.damping != 0)  // viscous: 2 mu_d D : D over the elements, at the step's start
       energy_.damping += dt * CstViscousPower(activeRef_.size(), activeConn_.data(), par_.cst, X, V);
-    const double* an = local && !nodeDamping_.empty() ? nodeDamping_.data() : nullptr;
-    nonFiniteSeen = UpdateStateTracked(2 * nodes(), dt, lambda, a, an, f_.data(), fext_.data(), fconst_.data(),
-                                       freeDof_.data(), invMass_.data(), X, V, energy_.external, energy_.damping);
+    auto tracked = local && !nodeDamping_.empty() ? UpdateStateTracked<true> : UpdateStateTracked<false>;
+    nonFiniteSeen = tracked(2 * nodes(), dt, lambda, a, nodeDamping_.data(), f_.data(), fext_.data(), fconst_.data(),
+                            freeDof_.data(), invMass_.data(), X, V, energy_.external, energy_.damping);
     // A constrained component moves at its prescribed velocity p: the loads and the reaction on it
     // together balance the internal force, so they do the work -f_int p dt.
     for (std::int32_t i : constrainedList_) energy_.external -= (f_[i] - fconst_[i]) * prescribed_[i] * dt;
