@@ -606,7 +606,7 @@ TEST(Cli, TriaxialSceneFailsNearTheMohrCoulombPeak) {
 TEST(Cli, FieldWellElasticStageMatchesKirsch) {
   const std::string dir = TempDir() + "/cli-field-well";
   const RunResult r = Breakout("-options_file " + Source("cases/field-well/field-well.yaml") +
-                               " -mesh_h_well 0.01 -fdem_joint_law elastic -fdem_max_time 3e-4 -output_series_every 0"
+                               " -mesh_h_well 0.01 -fdem_joint_law elastic -load_schedule 0,1,1,1 -fdem_max_time 3e-4 -output_series_every 0"
                                " -fdem_monitor_seconds 0 -output_dir " + dir);
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::string summary = ReadFile(dir + "/summary.json");

@@ -10,7 +10,7 @@
 # breakout's azimuth (mod 180 deg, from +x: the sigma_min direction is 0) and depth
 # (summary.json: mechanics.fracture.first_break_load_factor, breakout_*);
 # python3 scripts/plot_fracture.py output/field-well --zoom 0.3 draws the pattern. The elastic
-# stage against Kirsch: -fdem_joint_law elastic -fdem_max_time 3e-4 (wall_hoop_effective_stress_Pa
+# stage against Kirsch: -fdem_joint_law elastic -load_schedule 0,1,1,1 -fdem_max_time 3e-4 (wall_hoop_effective_stress_Pa
 # and mechanics.errors in summary.json).
 # Rules (docs/fracture.md):
 #   mesh D x 0.025 = 5 mm at the hole, held over the fracture zone, graded to D x 10 at the edge;
