@@ -2,12 +2,13 @@
 // joint, explicit central-difference update, on structured meshes of 1e4, 1e5 and 1e6 triangles.
 // Prints triangle-steps per second, the bytes the kernel streams per triangle-step, the same
 // machine's STREAM-triad bandwidth measured in this run, and a bare CST-only loop for reference.
-// Usage: fdem_bench [max_triangles]   (default 1e6)
+// Usage: fdem_bench [max_triangles] [fracture]   (default 1e6; "fracture": only the fracture table)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <string>
 #include <vector>
 
 #include <petscsys.h>
@@ -202,71 +203,74 @@ void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMate
 int main(int argc, char** argv) {
   PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
   const long maxTriangles = argc > 1 ? std::atol(argv[1]) : 1000000;
+  const bool fractureOnly = argc > 2 && std::string(argv[2]) == "fracture";
   const analytic::Elastic e;
   const CstMaterial mat{e.G(), e.lambda(), 0.0};
   const JointMaterial jm{2.35e11, 2.35e12, 0.81e6};  // report 3.5 penalties, Table 3.2.3.1 f_t
-  const double bw = Triad(1 << 24);
-  std::printf("STREAM triad (this run): %.1f GB/s\n", bw / 1e9);
-  std::printf("triangles,joints,nodes,steps,cst_only_tri_steps_per_s,bonded_tri_steps_per_s,bytes_per_tri_step,"
-              "fraction_of_triad,bytes_per_triangle\n");
-  for (long target : {10000L, 100000L, 1000000L}) {
-    if (target > maxTriangles) break;
-    const int n = static_cast<int>(std::lround(std::sqrt(target / 2.0)));
-    Model m = Build(n, 0.01);
-    const size_t ne = m.ref.size(), nj = m.joints.size(), nn = m.x.size() / 2;
-    const double dt = 1e-8;
-    const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
-    double tCst = 0, tAll = 0;
-    for (int pass = 0; pass < 2; ++pass) {
-      const double t0 = Now();
-      for (long s = 0; s < steps; ++s) {
-        std::fill(m.f.begin(), m.f.end(), 0.0);
-        CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr);
-        if (pass == 1) JointForces(0, nj, m.joints.data(), jm, m.x.data(), m.f.data());
-        for (size_t i = 0; i < 2 * nn; ++i) {
-          m.v[i] += dt * m.f[i] * m.invMass[i / 2];
-          m.x[i] += dt * m.v[i];
+  if (!fractureOnly) {
+    const double bw = Triad(1 << 24);
+    std::printf("STREAM triad (this run): %.1f GB/s\n", bw / 1e9);
+    std::printf("triangles,joints,nodes,steps,cst_only_tri_steps_per_s,bonded_tri_steps_per_s,bytes_per_tri_step,"
+                "fraction_of_triad,bytes_per_triangle\n");
+    for (long target : {10000L, 100000L, 1000000L}) {
+      if (target > maxTriangles) break;
+      const int n = static_cast<int>(std::lround(std::sqrt(target / 2.0)));
+      Model m = Build(n, 0.01);
+      const size_t ne = m.ref.size(), nj = m.joints.size(), nn = m.x.size() / 2;
+      const double dt = 1e-8;
+      const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
+      double tCst = 0, tAll = 0;
+      for (int pass = 0; pass < 2; ++pass) {
+        const double t0 = Now();
+        for (long s = 0; s < steps; ++s) {
+          std::fill(m.f.begin(), m.f.end(), 0.0);
+          CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr);
+          if (pass == 1) JointForces(0, nj, m.joints.data(), jm, m.x.data(), m.f.data());
+          for (size_t i = 0; i < 2 * nn; ++i) {
+            m.v[i] += dt * m.f[i] * m.invMass[i / 2];
+            m.x[i] += dt * m.v[i];
+          }
         }
+        (pass ? tAll : tCst) = Now() - t0;
       }
-      (pass ? tAll : tCst) = Now() - t0;
+      // Streamed per step: conn 12 B + reference 40 B per triangle; per node x, v, f (read+write)
+      // and 1/m; per joint 24 B.
+      const double bytes = 52.0 * ne + nn * (16 + 16 + 16 + 16 + 16 + 16 + 8) + 24.0 * nj;
+      const double triSteps = static_cast<double>(ne) * steps;
+      const double memory = 52.0 * ne + nn * (16 + 16 + 16 + 8) + 24.0 * nj;
+      std::printf("%zu,%zu,%zu,%ld,%.4g,%.4g,%.0f,%.3f,%.0f\n", ne, nj, nn, steps, triSteps / tCst, triSteps / tAll,
+                  bytes / ne, (bytes * steps / tAll) / bw, memory / ne);
     }
-    // Streamed per step: conn 12 B + reference 40 B per triangle; per node x, v, f (read+write)
-    // and 1/m; per joint 24 B.
-    const double bytes = 52.0 * ne + nn * (16 + 16 + 16 + 16 + 16 + 16 + 8) + 24.0 * nj;
-    const double triSteps = static_cast<double>(ne) * steps;
-    const double memory = 52.0 * ne + nn * (16 + 16 + 16 + 8) + 24.0 * nj;
-    std::printf("%zu,%zu,%zu,%ld,%.4g,%.4g,%.0f,%.3f,%.0f\n", ne, nj, nn, steps, triSteps / tCst, triSteps / tAll,
-                bytes / ne, (bytes * steps / tAll) / bw, memory / ne);
-  }
 
-  // Eigen (cst.hpp) against the same CST loop written by hand, 1e5 triangles, best of 5.
-  {
-    Model m = Build(static_cast<int>(std::lround(std::sqrt(std::min(maxTriangles, 100000L) / 2.0))), 0.01);
-    const size_t ne = m.ref.size();
-    const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
-    double tE = 1e30, tH = 1e30;
-    for (int r = 0; r < 5; ++r) {
-      double t0 = Now();
-      for (long s = 0; s < steps; ++s) CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr);
-      tH = std::min(tH, Now() - t0);
-      t0 = Now();
-      for (long s = 0; s < steps; ++s) EigenCstForces(ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data());
-      tE = std::min(tE, Now() - t0);
+    // Eigen (cst.hpp) against the same CST loop written by hand, 1e5 triangles, best of 5.
+    {
+      Model m = Build(static_cast<int>(std::lround(std::sqrt(std::min(maxTriangles, 100000L) / 2.0))), 0.01);
+      const size_t ne = m.ref.size();
+      const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
+      double tE = 1e30, tH = 1e30;
+      for (int r = 0; r < 5; ++r) {
+        double t0 = Now();
+        for (long s = 0; s < steps; ++s) CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr);
+        tH = std::min(tH, Now() - t0);
+        t0 = Now();
+        for (long s = 0; s < steps; ++s) EigenCstForces(ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data());
+        tE = std::min(tE, Now() - t0);
+      }
+      std::printf("\nCST forces, %zu triangles: cst.hpp (hand-written) %.4g triangles/s, Eigen 2x2 version %.4g triangles/s "
+                  "(Eigen/hand time %.3f)\n",
+                  ne, ne * steps / tH, ne * steps / tE, tE / tH);
     }
-    std::printf("\nCST forces, %zu triangles: cst.hpp (hand-written) %.4g triangles/s, Eigen 2x2 version %.4g triangles/s "
-                "(Eigen/hand time %.3f)\n",
-                ne, ne * steps / tH, ne * steps / tE, tE / tH);
-  }
 
-  // TS overhead: the production FdemSystem (all joints intact, local damping), best of 3.
-  std::printf("\ntime integration (FdemSystem, all joints intact)\n"
-              "damping,triangles,joints,steps,bare_loop_tri_steps_per_s,ts_breakoutcd_tri_steps_per_s,"
-              "ts_basicsymplectic_tri_steps_per_s,overhead_breakoutcd,overhead_basicsymplectic\n");
-  for (long target : {10000L, 100000L, 1000000L}) {
-    if (target > maxTriangles) break;
-    Model m = Build(static_cast<int>(std::lround(std::sqrt(target / 2.0))), 0.01);
-    for (auto d : {fdem::Damping::None, fdem::Damping::Local})
-      TimeIntegration(m, mat, jm, std::max(20L, 10000000L / static_cast<long>(m.ref.size())), d);
+    // TS overhead: the production FdemSystem (all joints intact, local damping), best of 3.
+    std::printf("\ntime integration (FdemSystem, all joints intact)\n"
+                "damping,triangles,joints,steps,bare_loop_tri_steps_per_s,ts_breakoutcd_tri_steps_per_s,"
+                "ts_basicsymplectic_tri_steps_per_s,overhead_breakoutcd,overhead_basicsymplectic\n");
+    for (long target : {10000L, 100000L, 1000000L}) {
+      if (target > maxTriangles) break;
+      Model m = Build(static_cast<int>(std::lround(std::sqrt(target / 2.0))), 0.01);
+      for (auto d : {fdem::Damping::None, fdem::Damping::Local})
+        TimeIntegration(m, mat, jm, std::max(20L, 10000000L / static_cast<long>(m.ref.size())), d);
+    }
   }
   std::printf("\nfracture and contact (munjiza-mixed, contact over every element, a share of the joints broken;\n"
               "local damping) against bonded (elastic joints) on the same mesh\n"
@@ -274,7 +278,7 @@ int main(int argc, char** argv) {
   for (long target : {10000L, 100000L}) {
     if (target > maxTriangles) break;
     const int n = static_cast<int>(std::lround(std::sqrt(target / 2.0)));
-    FractureThroughput(n, 0.01, mat, jm, 0.1, std::max(20L, 4000000L / target));
+    FractureThroughput(n, 0.01, mat, jm, 0.1, std::max(20L, 10000000L / target));
   }
   PetscCall(PetscFinalize());
   return 0;

@@ -345,8 +345,9 @@ TEST(ContactSearch, FindsEveryPairOfTheBruteForceBoxTest) {
   }
 }
 
-// A large list goes through the radix sort (>= 16384 pairs): still sorted, equal to brute force.
-TEST(ContactSearch, RadixSortedListOfAManyPairSearch) {
+// A large list goes through the counting sort by element (>= 4096 pairs; the candidates in
+// reversed order, so the scatter runs against the sweep): still sorted, equal to brute force.
+TEST(ContactSearch, CountingSortedListOfAManyPairSearch) {
   Soup s = RandomSoup(6000, 9, 0.02, 0.05);
   std::vector<std::int32_t> cand(s.elements());
   for (std::size_t e = 0; e < cand.size(); ++e) cand[e] = static_cast<std::int32_t>(cand.size() - 1 - e);

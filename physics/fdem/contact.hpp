@@ -69,7 +69,7 @@
 // extent of the candidates, b the buffer): two boxes inflated by b/2 that overlap have centres
 // within one cell per axis, so each cell is checked against itself and half of its neighbours
 // ((+1,0), (-1,+1), (0,+1), (+1,+1)) and every pair is seen once. Counting sort by cell (prefix
-// sums), the pair list sorted by a radix sort: O(n) per search. Pairs that share a node (the same
+// sums), the pair list sorted by a counting sort on a: O(n) per search. Pairs that share a node (the same
 // continuum piece) and pairs the caller's predicate excludes (still bonded) are dropped.
 // Search rule: the list holds every pair whose boxes, each inflated by b/2, overlap. A box moves
 // or grows per axis by no more than its nodes' largest displacement component, so the list stays
@@ -362,6 +362,8 @@ class ContactSearch {
   // Sorted by (a, b), no duplicates: every candidate pair whose boxes inflated by b/2 overlap,
   // sharing no node and not excluded.
   const std::vector<ContactPair>& pairs() const { return pairs_; }
+  // The candidates of the last search, in the caller's order.
+  const std::vector<std::int32_t>& members() const { return members_; }
 
   // True if the list may be incomplete: never searched, invalidated, or a candidate node moved by
   // b/2 or more in x or y since the last search.
@@ -392,6 +394,7 @@ class ContactSearch {
     valid_ = true;
     pairs_.clear();
     keys_.clear();
+    members_.assign(candidates, candidates + nc);
     trackNodes(candidates, nc, conn, x);
     if (nc < 2) return;
     // Inflated boxes, their centres and the largest raw extent.
@@ -494,27 +497,37 @@ class ContactSearch {
     if (excluded && excluded(a, b, ctx)) return;
     keys_.push_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b));
   }
-  // LSD radix sort, 16-bit digits, digits shared by every key skipped; std::sort for short lists.
+  // Sorted by (a, b) in one scatter: a counting sort by a (one bucket per element index, the
+  // buckets in a's order), then an insertion sort by b inside each bucket (a handful of pairs per
+  // element). The keys come out of the cell sweep nearly in a's order wherever element indices
+  // follow space (a mesh generator's numbering), so the scatter writes close to where it reads;
+  // an LSD radix sort over the 64-bit keys made four scattered passes instead, the cost that grew
+  // fastest from 1e4 to 1e6 triangles once the keys no longer fit in the cache (contact_bench).
   void sortKeys() {
     const std::size_t n = keys_.size();
-    if (n < 16384) {
+    if (n < 4096) {
       std::sort(keys_.begin(), keys_.end());
       return;
     }
+    std::uint32_t amax = 0;
+    for (std::size_t k = 0; k < n; ++k) amax = std::max(amax, static_cast<std::uint32_t>(keys_[k] >> 32));
+    count_.assign(static_cast<std::size_t>(amax) + 2, 0u);
+    for (std::size_t k = 0; k < n; ++k) ++count_[(keys_[k] >> 32) + 1];
+    for (std::size_t a = 0; a + 1 < count_.size(); ++a) count_[a + 1] += count_[a];
     tmp_.resize(n);
-    count_.resize(65536);
-    for (int d = 0; d < 4; ++d) {
-      const int shift = 16 * d;
-      std::fill(count_.begin(), count_.end(), 0u);
-      for (std::size_t k = 0; k < n; ++k) ++count_[(keys_[k] >> shift) & 0xffffu];
-      if (count_[(keys_[0] >> shift) & 0xffffu] == n) continue;
-      std::uint32_t sum = 0;
-      for (auto& c : count_) {
-        const std::uint32_t t = c;
-        c = sum, sum += t;
+    for (std::size_t k = 0; k < n; ++k) tmp_[count_[keys_[k] >> 32]++] = keys_[k];
+    keys_.swap(tmp_);
+    // count_[a] is now the end of bucket a (and the start of a + 1).
+    std::size_t begin = 0;
+    for (std::size_t a = 0; a <= amax; ++a) {
+      const std::size_t end = count_[a];
+      for (std::size_t i = begin + 1; i < end; ++i) {
+        const std::uint64_t key = keys_[i];
+        std::size_t j = i;
+        for (; j > begin && keys_[j - 1] > key; --j) keys_[j] = keys_[j - 1];
+        keys_[j] = key;
       }
-      for (std::size_t k = 0; k < n; ++k) tmp_[count_[(keys_[k] >> shift) & 0xffffu]++] = keys_[k];
-      keys_.swap(tmp_);
+      begin = end;
     }
   }
 
@@ -522,7 +535,7 @@ class ContactSearch {
   bool valid_ = false;
   std::size_t searches_ = 0;
   std::vector<double> box_, sbox_, xs_;
-  std::vector<std::int32_t> cellOf_, start_, cursor_, selem_, snode_, tracked_;
+  std::vector<std::int32_t> cellOf_, start_, cursor_, selem_, snode_, tracked_, members_;
   std::vector<std::uint32_t> stamp_, count_;
   std::uint32_t stampId_ = 0;
   std::vector<std::uint64_t> keys_, tmp_;
@@ -584,21 +597,33 @@ class ContactModel {
     hist_.resize(P.size());
     st.pairs = P.size();
     const double pc = par_.penalty, mu = par_.friction, kt = par_.tangentialStiffness();
+    // Exact boxes first: most pairs of the buffered list do not touch. Each member's box is
+    // computed once per call, in the members' order, so the test of a pair reads two boxes instead
+    // of gathering its six nodes (a pair's nodes are gathered only when the boxes overlap).
+    const auto& members = search_.members();
+    for (const std::int32_t e : members)
+      if (static_cast<std::size_t>(4 * e + 4) > box_.size()) box_.resize(8 * static_cast<std::size_t>(e) + 64);
+    for (const std::int32_t e : members) {
+      const std::int32_t* n = conn + 3 * e;
+      const double x0 = x[2 * n[0]], x1 = x[2 * n[1]], x2 = x[2 * n[2]];
+      const double y0 = x[2 * n[0] + 1], y1 = x[2 * n[1] + 1], y2 = x[2 * n[2] + 1];
+      double* B = &box_[4 * e];
+      B[0] = std::min(std::min(x0, x1), x2), B[1] = std::max(std::max(x0, x1), x2);
+      B[2] = std::min(std::min(y0, y1), y2), B[3] = std::max(std::max(y0, y1), y2);
+    }
     for (std::size_t k = 0; k < P.size(); ++k) {
+      const double* Ba = &box_[4 * P[k].a];
+      const double* Bb = &box_[4 * P[k].b];
+      if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) {
+        hist_[k] = Spring{};
+        continue;
+      }
       const std::int32_t* na = conn + 3 * P[k].a;
       const std::int32_t* nb = conn + 3 * P[k].b;
       double a[6], b[6];
       for (int q = 0; q < 3; ++q) {
         a[2 * q] = x[2 * na[q]], a[2 * q + 1] = x[2 * na[q] + 1];
         b[2 * q] = x[2 * nb[q]], b[2 * q + 1] = x[2 * nb[q] + 1];
-      }
-      // Exact boxes first: most pairs of the buffered list do not touch.
-      if (std::max(std::max(a[0], a[2]), a[4]) < std::min(std::min(b[0], b[2]), b[4]) ||
-          std::max(std::max(b[0], b[2]), b[4]) < std::min(std::min(a[0], a[2]), a[4]) ||
-          std::max(std::max(a[1], a[3]), a[5]) < std::min(std::min(b[1], b[3]), b[5]) ||
-          std::max(std::max(b[1], b[3]), b[5]) < std::min(std::min(a[1], a[3]), a[5])) {
-        hist_[k] = Spring{};
-        continue;
       }
       double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
       const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
@@ -669,6 +694,7 @@ class ContactModel {
   ContactSearch search_;
   std::vector<ContactPair> old_;
   std::vector<Spring> hist_, newHist_;
+  std::vector<double> box_;  // per element index: the exact box at the last forces() call
 };
 
 }  // namespace breakout::fdem
