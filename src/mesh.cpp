@@ -83,7 +83,7 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscBool embed = o.embedDiameter ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(PetscOptionsBool("-embed_diameter",
                              "solid_disc: put element edges along the loaded diameter x = 0 (the Brazilian test's crack "
-                             "path; a diagnosis of the mesh's orientation bias, not the default)",
+                             "path: cases/brazilian sets it, see docs/fracture.md)",
                              "", embed, &embed, nullptr));
   o.embedDiameter = embed;
   PetscCall(PetscOptionsReal("-h",

@@ -572,6 +572,26 @@ TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   EXPECT_LT(error, 0.02);
 }
 
+// Brazilian test (cases/brazilian: D = 0.2 m = 2.8 l_ch, edges along the loaded diameter), here on
+// D/20: the tensile strength 2P/(pi D) from the held platen's peak load within the 20 %
+// of f_t, and the energy balance closed. Run to 14 ms (the case's 16 ms less the tail: the peak
+// comes at about 11 ms).
+TEST(Cli, BrazilianSceneSplitsNearTheTensileStrength) {
+  const std::string dir = TempDir() + "/cli-brazilian";
+  const RunResult r = Breakout("-options_file " + Source("cases/brazilian/brazilian.yaml") +
+                               " -mesh_h 0.01 -fdem_max_time 14e-3 -output_series_every 0 -fdem_monitor_seconds 0"
+                               " -output_dir " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  const double P = std::stod(JsonValue(summary, "peak_platen_force_N_per_m_bottom"));
+  const double D = 0.2, ft = 0.81e6, strength = 2 * P / (M_PI * D);
+  const double error = std::stod(JsonValue(summary, "relative_error"));
+  PetscPrintf(PETSC_COMM_WORLD, "Brazilian (D 0.2 m, D/20): 2P/(pi D) %.4g MPa against f_t %.4g MPa (%+.1f %%); "
+              "energy balance %.2e\n", strength / 1e6, ft / 1e6, 100 * (strength / ft - 1), error);
+  EXPECT_NEAR(strength, ft, 0.2 * ft);
+  EXPECT_LT(error, 0.02);
+}
+
 // Triaxial (plane-strain biaxial) compression: the UCS specimen with sigma_3 = 2 MPa on its sides
 // (cases/triaxial). The peak axial stress through the held platen must lie within 25 % of
 // Mohr-Coulomb's sigma_1 = UCS + sigma_3 (1 + sin phi)/(1 - sin phi) (the UCS scene's tolerance),
