@@ -364,6 +364,7 @@ class ContactSearch {
   const std::vector<ContactPair>& pairs() const { return pairs_; }
   // The candidates of the last search, in the caller's order.
   const std::vector<std::int32_t>& members() const { return members_; }
+  std::int32_t maxMember() const { return maxMember_; }  // largest candidate index (-1: none)
 
   // True if the list may be incomplete: never searched, invalidated, or a candidate node moved by
   // b/2 or more in x or y since the last search.
@@ -395,6 +396,7 @@ class ContactSearch {
     pairs_.clear();
     keys_.clear();
     members_.assign(candidates, candidates + nc);
+    maxMember_ = nc ? *std::max_element(candidates, candidates + nc) : -1;
     trackNodes(candidates, nc, conn, x);
     if (nc < 2) return;
     // Inflated boxes, their centres and the largest raw extent.
@@ -538,6 +540,7 @@ class ContactSearch {
   std::vector<std::int32_t> cellOf_, start_, cursor_, selem_, snode_, tracked_, members_;
   std::vector<std::uint32_t> stamp_, count_;
   std::uint32_t stampId_ = 0;
+  std::int32_t maxMember_ = -1;
   std::vector<std::uint64_t> keys_, tmp_;
   std::vector<ContactPair> pairs_;
 };
@@ -601,8 +604,7 @@ class ContactModel {
     // computed once per call, in the members' order, so the test of a pair reads two boxes instead
     // of gathering its six nodes (a pair's nodes are gathered only when the boxes overlap).
     const auto& members = search_.members();
-    for (const std::int32_t e : members)
-      if (static_cast<std::size_t>(4 * e + 4) > box_.size()) box_.resize(8 * static_cast<std::size_t>(e) + 64);
+    box_.resize(4 * static_cast<std::size_t>(search_.maxMember() + 1));  // no reallocation once grown
     for (const std::int32_t e : members) {
       const std::int32_t* n = conn + 3 * e;
       const double x0 = x[2 * n[0]], x1 = x[2 * n[1]], x2 = x[2 * n[2]];
