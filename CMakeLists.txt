@@ -49,6 +49,7 @@ add_library(breakout_core
   physics/fdem/model.cpp
   physics/fdem/system.cpp
   physics/fdem/loads.cpp
+  physics/coupling/flow_coupling.cpp
   src/mechanics.cpp
 )
 target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR})

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "breakout/darcy.hpp"
+#include "physics/coupling/flow_coupling.hpp"
 #include "breakout/logging.hpp"
 #include "breakout/mechanics.hpp"
 #include "breakout/mesh.hpp"
@@ -88,6 +89,8 @@ PetscErrorCode PrintHelp(MPI_Comm comm) {
   FdemOptions fdem;
   PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mech));
   PetscCall(FdemOptionsFromOptions(comm, mech, fdem));
+  coupling::CouplingOptions couple;
+  PetscCall(coupling::CouplingOptionsFromOptions(comm, couple));
   PetscCall(PetscPrintf(comm,
                         "\nThe Darcy linear solver takes PETSc's options with the prefix darcy_, e.g.\n"
                         "  -darcy_ksp_type cg -darcy_pc_type gamg    (default: -darcy_ksp_type preonly -darcy_pc_type lu,\n"
@@ -196,10 +199,10 @@ PetscErrorCode CheckSolidSpecimen(MPI_Comm comm, const MeshOptions& mesh, const 
              "-darcy_flux_label %s: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it "
              "(its pore pressure is the uniform -darcy_P_o)",
              darcy.fluxLabel.c_str(), g);
-  PetscCheck(mech.kind == MechKind::None || mech.flow != "darcy_once", comm, PETSC_ERR_USER_INPUT,
-             "-couple_flow darcy_once: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it; "
+  PetscCheck(mech.kind == MechKind::None || mech.flow == "thiem", comm, PETSC_ERR_USER_INPUT,
+             "-couple_flow %s: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it; "
              "use -couple_flow thiem with -darcy_P_w = -darcy_P_o (a uniform pore pressure)",
-             g);
+             mech.flow.c_str(), g);
   PetscCheck(out.profile.empty(), comm, PETSC_ERR_USER_INPUT,
              "-output_profile %s: the profile ray runs from the hole wall (-mesh_R_w) outwards; -mesh_geometry %s is a "
              "solid specimen with no hole",
@@ -243,9 +246,22 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   FdemOptions fdemOpts;
   PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mechOpts));
   PetscCall(FdemOptionsFromOptions(comm, mechOpts, fdemOpts));
+  coupling::CouplingOptions coupleOpts;
+  PetscCall(coupling::CouplingOptionsFromOptions(comm, coupleOpts));
+  coupleOpts.flow = mechOpts.flow;
   const bool mech = mechOpts.kind != MechKind::None;
   PetscCall(CheckSolidSpecimen(comm, meshOpts, darcyOpts, mechOpts, out));
-  const bool runDarcy = (!mech || mechOpts.flow == "darcy_once") && !IsSolidSpecimen(meshOpts.kind);
+  PetscCheck(!coupleOpts.twoWay() || mechOpts.kind == MechKind::Fdem, comm, PETSC_ERR_USER_INPUT,
+             "-couple_flow %s is the two-way coupling of an FDEM run: it needs -mech fdem (-mech %s has no fracture or "
+             "cavity for the flow to follow; use -couple_flow darcy_once)",
+             mechOpts.flow.c_str(), mechOpts.kind == MechKind::Fe ? "fe" : "none");
+  PetscCheck(!coupleOpts.twoWay() || darcyOpts.degree == 1, comm, PETSC_ERR_USER_INPUT,
+             "-couple_flow %s needs -darcy_degree 1 (the seepage force and the cavity use the P1 vertex pressures), got %d",
+             mechOpts.flow.c_str(), darcyOpts.degree);
+  PetscCheck(!coupleOpts.twoWay() || size == 1, comm, PETSC_ERR_USER_INPUT,
+             "-couple_flow %s: the FDEM runs on one rank in this version (%d ranks given)", mechOpts.flow.c_str(), size);
+  const bool darcyMechanics = mechOpts.flow != "thiem";
+  const bool runDarcy = (!mech || darcyMechanics) && !IsSolidSpecimen(meshOpts.kind);
   PetscCall(PetscPrintf(comm, "breakout %s: case '%s' on %d rank%s, output to %s\n", BREAKOUT_VERSION,
                         out.caseName.c_str(), size, size > 1 ? "s" : "", out.dir.c_str()));
 
@@ -365,12 +381,14 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     PetscCall(PetscLogStagePush(stageMech));
     ElasticityProblem& problem = mechOpts.problem;
     problem.flow = thiem;
-    if (mechOpts.flow == "darcy_once") problem.vertexPressure = pv;
+    if (darcyMechanics) problem.vertexPressure = pv;
     PetscCall(PetscPrintf(comm, "mechanics: %s, traction convention %s%s, pore pressure %s\n",
                           mechOpts.kind == MechKind::Fe ? "static FE" : "explicit FDEM",
                           problem.convention == analytic::TractionConvention::Total ? "total" : "effective",
                           mechOpts.conventionGiven ? "" : " (default; state -load_convention in the case file)",
                           mechOpts.flow == "thiem" ? (darcyOpts.P_o == 0 && darcyOpts.P_w == 0 ? "none (dry)" : "analytic Thiem")
+                                                   : coupleOpts.twoWay() ? (coupleOpts.tight() ? "Darcy (two-way, re-solved every step)"
+                                                                           : "Darcy (two-way, staggered)")
                                                    : "Darcy (one solve)"));
     if (mechOpts.kind == MechKind::Fe) PetscCall(RunStaticFe(mesh, mechOpts, mechResult));
     else {
@@ -381,7 +399,9 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         series.xmfPath = stage.path("series.xmf");
         series.h5NameInXmf = "series.h5";
       }
-      PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult, &series));
+      coupling::FlowCoupling flow;
+      if (coupleOpts.twoWay()) PetscCall(flow.setup(mesh, darcy, k, coupleOpts));
+      PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult, &series, coupleOpts.twoWay() ? &flow : nullptr));
       if (!series.platensCsv.empty()) {
         PetscCall(WriteTextFileAtomic(stage.path("platens.csv"), series.platensCsv));
         seriesFiles.push_back("platens.csv");
@@ -507,7 +527,9 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
             ux += w[q] * mechResult.vertexDisplacement[2 * vs[q]], uy += w[q] * mechResult.vertexDisplacement[2 * vs[q] + 1];
           const double cs = px / ray.r[i], sn = py / ray.r[i];
           const double* t = &mechResult.cellStress[3 * c];
-          const double ap = mechOpts.problem.alpha * (runDarcy ? mechResult.cellPressure[c] : thiem.pressure(ray.r[i]));
+          // The total stress with the pressure at the point (the p column), not the cell's mean: the
+          // same field the column shows, and no O(h grad p) offset against the Thiem run.
+          const double ap = mechOpts.problem.alpha * p[i];
           const double rr = t[0] * cs * cs + t[1] * sn * sn + 2 * t[2] * sn * cs;
           const double tt = t[0] * sn * sn + t[1] * cs * cs - 2 * t[2] * sn * cs;
           m[0][i] = ux * cs + uy * sn, m[1][i] = rr - ap, m[2][i] = tt - ap, m[3][i] = rr, m[4][i] = tt;

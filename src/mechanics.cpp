@@ -17,6 +17,7 @@
 
 #include "breakout/logging.hpp"
 #include "physics/fdem/loads.hpp"
+#include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"
 
@@ -64,7 +65,7 @@ std::vector<std::string> ElasticityProblem::labels() const {
 
 PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& o) {
   const char* kinds[] = {"none", "fe", "fdem"};
-  const char* flows[] = {"thiem", "darcy_once"};
+  const char* flows[] = {"thiem", "darcy_once", "darcy", "darcy_tight"};
   const char* conventions[] = {"total", "effective"};
   const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
   PetscInt kind = static_cast<PetscInt>(o.kind), flow = o.flow == "thiem" ? 0 : 1;
@@ -89,8 +90,11 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscCall(PetscOptionsInt("-fe_degree", "Degree of the static FE displacement (1 or 2)", "", degree, &degree, nullptr));
   PetscOptionsEnd();
   PetscOptionsBegin(comm, "couple_", "Hydro-mechanical coupling", "breakout");
-  PetscCall(PetscOptionsEList("-flow", "Pore pressure of the mechanics: the analytic Thiem field, or one Darcy solve",
-                              "", flows, 2, flows[flow], &flow, nullptr));
+  PetscCall(PetscOptionsEList("-flow",
+                              "Pore pressure of the mechanics: thiem (the analytic field), darcy_once (one Darcy solve), "
+                              "darcy (two-way: re-solved as the cavity and the cracks change, FDEM), darcy_tight (re-solved "
+                              "after every step: the tightly coupled reference)",
+                              "", flows, 4, flows[flow], &flow, nullptr));
   PetscOptionsEnd();
   PetscBool staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;
   PetscOptionsBegin(comm, "load_", "Mechanical loads", "breakout");
@@ -512,6 +516,7 @@ struct FdemRunContext {
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
+  coupling::FlowCoupling* flow = nullptr;  // two-way flow (-couple_flow darcy, darcy_tight)
   std::vector<double> peakPlatenStress, peakPlatenForce;
   double peakMeanPlatenStress = 0, peakMeanPlatenForce = 0;  // of the platens' mean at one time
   double loadFactor(double t) const { return mech->staged() ? lambda : mech->loadFactor(t); }
@@ -631,6 +636,7 @@ PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
     cells.push_back({"failure_mode", 1, mode});
     cells.push_back({"removed", 1, removed});
   }
+  if (c.flow) cells.push_back({"permeability", 1, c.flow->cellPermeability()});
   PetscCall(c.series->writer.write(t, {{"displacement", 2, u}, {"velocity", 2, v}}, cells));
   PetscFunctionReturn(0);
 }
@@ -761,6 +767,7 @@ PetscErrorCode PostStep(TS ts) {
   const double now = WallTime();
   const bool monitor = o.monitorSeconds > 0 && now - c->lastMonitor >= o.monitorSeconds;
   if (step % o.checkEvery == 0 && (c->fracture || c->mech->staged())) PetscCall(FractureCheck(ts, *c, step, t));
+  if (c->flow) PetscCall(c->flow->afterStep(step));  // the cavity and the cracks, after removal
   const bool check = step % o.checkEvery == 0 && t >= c->mech->scheduleEnd() && !c->mech->staged();
   if (!check && !monitor) PetscFunctionReturn(0);
   // Non-finite values in the viscous path are caught here (the fused step checks every step).
@@ -859,7 +866,7 @@ void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOpti
 
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, const FdemOptions& fo, double dt,
                              FdemTsRun& run, FdemSeries* series, const std::vector<double>* elementPressure,
-                             const std::vector<FdemPlaten>* platens) {
+                             const std::vector<FdemPlaten>* platens, coupling::FlowCoupling* flow) {
   PetscFunctionBeginUser;
   // TS on the state vector [x | v] (wraps the system's array, no copy).
   const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
@@ -875,6 +882,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.series = series;
   ctx.elementPressure = elementPressure;
   ctx.platens = platens;
+  ctx.flow = flow;
   ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;
   ctx.removalRadius = 0.5 * fo.removalDiameter;
   {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
@@ -1017,7 +1025,7 @@ PetscErrorCode StartFromStaticFe(const Mesh& mesh, const MechanicsOptions& o, co
 }
 
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo, MechanicsResult& r,
-                       FdemSeries* series) {
+                       FdemSeries* series, coupling::FlowCoupling* flow) {
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscFunctionBeginUser;
   const double tSetup = WallTime();
@@ -1140,8 +1148,33 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     p.width = hi - lo;
     if (p.width > 0) platens.push_back(p);
   }
+  if (flow) PetscCall(flow->attach(sys, fm, o.problem, &elementPressure));
   FdemTsRun run;
-  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure, &platens));
+  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure, &platens, flow));
+  if (flow) {
+    const coupling::CouplingStats& cs = flow->stats();
+    PetscCall(PetscPrintf(comm,
+                          "coupling: %" PetscInt_FMT " flow re-solves (%" PetscInt_FMT " after cavity growth, %zu cells in "
+                          "the cavity), %" PetscInt_FMT " permeability checks; %.3g s in the coupling (%.3g s solving), "
+                          "%.3g %% of the run; largest cell k %.4g m^2 (%zu capped); last mass balance %.2e\n",
+                          cs.solves, cs.cavityUpdates, cs.cavityCells, cs.checks, cs.seconds, cs.solveSeconds,
+                          run.wall > 0 ? 100 * cs.seconds / run.wall : 0.0, cs.kMaxCell, cs.cappedCells, cs.massBalance));
+    Json cj;
+    cj.set("mode", flow->options().flow)
+        .set("k_law", coupling::FractureKLawName(flow->options().kLaw))
+        .set("interval_steps", static_cast<long>(flow->options().interval))
+        .set("k_change", flow->options().kChange)
+        .set("resolves", static_cast<long>(cs.solves))
+        .set("cavity_updates", static_cast<long>(cs.cavityUpdates))
+        .set("cavity_cells", static_cast<long>(cs.cavityCells))
+        .set("permeability_checks", static_cast<long>(cs.checks))
+        .set("coupling_seconds", cs.seconds)
+        .set("solve_seconds", cs.solveSeconds)
+        .set("share_of_run", run.wall > 0 ? cs.seconds / run.wall : 0.0)
+        .set("largest_cell_k_m2", cs.kMaxCell)
+        .set("mass_balance", cs.massBalance);
+    r.json.set("coupling", cj);
+  }
   for (const auto& [label, peak] : run.peakPlatenStress) {
     PetscCall(PetscPrintf(comm, "fdem: platen '%s': peak compressive stress %.5g MPa\n", label.c_str(), peak / 1e6));
     r.json.set("peak_platen_stress_Pa_" + label, peak);

@@ -82,8 +82,10 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
                              "", o.platenAngleDeg, &o.platenAngleDeg, nullptr));
   PetscBool embed = o.embedDiameter ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(PetscOptionsBool("-embed_diameter",
-                             "solid_disc: put element edges along the loaded diameter x = 0 (the Brazilian test's crack "
-                             "path: cases/brazilian sets it, see docs/fracture.md)",
+                             "solid_disc and disc: put element edges along the diameter x = 0 (the solid disc's loaded "
+                             "diameter, the Brazilian test's crack path: cases/brazilian sets it, see docs/fracture.md; "
+                             "on the disc with a hole, from the wall to the outer circle on both sides: a straight crack "
+                             "path for the cubic-law test)",
                              "", embed, &embed, nullptr));
   o.embedDiameter = embed;
   PetscCall(PetscOptionsReal("-h",

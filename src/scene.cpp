@@ -122,6 +122,8 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
           q[i] = P(o.R_o * std::cos(t), o.R_o * std::sin(t));
         }
         for (int i = 0; i < 4; ++i) outer.push_back(geo::addCircleArc(q[i], centre, q[(i + 1) % 4]));
+        // Edges along x = 0 from the wall to the outer circle, both sides (a straight crack path).
+        if (o.embedDiameter) diameter = {geo::addLine(w[1], q[1]), geo::addLine(w[3], q[3])};
       } else {
         int c0 = P(-a, -a), c1 = P(a, -a), c2 = P(a, a), c3 = P(-a, a);
         bottom = {geo::addLine(c0, c1)};

@@ -748,3 +748,50 @@ TEST(Cli, StagedConfinementRaisesTenPercentPerStageToTheLastLevel) {
   EXPECT_GT(rows, 4);
   EXPECT_NEAR(last, 2.662e6, 1e-6 * 2.662e6);
 }
+
+// Two-way coupling, homogeneous k and nothing breaking (report 3.5 case c, the FDEM to
+// equilibrium): the permeability never changes, so the run keeps its first Darcy solve (no
+// re-solve), and its u_r and sigma_tt profiles differ from the analytic-Thiem run's only by the
+// Darcy discretization of the seepage force: within the 0.5 % of the profile's largest
+// value (measured: u_r 1.0e-4, sigma_tt_eff 1.2e-4, sigma_tt 2.3e-4 on the 75 mm mesh).
+TEST(Cli, TwoWayDarcyWithoutFractureMatchesTheThiemRun) {
+  std::vector<std::vector<double>> profile[2];
+  for (int two = 0; two < 2; ++two) {
+    const std::string dir = TempDir() + "/cli-twoway-" + std::to_string(two);
+    const RunResult r = Breakout("-options_file " + Source("cases/poro-cylinder/c.yaml") + " -output_series_every 0 " +
+                                 (two ? "-couple_flow darcy " : "-couple_flow thiem ") + "-output_dir " + dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    if (two) {
+      EXPECT_EQ(JsonValue(ReadFile(dir + "/summary.json"), "resolves"), "0") << r.output;
+      EXPECT_NE(r.output.find("pore pressure Darcy (two-way, staggered)"), std::string::npos) << r.output;
+    }
+    std::istringstream csv(ReadFile(dir + "/profile.csv"));
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(line, "r,p,u_r,sigma_rr,sigma_tt,sigma_rr_eff,sigma_tt_eff");
+    while (std::getline(csv, line)) {
+      std::vector<double> v;
+      for (const auto& x : SplitString(line, ',')) v.push_back(std::stod(x));
+      profile[two].push_back(v);
+    }
+  }
+  ASSERT_EQ(profile[0].size(), profile[1].size());
+  for (int col : {2, 4, 6}) {
+    double diff = 0, scale = 0;
+    for (size_t i = 0; i < profile[0].size(); ++i)
+      diff = std::max(diff, std::fabs(profile[1][i][col] - profile[0][i][col])), scale = std::max(scale, std::fabs(profile[0][i][col]));
+    PetscPrintf(PETSC_COMM_WORLD, "two-way Darcy against Thiem, column %d: largest difference %.3e of the largest value\n",
+                col, diff / scale);
+    EXPECT_LT(diff, 5e-3 * scale) << "column " << col;
+  }
+}
+
+TEST(CliBadInput, CouplingOptionsAreChecked) {
+  ExpectFailure("couple-k-change", "-couple_k_change 0", "-couple_k_change must be > 0 .*got 0");
+  ExpectFailure("couple-interval", "-couple_interval -5", "-couple_interval must be > 0 \\(steps\\), got -5");
+  ExpectFailure("couple-k-max", "-couple_k_max -1e-9", "-couple_k_max must be > 0 .*got -1e-09");
+  ExpectFailure("couple-fe", "-mech fe -couple_flow darcy", "-couple_flow darcy is the two-way coupling of an FDEM run: it needs -mech fdem");
+  ExpectFailure("couple-p2", "-mech fdem -couple_flow darcy -darcy_degree 2", "-couple_flow darcy needs -darcy_degree 1");
+  ExpectFailure("couple-solid", "-mesh_geometry rectangle -darcy_P_o 0 -mech fdem -couple_flow darcy",
+                "-couple_flow darcy: -mesh_geometry rectangle is a solid specimen");
+}

@@ -64,6 +64,10 @@ class DarcySolver {
   // Replace the permeability (same mesh): the matrix structure and the solver are kept.
   PetscErrorCode setPermeability(const PermeabilityField& k);
   PetscErrorCode solve();
+  // Rebuild everything on the same mesh, options and permeability after the Dirichlet labels
+  // changed ('well' grew with the cavity): a new section, matrix and factorization.
+  PetscErrorCode rebuild();
+  const std::vector<double>& permeabilityTensor() const { return tensor_; }
 
   PetscErrorCode computeFluxes(DarcyFluxes& fluxes);
   // Darcy velocity at the centroid of each local cell (2 per cell; exact per cell for P1).
@@ -89,6 +93,7 @@ class DarcySolver {
   static PetscErrorCode JacobianP1(SNES, Vec x, Mat J, Mat P, void* ctx);
   PetscErrorCode localSolution(Vec& loc) const;  // caller returns it with DMRestoreLocalVector
   PetscErrorCode labelSum(DM dm, Vec globalResidual, const char* label, double& sum);
+  PetscErrorCode destroy();
 
   const Mesh* mesh_ = nullptr;
   DarcyOptions opts_;

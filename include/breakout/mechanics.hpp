@@ -20,7 +20,7 @@ enum class MechKind { None, Fe, Fdem };
 struct MechanicsOptions {
   MechKind kind = MechKind::None;  // -mech none | fe | fdem
   int feDegree = 1;                // -mech_fe_degree
-  std::string flow = "thiem";      // -couple_flow thiem | darcy_once
+  std::string flow = "thiem";      // -couple_flow thiem | darcy_once | darcy | darcy_tight
   ElasticityProblem problem;       // material (-mech_E, -mech_nu, -mech_rho, -mech_alpha), loads (-load_*)
   bool conventionGiven = false;    // -load_convention was stated
   // Load schedule: piecewise linear factor over time, held after the last point.
@@ -107,6 +107,9 @@ std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& opts);
 namespace fdem {
 class FdemSystem;
 }
+namespace coupling {
+class FlowCoupling;
+}
 // Steps an assembled FDEM system with PETSc TS (-fdem_ts: breakout's "breakoutcd" type or
 // TSBASICSYMPLECTIC) until the stop rule, the step limit or the end time.
 struct FdemTsRun {
@@ -140,10 +143,11 @@ struct FdemPlaten {
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& mech, const FdemOptions& fdem, double dt,
                              FdemTsRun& run, FdemSeries* series = nullptr,
                              const std::vector<double>* elementPressure = nullptr,
-                             const std::vector<FdemPlaten>* platens = nullptr);
+                             const std::vector<FdemPlaten>* platens = nullptr,
+                             coupling::FlowCoupling* flow = nullptr);
 
 PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& opts, MechanicsResult& result);
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& opts, const FdemOptions& fdem,
-                       MechanicsResult& result, FdemSeries* series = nullptr);
+                       MechanicsResult& result, FdemSeries* series = nullptr, coupling::FlowCoupling* flow = nullptr);
 
 }  // namespace breakout

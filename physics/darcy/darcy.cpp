@@ -90,14 +90,33 @@ DarcySolver::~DarcySolver() {
   int finalized = 0;
   MPI_Finalized(&finalized);
   if (finalized) return;
-  SNESDestroy(&snes_);
-  MatDestroy(&matrix_);
-  VecDestroy(&solution_);
-  VecDestroy(&aux_);
-  PetscFEDestroy(&fe_);
-  DMDestroy(&dmAux_);
-  DMDestroy(&dmFree_);
-  DMDestroy(&dm_);
+  destroy();
+}
+
+PetscErrorCode DarcySolver::destroy() {
+  PetscFunctionBeginUser;
+  PetscCall(SNESDestroy(&snes_));
+  PetscCall(MatDestroy(&matrix_));
+  PetscCall(VecDestroy(&solution_));
+  PetscCall(VecDestroy(&aux_));
+  PetscCall(PetscFEDestroy(&fe_));
+  PetscCall(DMDestroy(&dmAux_));
+  PetscCall(DMDestroy(&dmFree_));
+  PetscCall(DMDestroy(&dm_));
+  grad_.clear(), area_.clear(), localDof_.clear(), cooValues_.clear();
+  dirichletOffset_.clear(), dirichletValue_.clear();
+  p1_ = false;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DarcySolver::rebuild() {
+  PetscFunctionBeginUser;
+  PetscCheck(mesh_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "DarcySolver::rebuild before setup");
+  PermeabilityField k;
+  k.tensor = tensor_;
+  PetscCall(destroy());
+  PetscCall(setup(*mesh_, opts_, k));
+  PetscFunctionReturn(0);
 }
 
 PetscInt DarcySolver::globalDofs() const {

@@ -43,6 +43,42 @@ double PorePressure(const Mesh& mesh, const FdemMesh& fm, const ElasticityProble
   return (1 - l1 - l2) * pv[0] + l1 * pv[1] + l2 * pv[2];
 }
 
+// Seepage force, element by element: a constant force (the load factor scales the boundary loads
+// only: the flow is established before the confinement is raised, as in the TWC tests).
+// Removed elements carry none (their nodes are held still).
+PetscErrorCode SeepageForce(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, FdemSystem& sys) {
+  PetscFunctionBeginUser;
+  const std::vector<double>& x0 = fm.x0;
+  std::vector<double>& fc = sys.constantForce();
+  std::fill(fc.begin(), fc.end(), 0.0);
+  const bool wet = !p.vertexPressure.empty() || p.flow.P_o != 0 || p.flow.P_w != 0;
+  if (wet)
+    for (std::size_t e = 0; e < fm.elements(); ++e) {
+      if (sys.removed(e)) continue;
+      const std::int32_t* t = &fm.triangles[3 * e];
+      double F[2] = {0, 0};  // \int_T grad p dA = \oint p n ds (3-point Gauss per edge)
+      const double gp[3] = {0.5 - std::sqrt(0.15), 0.5, 0.5 + std::sqrt(0.15)}, gw[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+      for (int k = 0; k < 3; ++k) {
+        const double xa = x0[2 * t[k]], ya = x0[2 * t[k] + 1];
+        const double xb = x0[2 * t[(k + 1) % 3]], yb = x0[2 * t[(k + 1) % 3] + 1];
+        for (int q = 0; q < 3; ++q) {
+          const double pq = PorePressure(mesh, fm, p, e, xa + gp[q] * (xb - xa), ya + gp[q] * (yb - ya));
+          F[0] += gw[q] * pq * (yb - ya);  // n ds = (dy, -dx) on a counter-clockwise edge
+          F[1] -= gw[q] * pq * (xb - xa);
+        }
+      }
+      for (int k = 0; k < 3; ++k) fc[2 * t[k]] -= p.alpha * F[0] / 3, fc[2 * t[k] + 1] -= p.alpha * F[1] / 3;
+    }
+  PetscFunctionReturn(0);
+}
+
+void AddPressureOnSegments(const std::vector<double>& x0, const std::vector<BoundarySegment>& segments, double pressure,
+                           double* f) {
+  for (const auto& s : segments)
+    AddSegmentTraction(x0, s, [&](double, double, double nx, double ny) { return std::array<double, 2>{-pressure * nx, -pressure * ny}; },
+                       f);
+}
+
 PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, FdemSystem& sys) {
   PetscFunctionBeginUser;
   std::vector<double>& f = sys.externalForce();
@@ -50,11 +86,9 @@ PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const Elasticity
   const std::vector<double>& x0 = fm.x0;
   const bool total = p.convention == analytic::TractionConvention::Total;
   // What the skeleton sees (DESIGN.md): under `total` the pore pressure carries alpha p of the load.
-  const double wellEff = p.wellPressure - (total ? p.alpha * p.flow.P_w : 0.0);
+  const double wellEff = WellSkeletonPressure(p);
   const double outerEff = p.confinement - (total ? p.alpha * p.flow.P_o : 0.0);
-  for (const auto& s : fm.segmentsOf("well"))
-    AddSegmentTraction(x0, s, [&](double, double, double nx, double ny) { return std::array<double, 2>{-wellEff * nx, -wellEff * ny}; },
-                       f.data());
+  AddPressureOnSegments(x0, fm.segmentsOf("well"), wellEff, f.data());
   analytic::Kirsch kirsch;
   kirsch.m = p.material;
   kirsch.a = p.flow.R_w;
@@ -77,27 +111,7 @@ PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const Elasticity
         },
         f.data());
 
-  // Seepage force, element by element: a constant force (the load factor scales the boundary
-  // loads only: the flow is established before the confinement is raised, as in the TWC tests).
-  std::vector<double>& fc = sys.constantForce();
-  std::fill(fc.begin(), fc.end(), 0.0);
-  const bool wet = !p.vertexPressure.empty() || p.flow.P_o != 0 || p.flow.P_w != 0;
-  if (wet)
-    for (std::size_t e = 0; e < fm.elements(); ++e) {
-      const std::int32_t* t = &fm.triangles[3 * e];
-      double F[2] = {0, 0};  // \int_T grad p dA = \oint p n ds (3-point Gauss per edge)
-      const double gp[3] = {0.5 - std::sqrt(0.15), 0.5, 0.5 + std::sqrt(0.15)}, gw[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
-      for (int k = 0; k < 3; ++k) {
-        const double xa = x0[2 * t[k]], ya = x0[2 * t[k] + 1];
-        const double xb = x0[2 * t[(k + 1) % 3]], yb = x0[2 * t[(k + 1) % 3] + 1];
-        for (int q = 0; q < 3; ++q) {
-          const double pq = PorePressure(mesh, fm, p, e, xa + gp[q] * (xb - xa), ya + gp[q] * (yb - ya));
-          F[0] += gw[q] * pq * (yb - ya);  // n ds = (dy, -dx) on a counter-clockwise edge
-          F[1] -= gw[q] * pq * (xb - xa);
-        }
-      }
-      for (int k = 0; k < 3; ++k) fc[2 * t[k]] -= p.alpha * F[0] / 3, fc[2 * t[k] + 1] -= p.alpha * F[1] / 3;
-    }
+  PetscCall(SeepageForce(mesh, fm, p, sys));
 
   // Constraints.
   for (const auto& [label, component] : p.rollers)

@@ -26,6 +26,21 @@ namespace breakout::fdem {
 // constraints into sys.
 PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, FdemSystem& sys);
 
+// The pressure the skeleton sees on the well wall (DESIGN.md): the well pressure, less alpha P_w
+// under the `total` convention (the pore pressure carries that part).
+inline double WellSkeletonPressure(const ElasticityProblem& p) {
+  return p.wellPressure - (p.convention == analytic::TractionConvention::Total ? p.alpha * p.flow.P_w : 0.0);
+}
+
+// The seepage force f_p = -alpha grad p of every element still in place into sys.constantForce()
+// (ApplyLoads calls it; the two-way coupling again after each flow solve).
+PetscErrorCode SeepageForce(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, FdemSystem& sys);
+
+// Adds the consistent nodal forces of a uniform pressure (compression positive, acting against
+// each segment's outward normal) on the segments to f.
+void AddPressureOnSegments(const std::vector<double>& x0, const std::vector<BoundarySegment>& segments, double pressure,
+                           double* f);
+
 // Pore pressure at a point of element e (Thiem at the point, or the Darcy P1 interpolant).
 double PorePressure(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, std::size_t e, double x,
                     double y);

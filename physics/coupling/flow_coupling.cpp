@@ -1,0 +1,230 @@
+#include "physics/coupling/flow_coupling.hpp"
+
+#include <petscdmplex.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "breakout/util.hpp"
+#include "physics/fdem/loads.hpp"
+
+namespace breakout::coupling {
+
+const char* FractureKLawName(FractureKLaw law) {
+  switch (law) {
+    case FractureKLaw::Cubic: return "cubic";
+    case FractureKLaw::Damage: return "damage";
+    default: return "none";
+  }
+}
+
+PetscErrorCode CouplingOptionsFromOptions(MPI_Comm comm, CouplingOptions& o) {
+  static const char* laws[] = {"cubic", "damage", "none"};
+  PetscInt law = o.kLaw == FractureKLaw::Cubic ? 0 : o.kLaw == FractureKLaw::Damage ? 1 : 2;
+  PetscBool cavity = o.cavity ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, "couple_", "Two-way hydro-mechanical coupling (-couple_flow darcy, darcy_tight)", "breakout");
+  PetscCall(PetscOptionsEList("-k_law",
+                              "How a cell's permeability follows its damaged and broken joints: cubic (the parallel-"
+                              "plate law w^3/12 smeared over the cells beside the joint), damage (k exp(beta D)), none",
+                              "", laws, 3, laws[law], &law, nullptr));
+  PetscCall(PetscOptionsReal("-k_max", "Cap on a cell's permeability (largest eigenvalue) [m^2]; 0: 1e6 x the rock's largest",
+                             "", o.kMax, &o.kMax, nullptr));
+  PetscCall(PetscOptionsReal("-k_change",
+                             "Re-solve the flow when a cell's permeability changed by more than this fraction since the "
+                             "last solve",
+                             "", o.kChange, &o.kChange, nullptr));
+  PetscCall(PetscOptionsInt("-interval", "FDEM steps between two checks of the permeability (the re-solve interval)", "",
+                            o.interval, &o.interval, nullptr));
+  PetscCall(PetscOptionsReal("-k_damage_beta", "Damage law: k = k_rock exp(beta D), D the cell's largest joint damage",
+                             "", o.damageBeta, &o.damageBeta, nullptr));
+  PetscCall(PetscOptionsBool("-cavity",
+                             "Removed cells join the well boundary (p = P_w on their vertices, the well pressure on the "
+                             "new wall)",
+                             "", cavity, &cavity, nullptr));
+  PetscOptionsEnd();
+  o.kLaw = law == 0 ? FractureKLaw::Cubic : law == 1 ? FractureKLaw::Damage : FractureKLaw::None;
+  o.cavity = cavity;
+  PetscCheck(o.kChange > 0 && std::isfinite(o.kChange), comm, PETSC_ERR_USER_INPUT,
+             "-couple_k_change must be > 0 (a relative change of permeability), got %g", o.kChange);
+  PetscCheck(o.interval > 0, comm, PETSC_ERR_USER_INPUT, "-couple_interval must be > 0 (steps), got %" PetscInt_FMT,
+             o.interval);
+  PetscCheck(o.kMax >= 0 && std::isfinite(o.kMax), comm, PETSC_ERR_USER_INPUT,
+             "-couple_k_max must be > 0 (or 0 for 1e6 x the rock's permeability), got %g", o.kMax);
+  PetscCheck(o.damageBeta >= 0 && std::isfinite(o.damageBeta), comm, PETSC_ERR_USER_INPUT,
+             "-couple_k_damage_beta must be >= 0, got %g", o.damageBeta);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::setup(const Mesh& mesh, DarcySolver& darcy, const PermeabilityField& rock,
+                                   const CouplingOptions& o) {
+  PetscFunctionBeginUser;
+  mesh_ = &mesh, darcy_ = &darcy, opts_ = o;
+  rock_ = rock.tensor;
+  used_ = current_ = rock_;
+  const std::size_t nc = rock_.size() / 3;
+  double kRock = 0;
+  for (std::size_t c = 0; c < nc; ++c) kRock = std::max(kRock, LargestEigenvalue(&rock_[3 * c]));
+  if (opts_.kMax == 0) opts_.kMax = 1e6 * kRock;
+  cellArea_.resize(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    const PetscInt* v = &mesh.cellVertices[3 * c];
+    const double* X = mesh.vertexXY.data();
+    cellArea_[c] = 0.5 * std::fabs((X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
+                                   (X[2 * v[2]] - X[2 * v[0]]) * (X[2 * v[1] + 1] - X[2 * v[0] + 1]));
+  }
+  inCavity_.assign(nc, 0);
+  stats_.kMaxCell = kRock;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::attach(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const ElasticityProblem& p,
+                                    std::vector<double>* elementPressure) {
+  PetscFunctionBeginUser;
+  PetscCheck(mesh_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "FlowCoupling::attach before setup");
+  PetscCheck(fm.elements() == cellArea_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "FlowCoupling: %zu FDEM elements for %zu flow cells (the FDEM runs on one rank)", fm.elements(),
+             cellArea_.size());
+  PetscCheck(!p.vertexPressure.empty(), PETSC_COMM_SELF, PETSC_ERR_ORDER,
+             "FlowCoupling: the mechanics' problem holds no Darcy pressure (solve once before attaching)");
+  sys_ = &sys, fm_ = &fm, problem_ = p, elementPressure_ = elementPressure;
+  baseExternal_ = sys.externalForce();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::evaluatePermeability(std::vector<double>& tensor) {
+  PetscFunctionBeginUser;
+  const fdem::FdemSystem& sys = *sys_;
+  FractureKInput in;
+  in.law = opts_.kLaw, in.kMax = opts_.kMax, in.damageBeta = opts_.damageBeta;
+  in.joints = sys.joints();
+  in.joint = fm_->joints.data();
+  in.jointElements = sys.jointElements().data();
+  in.damage = sys.jointState().damage.data();
+  in.broken = sys.jointState().broken.data();
+  in.x = sys.x(), in.x0 = sys.x0().data();
+  in.cellArea = cellArea_.data();
+  in.matrix = rock_.data();
+  in.cellRemoved = inCavity_.data();
+  stats_.cappedCells = FracturePermeability(in, cellArea_.size(), tensor);
+  double kMax = 0;
+  for (std::size_t c = 0; c < cellArea_.size(); ++c) kMax = std::max(kMax, LargestEigenvalue(&tensor[3 * c]));
+  stats_.kMaxCell = kMax;
+  ++stats_.checks;
+  PetscFunctionReturn(0);
+}
+
+// Cells removed since the last call: their closure (vertices and edges) joins 'well', the Darcy
+// problem is rebuilt on it, and the well pressure acts on the faces between the cavity and the
+// elements still in place (plus the original wall faces that remain).
+PetscErrorCode FlowCoupling::growCavity() {
+  DM dm = mesh_->dm;
+  DMLabel label;
+  PetscInt cStart, cEnd;
+  PetscFunctionBeginUser;
+  std::vector<PetscInt> values;
+  PetscCall(DMGetLabel(dm, "well", &label));
+  PetscCall(LabelValuesAllRanks(dm, "well", values));
+  PetscCheck(label && !values.empty(), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+             "the cavity needs the mesh label 'well' (-couple_cavity)");
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  std::size_t added = 0;
+  for (std::size_t e = 0; e < inCavity_.size(); ++e) {
+    if (inCavity_[e] || !sys_->removed(e)) continue;
+    inCavity_[e] = 1, ++added;
+    PetscInt n, *closure = nullptr;
+    PetscCall(DMPlexGetTransitiveClosure(dm, cStart + static_cast<PetscInt>(e), PETSC_TRUE, &n, &closure));
+    for (PetscInt i = 1; i < n; ++i) {  // closure[0] is the cell itself
+      PetscInt current;
+      PetscCall(DMLabelGetValue(label, closure[2 * i], &current));
+      if (current != values[0]) PetscCall(DMLabelSetValue(label, closure[2 * i], values[0]));
+    }
+    PetscCall(DMPlexRestoreTransitiveClosure(dm, cStart + static_cast<PetscInt>(e), PETSC_TRUE, &n, &closure));
+  }
+  if (!added) PetscFunctionReturn(0);
+  stats_.cavityCells += added;
+  ++stats_.cavityUpdates;
+  PetscCall(darcy_->rebuild());
+
+  // The wall tractions: the boundary loads as at the start, plus the well pressure on every face
+  // between a removed element and one in place; nothing on the removed elements' nodes.
+  std::vector<double>& f = sys_->externalForce();
+  f = baseExternal_;
+  const double wall = fdem::WellSkeletonPressure(problem_);
+  if (wall != 0) {
+    std::vector<fdem::BoundarySegment> faces;
+    const auto& E = sys_->jointElements();
+    for (std::size_t j = 0; j < sys_->joints(); ++j) {
+      const bool r1 = inCavity_[E[2 * j]], r2 = inCavity_[E[2 * j + 1]];
+      if (r1 == r2) continue;
+      const fdem::Joint& J = fm_->joints[j];
+      // The edge counter-clockwise in the element in place: a1 -> b1 in element 1, b2 -> a2 in 2.
+      faces.push_back(r2 ? fdem::BoundarySegment{J.a1, J.b1, E[2 * j]} : fdem::BoundarySegment{J.b2, J.a2, E[2 * j + 1]});
+    }
+    fdem::AddPressureOnSegments(fm_->x0, faces, wall, f.data());
+  }
+  for (std::size_t e = 0; e < inCavity_.size(); ++e)
+    if (inCavity_[e])
+      for (int k = 0; k < 3; ++k) f[2 * fm_->triangles[3 * e + k]] = f[2 * fm_->triangles[3 * e + k] + 1] = 0.0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::solveAndForce() {
+  PetscFunctionBeginUser;
+  PetscCall(darcy_->setPermeability(PermeabilityField{current_, {}, true, ""}));
+  const double t0 = WallTime();
+  PetscCall(darcy_->solve());
+  stats_.solveSeconds += WallTime() - t0;
+  ++stats_.solves;
+  used_ = current_;
+  PetscCall(darcy_->vertexPressure(problem_.vertexPressure));
+  PetscCall(fdem::SeepageForce(*mesh_, *fm_, problem_, *sys_));
+  if (elementPressure_)
+    for (std::size_t c = 0; c < elementPressure_->size(); ++c) {
+      const PetscInt* v = &mesh_->cellVertices[3 * c];
+      (*elementPressure_)[c] =
+          (problem_.vertexPressure[v[0]] + problem_.vertexPressure[v[1]] + problem_.vertexPressure[v[2]]) / 3;
+    }
+  DarcyFluxes flux;
+  PetscCall(darcy_->computeFluxes(flux));
+  stats_.massBalance = flux.massBalance;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::afterStep(PetscInt step) {
+  PetscFunctionBeginUser;
+  const double t0 = WallTime();
+  bool solve = opts_.tight();
+  if (opts_.cavity && sys_->fracture().removedElements > stats_.cavityCells) {
+    PetscCall(growCavity());
+    solve = true;
+  }
+  if (solve || step % opts_.interval == 0) {
+    PetscCall(evaluatePermeability(current_));
+    for (std::size_t c = 0; c < cellArea_.size() && !solve; ++c) {
+      const double a = LargestEigenvalue(&current_[3 * c]), b = LargestEigenvalue(&used_[3 * c]);
+      solve = std::fabs(a - b) > opts_.kChange * b;
+    }
+  }
+  if (solve) PetscCall(solveAndForce());
+  stats_.seconds += WallTime() - t0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::resolveNow() {
+  PetscFunctionBeginUser;
+  const double t0 = WallTime();
+  if (opts_.cavity) PetscCall(growCavity());
+  PetscCall(evaluatePermeability(current_));
+  PetscCall(solveAndForce());
+  stats_.seconds += WallTime() - t0;
+  PetscFunctionReturn(0);
+}
+
+std::vector<double> FlowCoupling::cellPermeability() const {
+  std::vector<double> k(cellArea_.size());
+  for (std::size_t c = 0; c < k.size(); ++c) k[c] = LargestEigenvalue(&current_[3 * c]);
+  return k;
+}
+
+}  // namespace breakout::coupling

@@ -1,0 +1,174 @@
+// Two-way hydro-mechanics (physics/coupling): the cubic-law permeability of opened joints, the
+// cavity that follows removal, and the seepage force recomputed after a re-solve.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "breakout/darcy.hpp"
+#include "physics/analytic/thiem.hpp"
+#include "physics/coupling/flow_coupling.hpp"
+#include "physics/fdem/loads.hpp"
+#include "physics/fdem/model.hpp"
+#include "physics/fdem/system.hpp"
+#include "support.hpp"
+
+namespace breakout::test {
+namespace {
+
+// The mean of max(0, w)^3 along a joint, against a 2000-point midpoint rule of the linear opening.
+TEST(Coupling, MeanCubedOpeningIsTheIntegralOfTheCubedPositiveOpening) {
+  const double cases[][2] = {{1e-4, 1e-4}, {2e-4, 0.5e-4}, {0.5e-4, 2e-4}, {1e-4, -3e-4}, {-1e-4, 2e-4}, {-1e-4, -1e-4}, {0, 1e-4}};
+  for (const auto& c : cases) {
+    double sum = 0;
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+      const double s = (i + 0.5) / n, w = std::max(0.0, c[0] + s * (c[1] - c[0]));
+      sum += w * w * w / n;
+    }
+    const double exact = coupling::MeanCubedOpening(c[0], c[1]);
+    // The midpoint rule's error on a kinked cubic: below 1e-5 of the largest w^3 at n = 2000.
+    const double scale = std::pow(std::max({c[0], c[1], 0.0}), 3);
+    EXPECT_NEAR(exact, sum, 1e-5 * scale + 1e-300) << c[0] << " " << c[1];
+  }
+}
+
+// A disc with a hole and element edges along x = 0 (a straight crack path from the wall to the
+// outer circle), every cell in the fracture zone.
+struct CrackScene {
+  std::unique_ptr<Mesh> mesh;
+  fdem::FdemMesh fm;
+  fdem::FdemSystem sys;
+  ElasticityProblem problem;
+  PermeabilityField rock;
+  DarcySolver darcy;
+  DarcyOptions darcyOpts;
+  coupling::FlowCoupling flow;
+  std::vector<double> elementPressure;
+};
+
+void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k) {
+  MeshOptions mo = Annulus(h, 0);
+  mo.embedDiameter = true;
+  s.mesh = MakeMesh(PETSC_COMM_WORLD, mo, name);
+  ASSERT_TRUE(s.mesh);
+  ASSERT_EQ(fdem::BuildFdemMesh(*s.mesh, -1.0, {"well", "outer"}, s.fm), 0);
+  fdem::FdemParameters par;
+  par.cst.G = 1.87e9, par.cst.lambda = 2.2e9;
+  par.joint = {2.35e11, 2.35e12, 0.81e6};
+  par.jointLaw = "munjiza-mixed";
+  par.fracture.pn = 2.35e11, par.fracture.pt = 2.35e12, par.fracture.ft = 0.81e6;
+  par.fracture.GI = 10, par.fracture.GII = 30, par.fracture.cohesion = 3.5e6, par.fracture.tanPhi = 0.39;
+  ASSERT_TRUE(s.sys.init(s.fm, par).empty());
+  s.darcyOpts.P_w = 0, s.darcyOpts.P_o = 1e6, s.darcyOpts.mu = 1e-3;
+  PermeabilityOptions po;
+  po.k = k;
+  s.rock = MakePermeability(*s.mesh, po);
+  ASSERT_EQ(s.darcy.setup(*s.mesh, s.darcyOpts, s.rock), 0);
+  ASSERT_EQ(s.darcy.solve(), 0);
+  s.problem.flow = analytic::Thiem{0.5, 3.0, 0.0, 1e6, k, 1e-3};
+  s.problem.alpha = 1.0;
+  ASSERT_EQ(s.darcy.vertexPressure(s.problem.vertexPressure), 0);
+  ASSERT_EQ(fdem::ApplyLoads(*s.mesh, s.fm, s.problem, s.sys), 0);
+  s.elementPressure.assign(s.sys.elements(), 0.0);
+  coupling::CouplingOptions co;
+  co.flow = "darcy";
+  ASSERT_EQ(s.flow.setup(*s.mesh, s.darcy, s.rock, co), 0);
+  ASSERT_EQ(s.flow.attach(s.sys, s.fm, s.problem, &s.elementPressure), 0);
+}
+
+// A single crack of aperture w from the wall (P_w) to the outer circle (P_o), in a rock 1e-17 m^2:
+// the flow into the well less the uncracked rock's is the parallel-plate rate
+// Q = (w^3/12) (P_o - P_w) / (mu (R_o - R_w)) per unit thickness. (C1) with P1 is exact along a
+// straight crack (the crack cells' k acts only along the crack edges, whose pressure gradient the
+// two edge vertices fix: the 1-D linear FE of the crack, exact for its linear pressure), so what
+// differs is the rock's flow disturbed by the crack, of order k_rock R / (w^3/12) = 3e-4 here; the
+// issue's tolerance is 5 %.
+TEST(Coupling, SingleOpenedCrackCarriesTheParallelPlateFlowRate) {
+  CrackScene s;
+  BuildCrackScene(s, "crack", 0.25, 1e-17);
+  DarcyFluxes before;
+  ASSERT_EQ(s.darcy.computeFluxes(before), 0);
+  const double w = 1e-4;
+  const double* x0 = s.sys.x0().data();
+  // Open the crack x = 0, y > 0: the elements right of it move by w along x; mark its joints broken.
+  const auto& conn = s.sys.triangles();
+  for (std::size_t e = 0; e < s.sys.elements(); ++e) {
+    const double cx = (x0[2 * conn[3 * e]] + x0[2 * conn[3 * e + 1]] + x0[2 * conn[3 * e + 2]]) / 3;
+    if (cx > 0)
+      for (int k = 0; k < 3; ++k) s.sys.x()[2 * conn[3 * e + k]] += w;
+  }
+  double crackLength = 0;
+  std::size_t crackJoints = 0;
+  for (std::size_t j = 0; j < s.sys.joints(); ++j) {
+    const fdem::Joint& J = s.fm.joints[j];
+    if (std::fabs(x0[2 * J.a1]) < 1e-9 && std::fabs(x0[2 * J.b1]) < 1e-9 && x0[2 * J.a1 + 1] > 0) {
+      s.sys.breakJoint(j);
+      crackLength += std::fabs(x0[2 * J.b1 + 1] - x0[2 * J.a1 + 1]);
+      ++crackJoints;
+    }
+  }
+  ASSERT_GT(crackJoints, 5u);
+  EXPECT_NEAR(crackLength, 2.5, 1e-9) << "the crack's joints span the wall to the outer circle";
+  ASSERT_EQ(s.flow.resolveNow(), 0);
+  DarcyFluxes after;
+  ASSERT_EQ(s.darcy.computeFluxes(after), 0);
+  const double exact = w * w * w / 12 * 1e6 / (1e-3 * 2.5);
+  const double crack = after.intoWell - before.intoWell;
+  const double rel = std::fabs(crack - exact) / exact;
+  PetscPrintf(PETSC_COMM_WORLD,
+              "crack w = %g m over %zu joints: flow %.6e m^2/s (rock alone %.3e) against the parallel plate %.6e: "
+              "relative error %.2e; mass balance %.1e\n",
+              w, crackJoints, crack, before.intoWell, exact, rel, after.massBalance);
+  EXPECT_LT(rel, 0.05);
+  EXPECT_LT(rel, 2e-3) << "exact along a straight crack up to the rock's disturbed flow";
+  EXPECT_LT(after.massBalance, 1e-10);
+}
+
+// Removing a wedge of elements at the wall: the cavity's vertices join 'well' (p = P_w exactly),
+// the flow still balances (direct solver: < 1e-10), and the well takes more flow than before (the
+// wall moved outward). Before the change the first solve's seepage force is reproduced by a
+// re-solve with nothing changed.
+TEST(Coupling, RemovedWedgeMovesTheWellBoundaryAndConservesMass) {
+  CrackScene s;
+  BuildCrackScene(s, "wedge", 0.2, 1e-13);
+  const std::vector<double> seepage = s.sys.constantForce();
+  ASSERT_EQ(s.flow.resolveNow(), 0);  // nothing removed, nothing cracked
+  double diff = 0, norm = 0;
+  for (std::size_t i = 0; i < seepage.size(); ++i)
+    diff = std::max(diff, std::fabs(s.sys.constantForce()[i] - seepage[i])), norm = std::max(norm, std::fabs(seepage[i]));
+  EXPECT_LT(diff, 1e-12 * norm) << "a re-solve of the same problem changed the seepage force";
+  DarcyFluxes before;
+  ASSERT_EQ(s.darcy.computeFluxes(before), 0);
+
+  const std::size_t removed = s.sys.removeElementsWithin(0.0, 0.5, 0.3);
+  ASSERT_GT(removed, 2u);
+  ASSERT_EQ(s.flow.resolveNow(), 0);
+  EXPECT_EQ(s.flow.stats().cavityCells, removed);
+  DarcyFluxes after;
+  ASSERT_EQ(s.darcy.computeFluxes(after), 0);
+  const auto& p = s.flow.vertexPressure();
+  double wall = 0, innerMin = INFINITY;
+  for (std::size_t e = 0; e < s.sys.elements(); ++e) {
+    if (!s.sys.removed(e)) continue;
+    for (int k = 0; k < 3; ++k) wall = std::max(wall, std::fabs(p[s.mesh->cellVertices[3 * e + k]] - 0.0));
+  }
+  for (std::size_t e = 0; e < s.sys.elements(); ++e)
+    if (!s.sys.removed(e)) innerMin = std::min(innerMin, s.elementPressure[e]);
+  PetscPrintf(PETSC_COMM_WORLD,
+              "wedge of %zu cells: |p - P_w| on the cavity vertices <= %.1e Pa; flow into the well %.6e -> %.6e m^2/s; "
+              "mass balance %.1e\n",
+              removed, wall, before.intoWell, after.intoWell, after.massBalance);
+  EXPECT_LE(wall, 1e-9 * 1e6);
+  EXPECT_LT(after.massBalance, 1e-10);
+  EXPECT_GT(after.intoWell, before.intoWell * (1 + 1e-3));
+  EXPECT_GE(innerMin, -1e-6);
+  // The removed elements carry no seepage force any more.
+  for (std::size_t e = 0; e < s.sys.elements(); ++e) {
+    if (!s.sys.removed(e)) continue;
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) EXPECT_EQ(s.sys.constantForce()[2 * s.sys.triangles()[3 * e + k] + c], 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace breakout::test
