@@ -402,6 +402,14 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
       coupling::FlowCoupling flow;
       if (coupleOpts.twoWay()) PetscCall(flow.setup(mesh, darcy, k, coupleOpts));
       PetscCall(RunFdem(mesh, mechOpts, fdemOpts, mechResult, &series, coupleOpts.twoWay() ? &flow : nullptr));
+      if (coupleOpts.twoWay()) {  // the output shows the flow at the end, not the first solve's
+        PetscCall(darcy.vertexPressure(pv));
+        PetscCall(darcy.cellVelocity(vel));
+        k.tensor = darcy.permeabilityTensor();
+        k.scalar = flow.cellPermeability();
+        k.anisotropic = true;
+        PetscCall(darcy.computeFluxes(flux));
+      }
       if (!series.platensCsv.empty()) {
         PetscCall(WriteTextFileAtomic(stage.path("platens.csv"), series.platensCsv));
         seriesFiles.push_back("platens.csv");

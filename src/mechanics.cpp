@@ -1152,6 +1152,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   FdemTsRun run;
   PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure, &platens, flow));
   if (flow) {
+    PetscCall(flow->finish());
     const coupling::CouplingStats& cs = flow->stats();
     PetscCall(PetscPrintf(comm,
                           "coupling: %" PetscInt_FMT " flow re-solves (%" PetscInt_FMT " after cavity growth, %zu cells in "

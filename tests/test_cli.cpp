@@ -795,3 +795,28 @@ TEST(CliBadInput, CouplingOptionsAreChecked) {
   ExpectFailure("couple-solid", "-mesh_geometry rectangle -darcy_P_o 0 -mech fdem -couple_flow darcy",
                 "-couple_flow darcy: -mesh_geometry rectangle is a solid specimen");
 }
+
+// The stagger's convergence on the small TWC (4 mm, to 12 ms, cracks opening: the cubic law
+// re-solves the flow hundreds of times): halving the re-solve interval moves the onset by less
+// than the 2 % (measured 0.1 %; docs/coupling.md, with the tightly coupled run at 0.2 %).
+// Each run's flow balances to the direct solver's precision at the end.
+TEST(Cli, TwoWayTwcOnsetConvergesInTheReSolveInterval) {
+  double onset[2];
+  for (int half = 0; half < 2; ++half) {
+    const std::string dir = TempDir() + "/cli-twc-twoway-" + std::to_string(half);
+    const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
+                                 " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
+                                 " -fdem_monitor_seconds 0 -couple_flow darcy -couple_interval " +
+                                 (half ? "25" : "50") + " -output_dir " + dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const std::string summary = ReadFile(dir + "/summary.json");
+    ASSERT_FALSE(JsonValue(summary, "onset_confinement_Pa").empty()) << "no production:\n" << r.output;
+    onset[half] = std::stod(JsonValue(summary, "onset_confinement_Pa"));
+    EXPECT_GT(std::stol(JsonValue(summary, "resolves")), 50) << "the cracks' permeability never re-solved the flow";
+    EXPECT_LT(std::stod(JsonValue(summary, "mass_balance")), 1e-10);
+    EXPECT_LT(std::stod(JsonValue(summary, "relative_error")), 0.02) << "energy balance";
+  }
+  PetscPrintf(PETSC_COMM_WORLD, "TWC 4 mm two-way: onset %.4g MPa (interval 50), %.4g MPa (interval 25): %.2f %%\n",
+              onset[0] / 1e6, onset[1] / 1e6, 100 * std::fabs(onset[1] - onset[0]) / onset[0]);
+  EXPECT_LT(std::fabs(onset[1] - onset[0]), 0.02 * onset[0]);
+}

@@ -185,7 +185,12 @@ PetscErrorCode FlowCoupling::solveAndForce() {
       (*elementPressure_)[c] =
           (problem_.vertexPressure[v[0]] + problem_.vertexPressure[v[1]] + problem_.vertexPressure[v[2]]) / 3;
     }
-  DarcyFluxes flux;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FlowCoupling::finish() {
+  PetscFunctionBeginUser;
+  DarcyFluxes flux;  // not after every solve: the label sums cost as much as a small solve
   PetscCall(darcy_->computeFluxes(flux));
   stats_.massBalance = flux.massBalance;
   PetscFunctionReturn(0);

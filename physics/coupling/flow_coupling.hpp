@@ -59,7 +59,7 @@ struct CouplingStats {
   std::size_t cappedCells = 0;    // at the last evaluation
   double kMaxCell = 0;            // largest eigenvalue over the cells at the last evaluation
   std::size_t cavityCells = 0;    // cells in the cavity (removed)
-  double massBalance = 0;         // of the last solve
+  double massBalance = 0;         // of the last solve (finish())
 };
 
 class FlowCoupling {
@@ -76,6 +76,8 @@ class FlowCoupling {
   PetscErrorCode afterStep(PetscInt step);
   // Re-solves now with the current cavity and permeability (the tests' entry point too).
   PetscErrorCode resolveNow();
+  // At the end of the run: the mass balance of the last solve into stats().
+  PetscErrorCode finish();
 
   const CouplingStats& stats() const { return stats_; }
   const CouplingOptions& options() const { return opts_; }
