@@ -46,7 +46,7 @@ struct CrackScene {
   std::vector<double> elementPressure;
 };
 
-void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k) {
+void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k, double wellPressure = 0) {
   MeshOptions mo = Annulus(h, 0);
   mo.embedDiameter = true;
   s.mesh = MakeMesh(PETSC_COMM_WORLD, mo, name);
@@ -67,6 +67,7 @@ void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k)
   ASSERT_EQ(s.darcy.solve(), 0);
   s.problem.flow = analytic::Thiem{0.5, 3.0, 0.0, 1e6, k, 1e-3};
   s.problem.alpha = 1.0;
+  s.problem.wellPressure = wellPressure;  // the effective convention (the default): on the skeleton as it is
   ASSERT_EQ(s.darcy.vertexPressure(s.problem.vertexPressure), 0);
   ASSERT_EQ(fdem::ApplyLoads(*s.mesh, s.fm, s.problem, s.sys), 0);
   s.elementPressure.assign(s.sys.elements(), 0.0);
@@ -168,6 +169,46 @@ TEST(Coupling, RemovedWedgeMovesTheWellBoundaryAndConservesMass) {
     for (int k = 0; k < 3; ++k)
       for (int c = 0; c < 2; ++c) EXPECT_EQ(s.sys.constantForce()[2 * s.sys.triangles()[3 * e + k] + c], 0.0);
   }
+}
+
+// A wall element whose joints are all broken, moved into the hole, is a loose fragment: its cell
+// joins the cavity at the next permeability check (p = P_w on its vertices). Then a wedge is
+// removed beside it; with a well pressure of 2 MPa on the skeleton, the boundary loads must still
+// integrate the pressure over a closed contour round the cavity (the hole, the fragment's cell,
+// the wedge): their resultant is zero, which it is not if the new wall faces carry nothing (it is
+// then the pressure times the chord of the removed arc).
+TEST(Coupling, LooseFragmentAndWedgeJoinTheCavityAndTheWallPressureFollows) {
+  CrackScene s;
+  BuildCrackScene(s, "loose", 0.2, 1e-13, 2e6);
+  const auto& conn = s.sys.triangles();
+  const double* x0 = s.sys.x0().data();
+  std::size_t wall = 0;
+  double best = INFINITY;
+  for (std::size_t e = 0; e < s.sys.elements(); ++e) {
+    const double cx = (x0[2 * conn[3 * e]] + x0[2 * conn[3 * e + 1]] + x0[2 * conn[3 * e + 2]]) / 3;
+    const double cy = (x0[2 * conn[3 * e] + 1] + x0[2 * conn[3 * e + 1] + 1] + x0[2 * conn[3 * e + 2] + 1]) / 3;
+    if (std::hypot(cx - 0.55, cy) < best) best = std::hypot(cx - 0.55, cy), wall = e;
+  }
+  const auto& E = s.sys.jointElements();
+  for (std::size_t j = 0; j < s.sys.joints(); ++j)
+    if (E[2 * j] == static_cast<std::int32_t>(wall) || E[2 * j + 1] == static_cast<std::int32_t>(wall)) s.sys.breakJoint(j);
+  for (int k = 0; k < 3; ++k) s.sys.x()[2 * conn[3 * wall + k]] -= 0.3;  // into the hole
+  ASSERT_EQ(s.flow.afterStep(s.flow.options().interval), 0);  // a permeability check: loose fragments looked for
+  EXPECT_EQ(s.flow.stats().cavityCells, 1u);
+  const auto& p = s.flow.vertexPressure();
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(p[s.mesh->cellVertices[3 * wall + k]], 0.0) << "the fragment's cell is at P_w";
+
+  const std::size_t removed = s.sys.removeElementsWithin(0.0, -0.5, 0.3);
+  ASSERT_GT(removed, 2u);
+  ASSERT_EQ(s.flow.afterStep(1), 0);  // a removal: the cavity grows at once
+  EXPECT_EQ(s.flow.stats().cavityCells, removed + 1);
+  double F[2] = {0, 0}, sum = 0;
+  const auto& f = s.sys.externalForce();
+  for (std::size_t i = 0; i < f.size(); ++i) F[i % 2] += f[i], sum += std::fabs(f[i]);
+  PetscPrintf(PETSC_COMM_WORLD, "loose fragment + wedge of %zu: wall loads' resultant (%.2e, %.2e) N/m of %.3e in all\n",
+              removed, F[0], F[1], sum);
+  EXPECT_LT(std::hypot(F[0], F[1]), 1e-12 * sum);
+  EXPECT_GT(sum, 1e4) << "the well pressure acts";
 }
 
 }  // namespace

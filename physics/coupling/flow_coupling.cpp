@@ -89,6 +89,15 @@ PetscErrorCode FlowCoupling::attach(fdem::FdemSystem& sys, const fdem::FdemMesh&
              "FlowCoupling: the mechanics' problem holds no Darcy pressure (solve once before attaching)");
   sys_ = &sys, fm_ = &fm, problem_ = p, elementPressure_ = elementPressure;
   baseExternal_ = sys.externalForce();
+  const std::size_t ne = fm.elements();
+  jointStart_.assign(ne + 1, 0);
+  const auto& E = sys.jointElements();
+  for (std::size_t j = 0; j < sys.joints(); ++j) ++jointStart_[E[2 * j] + 1], ++jointStart_[E[2 * j + 1] + 1];
+  for (std::size_t e = 0; e < ne; ++e) jointStart_[e + 1] += jointStart_[e];
+  elementJoints_.resize(jointStart_[ne]);
+  std::vector<std::int32_t> cursor(jointStart_.begin(), jointStart_.end() - 1);
+  for (std::size_t j = 0; j < sys.joints(); ++j)
+    elementJoints_[cursor[E[2 * j]]++] = static_cast<std::int32_t>(j), elementJoints_[cursor[E[2 * j + 1]]++] = static_cast<std::int32_t>(j);
   PetscFunctionReturn(0);
 }
 
@@ -130,7 +139,7 @@ PetscErrorCode FlowCoupling::growCavity() {
   PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
   std::size_t added = 0;
   for (std::size_t e = 0; e < inCavity_.size(); ++e) {
-    if (inCavity_[e] || !sys_->removed(e)) continue;
+    if (inCavity_[e] || !(sys_->removed(e) || looseInHole(e))) continue;
     inCavity_[e] = 1, ++added;
     PetscInt n, *closure = nullptr;
     PetscCall(DMPlexGetTransitiveClosure(dm, cStart + static_cast<PetscInt>(e), PETSC_TRUE, &n, &closure));
@@ -200,11 +209,16 @@ PetscErrorCode FlowCoupling::afterStep(PetscInt step) {
   PetscFunctionBeginUser;
   const double t0 = WallTime();
   bool solve = opts_.tight();
-  if (opts_.cavity && sys_->fracture().removedElements > stats_.cavityCells) {
+  // The cavity: a removal (counted, so checked every step), a fragment loose in the hole (looked
+  // for at the permeability checks).
+  const bool check = opts_.tight() || step % opts_.interval == 0;
+  if (opts_.cavity && (sys_->fracture().removedElements > removedSeen_ || (check && anyNewLooseInHole()))) {
+    removedSeen_ = sys_->fracture().removedElements;
+    const std::size_t before = stats_.cavityCells;
     PetscCall(growCavity());
-    solve = true;
+    solve = solve || stats_.cavityCells > before;
   }
-  if (solve || step % opts_.interval == 0) {
+  if (solve || check) {
     PetscCall(evaluatePermeability(current_));
     for (std::size_t c = 0; c < cellArea_.size() && !solve; ++c) {
       const double a = LargestEigenvalue(&current_[3 * c]), b = LargestEigenvalue(&used_[3 * c]);
@@ -224,6 +238,26 @@ PetscErrorCode FlowCoupling::resolveNow() {
   PetscCall(solveAndForce());
   stats_.seconds += WallTime() - t0;
   PetscFunctionReturn(0);
+}
+
+// A fragment loose inside the hole: every joint of its element broken, its centroid now within
+// the hole's radius. Its cell (the place it came from, the flow mesh being the reference
+// configuration) is open to the hole's fluid.
+bool FlowCoupling::looseInHole(std::size_t e) const {
+  if (jointStart_[e] == jointStart_[e + 1] || mesh_->geometry.R_w <= 0) return false;
+  const auto& broken = sys_->jointState().broken;
+  for (std::int32_t k = jointStart_[e]; k < jointStart_[e + 1]; ++k)
+    if (broken[elementJoints_[k]] != 3) return false;
+  const std::int32_t* t = &sys_->triangles()[3 * e];
+  const double* x = sys_->x();
+  const double cx = (x[2 * t[0]] + x[2 * t[1]] + x[2 * t[2]]) / 3, cy = (x[2 * t[0] + 1] + x[2 * t[1] + 1] + x[2 * t[2] + 1]) / 3;
+  return std::hypot(cx, cy) < mesh_->geometry.R_w;
+}
+
+bool FlowCoupling::anyNewLooseInHole() const {
+  for (std::size_t e = 0; e < inCavity_.size(); ++e)
+    if (!inCavity_[e] && !sys_->removed(e) && looseInHole(e)) return true;
+  return false;
 }
 
 std::vector<double> FlowCoupling::cellPermeability() const {
