@@ -39,8 +39,8 @@ PetscErrorCode CouplingOptionsFromOptions(MPI_Comm comm, CouplingOptions& o) {
   PetscCall(PetscOptionsReal("-k_damage_beta", "Damage law: k = k_rock exp(beta D), D the cell's largest joint damage",
                              "", o.damageBeta, &o.damageBeta, nullptr));
   PetscCall(PetscOptionsBool("-cavity",
-                             "Removed cells join the well boundary (p = P_w on their vertices, the well pressure on the "
-                             "new wall)",
+                             "Removed cells, and fragments loose inside the hole, join the well boundary (p = P_w on their "
+                             "vertices, the well pressure on the new wall)",
                              "", cavity, &cavity, nullptr));
   PetscOptionsEnd();
   o.kLaw = law == 0 ? FractureKLaw::Cubic : law == 1 ? FractureKLaw::Damage : FractureKLaw::None;
