@@ -258,6 +258,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCheck(!coupleOpts.twoWay() || darcyOpts.degree == 1, comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s needs -darcy_degree 1 (the seepage force and the cavity use the P1 vertex pressures), got %d",
              mechOpts.flow.c_str(), darcyOpts.degree);
+  PetscCheck(!coupleOpts.twoWay() || !coupleOpts.cavity || darcyOpts.fluxLabel != "well", comm, PETSC_ERR_USER_INPUT,
+             "-couple_flow %s with -couple_cavity: the cavity joins the well's p = P_w boundary, but -darcy_flux_label "
+             "well makes 'well' an inflow boundary; give -couple_cavity false or another flux label",
+             mechOpts.flow.c_str());
   PetscCheck(!coupleOpts.twoWay() || size == 1, comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s: the FDEM runs on one rank in this version (%d ranks given)", mechOpts.flow.c_str(), size);
   const bool darcyMechanics = mechOpts.flow != "thiem";

@@ -320,7 +320,7 @@ PetscErrorCode LabelValuesAllRanks(DM dm, const char* name, std::vector<PetscInt
   MPI_Comm comm = PetscObjectComm((PetscObject)dm);
   DMLabel label;
   IS is;
-  PetscInt n;
+  PetscInt n = 0;  // no label on this rank: no values
   const PetscInt* v;
   PetscFunctionBeginUser;
   PetscCall(DMGetLabel(dm, name, &label));

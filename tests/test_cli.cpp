@@ -789,7 +789,9 @@ TEST(Cli, TwoWayDarcyWithoutFractureMatchesTheThiemRun) {
 TEST(CliBadInput, CouplingOptionsAreChecked) {
   ExpectFailure("couple-k-change", "-couple_k_change 0", "-couple_k_change must be > 0 .*got 0");
   ExpectFailure("couple-interval", "-couple_interval -5", "-couple_interval must be > 0 \\(steps\\), got -5");
-  ExpectFailure("couple-k-max", "-couple_k_max -1e-9", "-couple_k_max must be > 0 .*got -1e-09");
+  ExpectFailure("couple-k-max", "-couple_k_max -1e-9", "-couple_k_max must be >= 0 .*got -1e-09");
+  ExpectFailure("couple-flux-well", "-mech fdem -couple_flow darcy -darcy_flux_label well -darcy_flux 1e-6",
+                "-couple_flow darcy with -couple_cavity: .*-darcy_flux_label well makes 'well' an inflow boundary");
   ExpectFailure("couple-fe", "-mech fe -couple_flow darcy", "-couple_flow darcy is the two-way coupling of an FDEM run: it needs -mech fdem");
   ExpectFailure("couple-p2", "-mech fdem -couple_flow darcy -darcy_degree 2", "-couple_flow darcy needs -darcy_degree 1");
   ExpectFailure("couple-solid", "-mesh_geometry rectangle -darcy_P_o 0 -mech fdem -couple_flow darcy",

@@ -46,7 +46,8 @@ struct CrackScene {
   std::vector<double> elementPressure;
 };
 
-void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k, double wellPressure = 0) {
+void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k, double wellPressure = 0,
+                     double anisotropy = 1.0) {
   MeshOptions mo = Annulus(h, 0);
   mo.embedDiameter = true;
   s.mesh = MakeMesh(PETSC_COMM_WORLD, mo, name);
@@ -62,6 +63,7 @@ void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k,
   s.darcyOpts.P_w = 0, s.darcyOpts.P_o = 1e6, s.darcyOpts.mu = 1e-3;
   PermeabilityOptions po;
   po.k = k;
+  po.anisotropy = anisotropy;  // k_minor / k_major, k_major along x
   s.rock = MakePermeability(*s.mesh, po);
   ASSERT_EQ(s.darcy.setup(*s.mesh, s.darcyOpts, s.rock), 0);
   ASSERT_EQ(s.darcy.solve(), 0);
@@ -77,6 +79,28 @@ void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k,
   ASSERT_EQ(s.flow.attach(s.sys, s.fm, s.problem, &s.elementPressure), 0);
 }
 
+// Opens the crack x = 0, y > 0 by w (the elements right of it move along x) and marks its joints
+// broken; returns its joints' count and adds their length to *length.
+std::size_t OpenCrack(CrackScene& s, double w, double* length = nullptr) {
+  const double* x0 = s.sys.x0().data();
+  const auto& conn = s.sys.triangles();
+  for (std::size_t e = 0; e < s.sys.elements(); ++e) {
+    const double cx = (x0[2 * conn[3 * e]] + x0[2 * conn[3 * e + 1]] + x0[2 * conn[3 * e + 2]]) / 3;
+    if (cx > 0)
+      for (int k = 0; k < 3; ++k) s.sys.x()[2 * conn[3 * e + k]] = x0[2 * conn[3 * e + k]] + w;
+  }
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < s.sys.joints(); ++j) {
+    const fdem::Joint& J = s.fm.joints[j];
+    if (std::fabs(x0[2 * J.a1]) < 1e-9 && std::fabs(x0[2 * J.b1]) < 1e-9 && x0[2 * J.a1 + 1] > 0) {
+      s.sys.breakJoint(j);
+      if (length) *length += std::fabs(x0[2 * J.b1 + 1] - x0[2 * J.a1 + 1]);
+      ++n;
+    }
+  }
+  return n;
+}
+
 // A single crack of aperture w from the wall (P_w) to the outer circle (P_o), in a rock 1e-17 m^2:
 // the flow into the well less the uncracked rock's is the parallel-plate rate
 // Q = (w^3/12) (P_o - P_w) / (mu (R_o - R_w)) per unit thickness. (C1) with P1 is exact along a
@@ -90,24 +114,8 @@ TEST(Coupling, SingleOpenedCrackCarriesTheParallelPlateFlowRate) {
   DarcyFluxes before;
   ASSERT_EQ(s.darcy.computeFluxes(before), 0);
   const double w = 1e-4;
-  const double* x0 = s.sys.x0().data();
-  // Open the crack x = 0, y > 0: the elements right of it move by w along x; mark its joints broken.
-  const auto& conn = s.sys.triangles();
-  for (std::size_t e = 0; e < s.sys.elements(); ++e) {
-    const double cx = (x0[2 * conn[3 * e]] + x0[2 * conn[3 * e + 1]] + x0[2 * conn[3 * e + 2]]) / 3;
-    if (cx > 0)
-      for (int k = 0; k < 3; ++k) s.sys.x()[2 * conn[3 * e + k]] += w;
-  }
   double crackLength = 0;
-  std::size_t crackJoints = 0;
-  for (std::size_t j = 0; j < s.sys.joints(); ++j) {
-    const fdem::Joint& J = s.fm.joints[j];
-    if (std::fabs(x0[2 * J.a1]) < 1e-9 && std::fabs(x0[2 * J.b1]) < 1e-9 && x0[2 * J.a1 + 1] > 0) {
-      s.sys.breakJoint(j);
-      crackLength += std::fabs(x0[2 * J.b1 + 1] - x0[2 * J.a1 + 1]);
-      ++crackJoints;
-    }
-  }
+  const std::size_t crackJoints = OpenCrack(s, w, &crackLength);
   ASSERT_GT(crackJoints, 5u);
   EXPECT_NEAR(crackLength, 2.5, 1e-9) << "the crack's joints span the wall to the outer circle";
   ASSERT_EQ(s.flow.resolveNow(), 0);
@@ -209,6 +217,39 @@ TEST(Coupling, LooseFragmentAndWedgeJoinTheCavityAndTheWallPressureFollows) {
               removed, F[0], F[1], sum);
   EXPECT_LT(std::hypot(F[0], F[1]), 1e-12 * sum);
   EXPECT_GT(sum, 1e4) << "the well pressure acts";
+}
+
+// The re-solve trigger and the cap. An anisotropic rock (k_xx = 1e-13, k_yy = 1e-14) with a crack
+// along y (the weak axis) adding about 4e-14 along y to its cells: the cells' largest eigenvalue
+// (k_xx) does not move, their tensor does by 4 times k_change x 1e-13 -- one re-solve at the next
+// check. A crack adding 1e-16 (below k_change) triggers none. A crack of 1 cm (5e-7 m^2) is capped at
+// -couple_k_max (1e6 x the rock's largest).
+TEST(Coupling, ReSolveFollowsTheTensorChangeAndTheCapHolds) {
+  const double k = 1e-13;
+  for (int kase = 0; kase < 3; ++kase) {
+    CrackScene s;
+    BuildCrackScene(s, "trigger-" + std::to_string(kase), 0.25, k, 0, 0.1);
+    // The aperture that adds k_add to a crack cell of the mean size: (L/2) w^3 / (12 A) = k_add.
+    const double kAdd = kase == 0 ? 4e-14 : 1e-16;
+    const double hMean = 0.25, area = 0.433 * hMean * hMean, L = hMean;
+    const double w = kase == 2 ? 1e-2 : std::cbrt(kAdd * 12 * area / (0.5 * L));
+    OpenCrack(s, w);
+    ASSERT_EQ(s.flow.afterStep(s.flow.options().interval), 0);
+    const auto& st = s.flow.stats();
+    PetscPrintf(PETSC_COMM_WORLD, "trigger case %d: w %.3e m, re-solves %d, largest cell k %.4e m^2, %zu capped\n", kase,
+                w, static_cast<int>(st.solves), st.kMaxCell, st.cappedCells);
+    if (kase == 0) {
+      EXPECT_EQ(st.solves, 1) << "a change along the weak axis must re-solve";
+      EXPECT_NEAR(st.kMaxCell, k, 1e-9 * k) << "the largest eigenvalue did not move";
+    } else if (kase == 1) {
+      EXPECT_EQ(st.solves, 0) << "a change below -couple_k_change must not re-solve";
+    } else {
+      EXPECT_EQ(st.solves, 1);
+      EXPECT_GT(st.cappedCells, 0u);
+      EXPECT_LE(st.kMaxCell, 1e6 * k * (1 + 1e-12));
+      EXPECT_GT(st.kMaxCell, 0.999 * 1e6 * k);
+    }
+  }
 }
 
 }  // namespace

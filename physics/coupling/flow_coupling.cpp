@@ -50,7 +50,7 @@ PetscErrorCode CouplingOptionsFromOptions(MPI_Comm comm, CouplingOptions& o) {
   PetscCheck(o.interval > 0, comm, PETSC_ERR_USER_INPUT, "-couple_interval must be > 0 (steps), got %" PetscInt_FMT,
              o.interval);
   PetscCheck(o.kMax >= 0 && std::isfinite(o.kMax), comm, PETSC_ERR_USER_INPUT,
-             "-couple_k_max must be > 0 (or 0 for 1e6 x the rock's permeability), got %g", o.kMax);
+             "-couple_k_max must be >= 0 (0: 1e6 x the rock's permeability), got %g", o.kMax);
   PetscCheck(o.damageBeta >= 0 && std::isfinite(o.damageBeta), comm, PETSC_ERR_USER_INPUT,
              "-couple_k_damage_beta must be >= 0, got %g", o.damageBeta);
   PetscFunctionReturn(0);
@@ -114,7 +114,10 @@ PetscErrorCode FlowCoupling::evaluatePermeability(std::vector<double>& tensor) {
   in.x = sys.x(), in.x0 = sys.x0().data();
   in.cellArea = cellArea_.data();
   in.matrix = rock_.data();
-  in.cellRemoved = inCavity_.data();
+  // The cavity's cells and, with -couple_cavity false, the removed ones: their joints are walls.
+  cavityMask_.resize(inCavity_.size());
+  for (std::size_t e = 0; e < inCavity_.size(); ++e) cavityMask_[e] = inCavity_[e] || sys.removed(e);
+  in.cellRemoved = cavityMask_.data();
   stats_.cappedCells = FracturePermeability(in, cellArea_.size(), tensor);
   double kMax = 0;
   for (std::size_t c = 0; c < cellArea_.size(); ++c) kMax = std::max(kMax, LargestEigenvalue(&tensor[3 * c]));
@@ -146,7 +149,7 @@ PetscErrorCode FlowCoupling::growCavity() {
     for (PetscInt i = 1; i < n; ++i) {  // closure[0] is the cell itself
       PetscInt current;
       PetscCall(DMLabelGetValue(label, closure[2 * i], &current));
-      if (current != values[0]) PetscCall(DMLabelSetValue(label, closure[2 * i], values[0]));
+      if (current < 0) PetscCall(DMLabelSetValue(label, closure[2 * i], values[0]));  // already on the wall: kept
     }
     PetscCall(DMPlexRestoreTransitiveClosure(dm, cStart + static_cast<PetscInt>(e), PETSC_TRUE, &n, &closure));
   }
@@ -180,6 +183,10 @@ PetscErrorCode FlowCoupling::growCavity() {
 
 PetscErrorCode FlowCoupling::solveAndForce() {
   PetscFunctionBeginUser;
+  for (std::size_t c = 0; c < cellArea_.size(); ++c)
+    PetscCheck(std::isfinite(current_[3 * c]) && std::isfinite(current_[3 * c + 1]) && std::isfinite(current_[3 * c + 2]),
+               PETSC_COMM_SELF, PETSC_ERR_FP, "the fracture permeability of cell %zu is not finite (-couple_k_law %s)", c,
+               FractureKLawName(opts_.kLaw));
   PetscCall(darcy_->setPermeability(PermeabilityField{current_, {}, true, ""}));
   const double t0 = WallTime();
   PetscCall(darcy_->solve());
@@ -220,9 +227,14 @@ PetscErrorCode FlowCoupling::afterStep(PetscInt step) {
   }
   if (solve || check) {
     PetscCall(evaluatePermeability(current_));
+    // A cell changed if its tensor moved by more than k_change of the one the last solve used,
+    // in the spectral norm of the difference (a crack along the weak axis of an anisotropic rock
+    // changes the tensor without changing its largest eigenvalue).
     for (std::size_t c = 0; c < cellArea_.size() && !solve; ++c) {
-      const double a = LargestEigenvalue(&current_[3 * c]), b = LargestEigenvalue(&used_[3 * c]);
-      solve = std::fabs(a - b) > opts_.kChange * b;
+      const double* a = &current_[3 * c];
+      const double* b = &used_[3 * c];
+      const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+      solve = SpectralNorm(d) > opts_.kChange * LargestEigenvalue(b);
     }
   }
   if (solve) PetscCall(solveAndForce());
@@ -244,7 +256,8 @@ PetscErrorCode FlowCoupling::resolveNow() {
 // the hole's radius. Its cell (the place it came from, the flow mesh being the reference
 // configuration) is open to the hole's fluid.
 bool FlowCoupling::looseInHole(std::size_t e) const {
-  if (jointStart_[e] == jointStart_[e + 1] || mesh_->geometry.R_w <= 0) return false;
+  // Outside the fracture zone an element shares its nodes: never loose.
+  if (!fm_->fractureZone[e] || jointStart_[e] == jointStart_[e + 1] || mesh_->geometry.R_w <= 0) return false;
   const auto& broken = sys_->jointState().broken;
   for (std::int32_t k = jointStart_[e]; k < jointStart_[e + 1]; ++k)
     if (broken[elementJoints_[k]] != 3) return false;

@@ -59,7 +59,7 @@ struct CouplingStats {
   double solveSeconds = 0;        // of which in SNESSolve
   std::size_t cappedCells = 0;    // at the last evaluation
   double kMaxCell = 0;            // largest eigenvalue over the cells at the last evaluation
-  std::size_t cavityCells = 0;    // cells in the cavity (removed)
+  std::size_t cavityCells = 0;    // cells in the cavity (removed, and fragments loose in the hole)
   double massBalance = 0;         // of the last solve (finish())
 };
 
@@ -103,7 +103,7 @@ class FlowCoupling {
   ElasticityProblem problem_;
   std::vector<double>* elementPressure_ = nullptr;
   std::vector<double> baseExternal_;  // the boundary loads before any removal
-  std::vector<std::uint8_t> inCavity_;  // per cell
+  std::vector<std::uint8_t> inCavity_, cavityMask_;  // per cell
   CouplingStats stats_;
 };
 

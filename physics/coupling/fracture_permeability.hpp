@@ -79,8 +79,15 @@ inline double LargestEigenvalue(const double* k) {
   return m + std::sqrt(d * d + k[2] * k[2]);
 }
 
+// Largest |eigenvalue| of the symmetric tensor (kxx, kyy, kxy): its spectral norm.
+inline double SpectralNorm(const double* k) {
+  const double m = 0.5 * (k[0] + k[1]), d = 0.5 * (k[0] - k[1]), r = std::sqrt(d * d + k[2] * k[2]);
+  return std::fabs(m) + r;
+}
+
 // Writes the tensor (3 per cell) of `cells` cells into out: the matrix plus the fracture part of
-// the law, capped. Returns the number of cells whose tensor was capped.
+// the law, capped. Returns the number of cells whose tensor was capped. The joints of cells
+// marked in cellRemoved are skipped (the cavity wall, not cracks).
 inline std::size_t FracturePermeability(const FractureKInput& in, std::size_t cells, std::vector<double>& out) {
   out.assign(in.matrix, in.matrix + 3 * cells);
   std::vector<double> added(3 * cells, 0.0);
@@ -93,7 +100,7 @@ inline std::size_t FracturePermeability(const FractureKInput& in, std::size_t ce
       double d0, d1;
       JointEndOpenings(J, in.x, d0, d1);
       const double w3 = MeanCubedOpening(d0, d1);
-      if (w3 <= 0) continue;
+      if (!(w3 > 0) || !std::isfinite(w3)) continue;  // closed, or faces turned half a turn apart (no normal)
       const double tx = in.x0[2 * J.b1] - in.x0[2 * J.a1], ty = in.x0[2 * J.b1 + 1] - in.x0[2 * J.a1 + 1];
       const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L;
       for (int side = 0; side < 2; ++side) {
