@@ -800,7 +800,7 @@ TEST(CliBadInput, CouplingOptionsAreChecked) {
 
 // The stagger's convergence on the small TWC (4 mm, to 12 ms, cracks opening: the cubic law
 // re-solves the flow hundreds of times): halving the re-solve interval moves the onset by less
-// than the 2 % (measured 0.1 %; docs/coupling.md, with the tightly coupled run at 0.2 %).
+// than the 2 % (measured 0.06-0.16 %; docs/coupling.md, with the tightly coupled run at 0.2 %).
 // Each run's flow balances to the direct solver's precision at the end.
 TEST(Cli, TwoWayTwcOnsetConvergesInTheReSolveInterval) {
   double onset[2];

@@ -179,8 +179,9 @@ TEST(Coupling, RemovedWedgeMovesTheWellBoundaryAndConservesMass) {
   }
 }
 
-// A wall element whose joints are all broken, moved into the hole, is a loose fragment: its cell
-// joins the cavity at the next permeability check (p = P_w on its vertices). Then a wedge is
+// Two wall elements still held by their joint, every other joint of theirs broken, moved into the
+// hole together, are a loose fragment: their cells join the cavity at the next permeability check
+// (p = P_w on their vertices). Then a wedge is
 // removed beside it; with a well pressure of 2 MPa on the skeleton, the boundary loads must still
 // integrate the pressure over a closed contour round the cavity (the hole, the fragment's cell,
 // the wedge): their resultant is zero, which it is not if the new wall faces carry nothing (it is
@@ -197,19 +198,36 @@ TEST(Coupling, LooseFragmentAndWedgeJoinTheCavityAndTheWallPressureFollows) {
     const double cy = (x0[2 * conn[3 * e] + 1] + x0[2 * conn[3 * e + 1] + 1] + x0[2 * conn[3 * e + 2] + 1]) / 3;
     if (std::hypot(cx - 0.55, cy) < best) best = std::hypot(cx - 0.55, cy), wall = e;
   }
+  // Its face neighbour nearest the centre: the fragment is the pair, held by their joint.
   const auto& E = s.sys.jointElements();
-  for (std::size_t j = 0; j < s.sys.joints(); ++j)
-    if (E[2 * j] == static_cast<std::int32_t>(wall) || E[2 * j + 1] == static_cast<std::int32_t>(wall)) s.sys.breakJoint(j);
-  for (int k = 0; k < 3; ++k) s.sys.x()[2 * conn[3 * wall + k]] -= 0.3;  // into the hole
+  const auto wallId = static_cast<std::int32_t>(wall);
+  std::int32_t mate = -1;
+  std::size_t bond = 0;
+  double nearest = INFINITY;
+  for (std::size_t j = 0; j < s.sys.joints(); ++j) {
+    if (E[2 * j] != wallId && E[2 * j + 1] != wallId) continue;
+    const std::int32_t o = E[2 * j] == wallId ? E[2 * j + 1] : E[2 * j];
+    const double cx = (x0[2 * conn[3 * o]] + x0[2 * conn[3 * o + 1]] + x0[2 * conn[3 * o + 2]]) / 3;
+    const double cy = (x0[2 * conn[3 * o] + 1] + x0[2 * conn[3 * o + 1] + 1] + x0[2 * conn[3 * o + 2] + 1]) / 3;
+    if (std::hypot(cx, cy) < nearest) nearest = std::hypot(cx, cy), mate = o, bond = j;
+  }
+  ASSERT_GE(mate, 0);
+  for (std::size_t j = 0; j < s.sys.joints(); ++j) {
+    const bool touches = E[2 * j] == wallId || E[2 * j + 1] == wallId || E[2 * j] == mate || E[2 * j + 1] == mate;
+    if (touches && j != bond) s.sys.breakJoint(j);
+  }
+  for (std::int32_t e : {wallId, mate})
+    for (int k = 0; k < 3; ++k) s.sys.x()[2 * conn[3 * e + k]] -= 0.3;  // into the hole, the pair together
   ASSERT_EQ(s.flow.afterStep(s.flow.options().interval), 0);  // a permeability check: loose fragments looked for
-  EXPECT_EQ(s.flow.stats().cavityCells, 1u);
+  EXPECT_EQ(s.flow.stats().cavityCells, 2u) << "the two-element fragment joins the cavity";
   const auto& p = s.flow.vertexPressure();
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(p[s.mesh->cellVertices[3 * wall + k]], 0.0) << "the fragment's cell is at P_w";
+  for (std::int32_t e : {wallId, mate})
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(p[s.mesh->cellVertices[3 * e + k]], 0.0) << "the fragment's cells are at P_w";
 
   const std::size_t removed = s.sys.removeElementsWithin(0.0, -0.5, 0.3);
   ASSERT_GT(removed, 2u);
   ASSERT_EQ(s.flow.afterStep(1), 0);  // a removal: the cavity grows at once
-  EXPECT_EQ(s.flow.stats().cavityCells, removed + 1);
+  EXPECT_EQ(s.flow.stats().cavityCells, removed + 2);
   double F[2] = {0, 0}, sum = 0;
   const auto& f = s.sys.externalForce();
   for (std::size_t i = 0; i < f.size(); ++i) F[i % 2] += f[i], sum += std::fabs(f[i]);

@@ -89,15 +89,6 @@ PetscErrorCode FlowCoupling::attach(fdem::FdemSystem& sys, const fdem::FdemMesh&
              "FlowCoupling: the mechanics' problem holds no Darcy pressure (solve once before attaching)");
   sys_ = &sys, fm_ = &fm, problem_ = p, elementPressure_ = elementPressure;
   baseExternal_ = sys.externalForce();
-  const std::size_t ne = fm.elements();
-  jointStart_.assign(ne + 1, 0);
-  const auto& E = sys.jointElements();
-  for (std::size_t j = 0; j < sys.joints(); ++j) ++jointStart_[E[2 * j] + 1], ++jointStart_[E[2 * j + 1] + 1];
-  for (std::size_t e = 0; e < ne; ++e) jointStart_[e + 1] += jointStart_[e];
-  elementJoints_.resize(jointStart_[ne]);
-  std::vector<std::int32_t> cursor(jointStart_.begin(), jointStart_.end() - 1);
-  for (std::size_t j = 0; j < sys.joints(); ++j)
-    elementJoints_[cursor[E[2 * j]]++] = static_cast<std::int32_t>(j), elementJoints_[cursor[E[2 * j + 1]]++] = static_cast<std::int32_t>(j);
   PetscFunctionReturn(0);
 }
 
@@ -142,7 +133,7 @@ PetscErrorCode FlowCoupling::growCavity() {
   PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
   std::size_t added = 0;
   for (std::size_t e = 0; e < inCavity_.size(); ++e) {
-    if (inCavity_[e] || !(sys_->removed(e) || looseInHole(e))) continue;
+    if (inCavity_[e] || !(sys_->removed(e) || (e < loose_.size() && loose_[e]))) continue;
     inCavity_[e] = 1, ++added;
     PetscInt n, *closure = nullptr;
     PetscCall(DMPlexGetTransitiveClosure(dm, cStart + static_cast<PetscInt>(e), PETSC_TRUE, &n, &closure));
@@ -245,31 +236,51 @@ PetscErrorCode FlowCoupling::afterStep(PetscInt step) {
 PetscErrorCode FlowCoupling::resolveNow() {
   PetscFunctionBeginUser;
   const double t0 = WallTime();
-  if (opts_.cavity) PetscCall(growCavity());
+  if (opts_.cavity) {
+    findLooseInHole();
+    PetscCall(growCavity());
+  }
   PetscCall(evaluatePermeability(current_));
   PetscCall(solveAndForce());
   stats_.seconds += WallTime() - t0;
   PetscFunctionReturn(0);
 }
 
-// A fragment loose inside the hole: every joint of its element broken, its centroid now within
-// the hole's radius. Its cell (the place it came from, the flow mesh being the reference
-// configuration) is open to the hole's fluid.
-bool FlowCoupling::looseInHole(std::size_t e) const {
-  // Outside the fracture zone an element shares its nodes: never loose.
-  if (!fm_->fractureZone[e] || jointStart_[e] == jointStart_[e + 1] || mesh_->geometry.R_w <= 0) return false;
+// Fragments loose inside the hole: the groups of elements still held together by joints that are
+// not fully broken (a union-find over those joints), every element of the group in the fracture
+// zone and its centroid now within R_w. The group's cells (the places it came from: the flow mesh
+// is the reference configuration) are open to the hole's fluid. An element outside the zone
+// shares its nodes, so a group that holds one is part of the rock.
+void FlowCoupling::findLooseInHole() {
+  const std::size_t ne = inCavity_.size();
+  loose_.assign(ne, 0);
+  if (mesh_->geometry.R_w <= 0) return;
+  parent_.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e) parent_[e] = static_cast<std::int32_t>(e);
+  auto root = [&](std::int32_t i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+    return i;
+  };
+  const auto& E = sys_->jointElements();
   const auto& broken = sys_->jointState().broken;
-  for (std::int32_t k = jointStart_[e]; k < jointStart_[e + 1]; ++k)
-    if (broken[elementJoints_[k]] != 3) return false;
-  const std::int32_t* t = &sys_->triangles()[3 * e];
+  for (std::size_t j = 0; j < sys_->joints(); ++j)
+    if (broken[j] != 3) parent_[root(E[2 * j])] = root(E[2 * j + 1]);
+  inside_.assign(ne, 1);
   const double* x = sys_->x();
-  const double cx = (x[2 * t[0]] + x[2 * t[1]] + x[2 * t[2]]) / 3, cy = (x[2 * t[0] + 1] + x[2 * t[1] + 1] + x[2 * t[2] + 1]) / 3;
-  return std::hypot(cx, cy) < mesh_->geometry.R_w;
+  const double R2 = mesh_->geometry.R_w * mesh_->geometry.R_w;
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (sys_->removed(e)) continue;  // its joints are broken: a group of its own, in the cavity already
+    const std::int32_t* t = &sys_->triangles()[3 * e];
+    const double cx = (x[2 * t[0]] + x[2 * t[1]] + x[2 * t[2]]) / 3, cy = (x[2 * t[0] + 1] + x[2 * t[1] + 1] + x[2 * t[2] + 1]) / 3;
+    if (!fm_->fractureZone[e] || cx * cx + cy * cy >= R2) inside_[root(static_cast<std::int32_t>(e))] = 0;
+  }
+  for (std::size_t e = 0; e < ne; ++e) loose_[e] = !sys_->removed(e) && inside_[root(static_cast<std::int32_t>(e))];
 }
 
-bool FlowCoupling::anyNewLooseInHole() const {
+bool FlowCoupling::anyNewLooseInHole() {
+  findLooseInHole();
   for (std::size_t e = 0; e < inCavity_.size(); ++e)
-    if (!inCavity_[e] && !sys_->removed(e) && looseInHole(e)) return true;
+    if (loose_[e] && !inCavity_[e]) return true;
   return false;
 }
 
