@@ -157,3 +157,8 @@ if os.path.exists(bm):
         if abs(float(r["h_m"]) - 0.075) < 1e-9:
             print("| %s | %s | %.3g | %.3e | %.3e |" % (r["method"], r["cells"], float(r["wall_s"]), float(r["u_error"]),
                                                     float(r["wall_hoop_error"])))
+
+print("\n## Fracture, contact and the two-way flow coupling\n")
+print("Their verification tables sit beside the method: `docs/fracture.md` (joint law, contact, removal, "
+      "the energy ledger, the scenes) and `docs/coupling.md` (the cubic law against the parallel-plate flow, "
+      "the cavity's mass balance, the two-way run against the Thiem run, the stagger's convergence).")
