@@ -66,13 +66,6 @@ PetscErrorCode FlowCoupling::setup(const Mesh& mesh, DarcySolver& darcy, const P
   double kRock = 0;
   for (std::size_t c = 0; c < nc; ++c) kRock = std::max(kRock, LargestEigenvalue(&rock_[3 * c]));
   if (opts_.kMax == 0) opts_.kMax = 1e6 * kRock;
-  cellArea_.resize(nc);
-  for (std::size_t c = 0; c < nc; ++c) {
-    const PetscInt* v = &mesh.cellVertices[3 * c];
-    const double* X = mesh.vertexXY.data();
-    cellArea_[c] = 0.5 * std::fabs((X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
-                                   (X[2 * v[2]] - X[2 * v[0]]) * (X[2 * v[1] + 1] - X[2 * v[0] + 1]));
-  }
   inCavity_.assign(nc, 0);
   stats_.kMaxCell = kRock;
   PetscFunctionReturn(0);
@@ -82,13 +75,15 @@ PetscErrorCode FlowCoupling::attach(fdem::FdemSystem& sys, const fdem::FdemMesh&
                                     std::vector<double>* elementPressure) {
   PetscFunctionBeginUser;
   PetscCheck(mesh_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "FlowCoupling::attach before setup");
-  PetscCheck(fm.elements() == cellArea_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+  PetscCheck(fm.elements() == inCavity_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
              "FlowCoupling: %zu FDEM elements for %zu flow cells (the FDEM runs on one rank)", fm.elements(),
-             cellArea_.size());
+             inCavity_.size());
   PetscCheck(!p.vertexPressure.empty(), PETSC_COMM_SELF, PETSC_ERR_ORDER,
              "FlowCoupling: the mechanics' problem holds no Darcy pressure (solve once before attaching)");
   sys_ = &sys, fm_ = &fm, problem_ = p, elementPressure_ = elementPressure;
   baseExternal_ = sys.externalForce();
+  cellArea_.resize(inCavity_.size());  // element e is cell e: its reference area is the cell's
+  for (std::size_t e = 0; e < cellArea_.size(); ++e) cellArea_[e] = sys.references()[e].area0;
   PetscFunctionReturn(0);
 }
 
@@ -285,7 +280,7 @@ bool FlowCoupling::anyNewLooseInHole() {
 }
 
 std::vector<double> FlowCoupling::cellPermeability() const {
-  std::vector<double> k(cellArea_.size());
+  std::vector<double> k(current_.size() / 3);
   for (std::size_t c = 0; c < k.size(); ++c) k[c] = LargestEigenvalue(&current_[3 * c]);
   return k;
 }
