@@ -1089,11 +1089,12 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   }
   double dtContact = 0;
   if (par.contact) {
-    // Contact stiffness bound over the fracture zone (contact.hpp): omega^2 adds k_c / m_min; with
-    // local damping the same 1/sqrt(1 + a) as the elements (system.cpp).
+    // Contact stiffness bound over the contact region (the fracture zone and the continuum ring
+    // touching it, contact.hpp): omega^2 adds k_c / m_min; with local damping the same
+    // 1/sqrt(1 + a) as the elements (system.cpp).
     double maxEdge = 0, minAltitude = INFINITY, minMass = INFINITY;
     for (size_t e = 0; e < fm.elements(); ++e) {
-      if (!fm.fractureZone[e]) continue;
+      if (!sys.contactRegion(e)) continue;
       const std::int32_t* t = &fm.triangles[3 * e];
       double longest = 0;
       for (int k = 0; k < 3; ++k)

@@ -620,7 +620,10 @@ TEST(ContactFriction, StickSpringCapAndHistoryAcrossSearches) {
   std::fill(f.begin(), f.end(), 0.0);
   st = cm.forces(conn.data(), x.data(), v.data(), 1e-3, f.data());
   EXPECT_NEAR(f[6] + f[8] + f[10], -cap, 1e-9 * cap);
-  EXPECT_NEAR(st.dissipation, cap * (2.3 * cap / kt - cap / kt), 1e-9 * cap * cap / kt);
+  // Dissipated: the work of the mean of the force before (0.3 cap) and after (cap) over the
+  // step's 2 cap/k_t, less the spring's gain (cap^2 - 0.09 cap^2)/(2 k_t): 0.845 cap^2/k_t.
+  EXPECT_NEAR(st.dissipation, 0.5 * (0.3 + 1.0) * 2.0 * cap * cap / kt - 0.5 * (1.0 - 0.09) * cap * cap / kt,
+              1e-9 * cap * cap / kt);
   // Total force and moment on the pair stay balanced with friction.
   double sx = 0, sy = 0, M = 0;
   for (int n = 0; n < 6; ++n) sx += f[2 * n], sy += f[2 * n + 1], M += x[2 * n] * f[2 * n + 1] - x[2 * n + 1] * f[2 * n];
@@ -630,7 +633,10 @@ TEST(ContactFriction, StickSpringCapAndHistoryAcrossSearches) {
   std::fill(v.begin(), v.end(), 0.0);
   for (int n = 3; n < 6; ++n) x[2 * n + 1] += 2 * d;
   std::fill(f.begin(), f.end(), 0.0);
-  EXPECT_EQ(cm.forces(conn.data(), x.data(), v.data(), 1e-3, f.data()).touching, 0u);
+  st = cm.forces(conn.data(), x.data(), v.data(), 1e-3, f.data());
+  EXPECT_EQ(st.touching, 0u);
+  // The spring's energy cap^2/(2 k_t) leaves the stored energy: booked as dissipated.
+  EXPECT_NEAR(st.dissipation, 0.5 * cap * cap / kt, 1e-9 * cap * cap / kt);
   for (int n = 3; n < 6; ++n) x[2 * n + 1] -= 2 * d;
   std::fill(f.begin(), f.end(), 0.0);
   st = cm.forces(conn.data(), x.data(), v.data(), 1e-3, f.data());

@@ -106,6 +106,95 @@ TEST(Fracture, FragmentEjectedIntoTheHoleIsRemovedWithoutCreatingEnergy) {
   EXPECT_GT(stored, 0.98 * K0) << "energy lost";
 }
 
+namespace {
+struct ZoneEdgeImpact {
+  std::size_t fragment = 0, ringElements = 0;
+  double h = 0, freeTravel = 0, travel = 0, vxMin = INFINITY, K0 = 0, stored = 0, friction = 0;
+};
+
+// The zone element nearest the +x axis with a joint to a continuum element (the farthest out),
+// its joints broken, thrown outward at `speed` into the continuum; undamped, 3000 steps.
+void ImpactTheContinuum(double speed, double jointTanPhi, ZoneEdgeImpact& out) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDisc(3e-3), "fracture-zone-edge");
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, {}, fm));
+  fdem::FdemSystem sys;
+  auto rock = TwcRock(fdem::Damping::None);
+  rock.fracture.tanPhi = jointTanPhi;
+  ASSERT_EQ(sys.init(fm, rock), "");
+  sys.trackEnergy(true);
+  out.fragment = sys.elements();
+  double best = -INFINITY;
+  const auto& je = sys.jointElements();
+  for (std::size_t j = 0; j < sys.joints(); ++j)
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t e = je[2 * j + s], other = je[2 * j + 1 - s];
+      if (!fm.fractureZone[e] || fm.fractureZone[other]) continue;
+      const auto c = Centroid(sys, e);
+      const double score = c[0] - 10 * std::fabs(c[1]);
+      if (score > best) best = score, out.fragment = e;
+    }
+  ASSERT_LT(out.fragment, sys.elements());
+  for (std::size_t e = 0; e < sys.elements(); ++e) out.ringElements += sys.contactRegion(e) && !fm.fractureZone[e];
+  for (std::size_t j = 0; j < sys.joints(); ++j)
+    if (je[2 * j] == static_cast<std::int32_t>(out.fragment) || je[2 * j + 1] == static_cast<std::int32_t>(out.fragment))
+      sys.breakJoint(j);
+  const std::int32_t* t = &sys.triangles()[3 * out.fragment];
+  for (int k = 0; k < 3; ++k) sys.v()[2 * t[k]] = speed;
+  out.K0 = sys.kineticEnergy();
+  const double x0 = Centroid(sys, out.fragment)[0];
+  out.h = std::sqrt(2 * sys.references()[out.fragment].area0);
+  double omega;
+  const double dt = 0.5 * sys.criticalTimeStep(200, &omega);
+  const std::size_t steps = 3000;
+  out.freeTravel = speed * dt * steps;
+  std::size_t bad;
+  bool nonFinite;
+  for (std::size_t step = 1; step <= steps; ++step) {
+    sys.setTime(step * dt);
+    ASSERT_TRUE(sys.step(dt, 1.0, &bad, &nonFinite)) << "step " << step << (nonFinite ? ": NaN" : ": inverted");
+    out.travel = std::max(out.travel, Centroid(sys, out.fragment)[0] - x0);
+    out.vxMin = std::min(out.vxMin, (sys.v()[2 * t[0]] + sys.v()[2 * t[1]] + sys.v()[2 * t[2]]) / 3);
+  }
+  out.friction = sys.fracture().frictionDissipated;
+  out.stored = sys.kineticEnergy() + sys.strainEnergy() + sys.fractureDissipated() + out.friction;
+}
+}  // namespace
+
+// An element on the fracture zone's edge, its joints broken, thrown outward into the bonded
+// continuum beyond the zone: the continuum elements touching the zone are contact candidates, so
+// it bounces. (They used to be left out, and such an element moved into the continuum
+// unopposed: on the 1.5 mm TWC, elements at r = 24-25 mm had moved 2 mm.) Undamped, so the
+// ledger must close (the 2 %):
+//  * the Table 3.2.3.1 rock at 0.2 m/s, the speed of a loosened fragment in the TWC runs, where
+//    half of the energy goes into contact friction (the booking of a slip and of a spring
+//    released by a parting pair is what this measures: mu |F_n| x slip missed 5 %);
+//  * 20 m/s with the joints' tan(phi) = 0: the impact stress (rho c v, about 80 MPa) damages
+//    the neighbours' joints, and with tan(phi) = 0.39 the joint law's Coulomb coupling creates
+//    energy (+12 % at 1 m/s, +48 % at 20 m/s: docs/fracture.md, Findings), which is not what this
+//    test is about.
+// In each the fragment stops within a small share of the distance it would fly unopposed, and
+// rebounds (its mean velocity turns inward, at more than a tenth of the impact speed).
+TEST(Fracture, ElementOnTheZoneEdgeBouncesOffTheContinuum) {
+  for (const auto& [speed, tanPhi] : {std::pair{0.2, 0.39}, std::pair{20.0, 0.0}}) {
+    ZoneEdgeImpact r;
+    ImpactTheContinuum(speed, tanPhi, r);
+    if (HasFatalFailure()) return;
+    PetscPrintf(PETSC_COMM_WORLD,
+                "zone-edge fragment at %.1f m/s, joints' tan(phi) %.2f (element %zu, h %.2e m, %zu ring elements): "
+                "outward travel %.3e m = %.2e of the unopposed %.3e m, rebound velocity %.3f m/s; K0 %.5e "
+                "J/m, stored + dissipated %.5e (relative %.2e), of which friction %.3e\n",
+                speed, tanPhi, r.fragment, r.h, r.ringElements, r.travel, r.travel / r.freeTravel, r.freeTravel,
+                -r.vxMin, r.K0, r.stored, (r.stored - r.K0) / r.K0, r.friction);
+    EXPECT_GT(r.ringElements, 0u);
+    EXPECT_LT(r.travel, 0.1 * r.freeTravel) << "the fragment went into the continuum at " << speed << " m/s";
+    EXPECT_LT(r.vxMin, -0.1 * speed) << "the fragment did not bounce at " << speed << " m/s";
+    EXPECT_LT(r.stored, 1.02 * r.K0) << "energy created at " << speed << " m/s";
+    EXPECT_GT(r.stored, 0.98 * r.K0) << "energy lost at " << speed << " m/s";
+  }
+}
+
 // Damping scope "bonded" (-fdem_damping_scope): Cundall's local damping a |F| sign(v) stands in
 // for the quasi-static loading of the intact rock; once an element has a broken joint it must
 // move by its own dynamics. A wall element with both its joints broken is pushed into the hole by

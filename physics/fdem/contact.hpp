@@ -54,8 +54,10 @@
 // (the force-weighted mean of the application points, a point of A∩B) accumulates while the pair
 // touches, u_t += (v_A - v_B).t dt (v dt = the displacement since the last call: pass the half-step
 // velocity of the central-difference scheme); F_t = -k_t u_t, capped at mu |F_n|: past the cap the
-// pair slips and the spring is reset to the cap (return mapping), dissipating mu |F_n| times the
-// slip. The friction force acts on both triangles at the contact point through their barycentric
+// pair slips and the spring is reset to the cap (return mapping). Booked as dissipated: the work
+// the integrator's force does over the step's slip less the spring's gain (mu |F_n| times the slip
+// while a pair slides steadily; see forces()), and the spring's energy when a pair stops touching,
+// so the ledger closes. The friction force acts on both triangles at the contact point through their barycentric
 // weights (so it too is balanced in force and moment). The spring is stored per pair (2-vector,
 // projected on the current tangent each step) and reset when the pair stops touching. Default k_t =
 // p_c [N/m per m of thickness per m of slip = Pa]: the elastic slip before sliding is
@@ -82,7 +84,8 @@
 // (1 + 0.2)^2, whose extra pairs cost one box test per step each. Larger buffers trade searches for
 // more pairs per step; the caller measures it.
 // Limitation: the cell follows the largest candidate, so candidates of very different sizes (a
-// graded mesh) crowd the cells of the small ones; keep the candidate list to the fracture zone.
+// graded mesh) crowd the cells of the small ones; keep the candidate list to the fracture zone
+// (and the ring of continuum elements touching it, FdemSystem).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -617,7 +620,7 @@ class ContactModel {
       const double* Ba = &box_[4 * P[k].a];
       const double* Bb = &box_[4 * P[k].b];
       if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) {
-        hist_[k] = Spring{};
+        st.dissipation += release(hist_[k], kt);
         continue;
       }
       const std::int32_t* na = conn + 3 * P[k].a;
@@ -631,7 +634,7 @@ class ContactModel {
       const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
       contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
       if (!contact_detail::PairForces(a, b, A2a, A2b, pc, fa, fb, mu > 0 ? &acc : nullptr)) {
-        hist_[k] = Spring{};
+        st.dissipation += release(hist_[k], kt);
         continue;
       }
       ++st.touching;
@@ -646,11 +649,20 @@ class ContactModel {
         double vt = 0;
         for (int q = 0; q < 3; ++q)
           vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
-        double us = hist_[k].ux * tx + hist_[k].uy * ty + vt * dt;
+        const double u0 = hist_[k].ux * tx + hist_[k].uy * ty;
+        double us = u0 + vt * dt;
         const double cap = mu * Fn;
         if (kt * std::fabs(us) > cap) {  // slip: back to the cap
+          // Dissipated: the work of the pair's force over this step's slip minus the spring's
+          // gain. The central-difference update does the work of the mean of the forces before
+          // and after the step, -k_t (u0 + uc)/2 per unit of slip (us - u0), so the step
+          // dissipates k_t (u0 + uc)(us - u0)/2 - k_t (uc^2 - u0^2)/2 = k_t (u0 + uc)(us - uc)/2:
+          // mu |F_n| times the slip while the pair slides at a steady cap (u0 = uc), and what
+          // the integrator does, not the continuum's slider, at the first slip of a pair, when
+          // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
+          // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
           const double uc = std::copysign(cap / kt, us);
-          st.dissipation += cap * std::fabs(us - uc);
+          st.dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
           us = uc;
         }
         hist_[k].ux = us * tx, hist_[k].uy = us * ty;
@@ -661,7 +673,7 @@ class ContactModel {
           fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
         }
       } else {
-        hist_[k] = Spring{};
+        st.dissipation += release(hist_[k], kt);
       }
       for (int q = 0; q < 3; ++q) {
         f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
@@ -692,6 +704,13 @@ class ContactModel {
   struct Spring {
     double ux = 0, uy = 0;  // stick spring: relative tangential displacement of a against b
   };
+  // A pair that stops touching loses its stick spring: its energy k u^2 / 2 (part of the stored
+  // contact energy until now) is dissipated, so the ledger keeps it.
+  static double release(Spring& s, double kt) {
+    const double W = 0.5 * kt * (s.ux * s.ux + s.uy * s.uy);
+    s = Spring{};
+    return W;
+  }
   ContactParameters par_;
   ContactSearch search_;
   std::vector<ContactPair> old_;

@@ -72,6 +72,21 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   elementVertex_.resize(conn_.size());
   for (std::size_t k = 0; k < conn_.size(); ++k) elementVertex_[k] = nodeVertex_[conn_[k]];
   vertexDamaged_.assign(nodeVertex_.empty() ? 0 : *std::max_element(nodeVertex_.begin(), nodeVertex_.end()) + 1, 0);
+  // Contact region: the fracture zone and the ring of continuum elements with a vertex on it.
+  // An element of the zone's edge whose joint with the continuum breaks meets those elements
+  // first; without them it would move into the continuum unopposed.
+  {
+    std::vector<std::uint8_t> zoneVertex(vertexDamaged_.size(), 0);
+    for (std::size_t e = 0; e < ne; ++e)
+      if (zone_[e])
+        for (int k = 0; k < 3; ++k) zoneVertex[elementVertex_[3 * e + k]] = 1;
+    contactRegion_.assign(ne, 0);
+    for (std::size_t e = 0; e < ne; ++e) {
+      bool touches = zone_[e] != 0;
+      for (int k = 0; k < 3 && !touches; ++k) touches = zoneVertex[elementVertex_[3 * e + k]] != 0;
+      contactRegion_[e] = touches;
+    }
+  }
   jointDamagedSeen_.assign(joints_.size(), 0);
   // The joints at each mesh vertex (CSR), for heldAround.
   fanStart_.assign(vertexDamaged_.size() + 1, 0);
@@ -111,7 +126,9 @@ bool HeldByJoint(std::int32_t a, std::int32_t b, const void* ctx) {
 }
 }  // namespace
 
-// Contact candidates: every fracture-zone element still in place. Excluded from contact: pairs
+// Contact candidates: every fracture-zone element still in place and the continuum elements
+// touching the zone (contactRegion_). Pairs with a node in common never reach this predicate
+// (the search skips them: continuum neighbours). Excluded from contact: pairs
 // still held together by joints -- face neighbours while neither end of their joint is broken,
 // and corner neighbours (one mesh vertex in common) while a chain of undamaged joints around that
 // vertex links them (heldAround): their node copies are then held at one point, so they cannot
@@ -135,34 +152,47 @@ bool FdemSystem::heldTogether(std::int32_t a, std::int32_t b) const {
 }
 
 // Corner neighbours a and b (common vertex v) are held while a chain of undamaged joints around
-// v links them: the elements of v's fan with its undamaged joints as links (a small union-find),
-// a and b in one component. Such a chain bounds their relative motion by the penalties'
+// v links them: the node copies at v with its undamaged joints' ends as links (a small
+// union-find), the nodes of a and b at v in one component. Such a chain bounds their relative motion by the penalties'
 // compliance, so they cannot overlap by more; once both ways round v hold a damaged joint they
 // join contact, while the overlap is still that compliance (the damage onset of the last link).
 bool FdemSystem::heldAround(std::int32_t v, std::int32_t a, std::int32_t b) const {
+  // The links are between the node copies at v: an undamaged joint end at v ties its two copies,
+  // and the continuum's elements at v share one node, so a zone element and a continuum element
+  // are held when a chain of joints reaches that node.
   constexpr int kMax = 32;
-  std::int32_t element[kMax];
+  std::int32_t node[kMax];
   int parent[kMax], m = 0;
-  auto index = [&](std::int32_t e) {
+  auto index = [&](std::int32_t n) {
     for (int i = 0; i < m; ++i)
-      if (element[i] == e) return i;
+      if (node[i] == n) return i;
     if (m == kMax) return -1;
-    element[m] = e, parent[m] = m;
+    node[m] = n, parent[m] = m;
     return m++;
   };
   auto root = [&](int i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
+  auto nodeAt = [&](std::int32_t e) {
+    for (int k = 0; k < 3; ++k)
+      if (elementVertex_[3 * e + k] == v) return conn_[3 * e + k];
+    return std::int32_t{-1};
+  };
   const double* D = jointState_.damage.data();
   for (std::int32_t k = fanStart_[v]; k < fanStart_[v + 1]; ++k) {
     const std::int32_t j = fanJoints_[k];
     if (D[2 * j] > 0 || D[2 * j + 1] > 0 || jointState_.broken[j]) continue;
-    const int i0 = index(jointElements_[2 * j]), i1 = index(jointElements_[2 * j + 1]);
+    const Joint& J = joints_[j];
+    const bool atA = nodeVertex_[J.a1] == v;
+    const int i0 = index(atA ? J.a1 : J.b1), i1 = index(atA ? J.a2 : J.b2);
     if (i0 < 0 || i1 < 0) return false;  // an unusually large fan: let contact decide
     parent[root(i0)] = root(i1);
   }
-  const int ia = index(a), ib = index(b);
+  const std::int32_t na = nodeAt(a), nb = nodeAt(b);
+  if (na < 0 || nb < 0) return false;
+  if (na == nb) return true;
+  const int ia = index(na), ib = index(nb);
   return ia >= 0 && ib >= 0 && root(ia) == root(ib);
 }
 
@@ -183,7 +213,7 @@ void FdemSystem::refreshContactCandidates() {
   counters_.brokenJoints = broken;
   contactCandidates_.clear();
   for (std::size_t e = 0; e < ref_.size(); ++e)
-    if (zone_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
+    if (contactRegion_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
   contact_.invalidate();
   contactDirty_ = false;
 }

@@ -136,6 +136,8 @@ class FdemSystem {
   void bookInitialEnergy() { energy_.initial = kineticEnergy() + strainEnergy(); }
   double fractureDissipated() const;
   bool removed(std::size_t e) const { return removed_[e] != 0; }
+  // Elements that take part in contact: the fracture zone and the continuum elements touching it.
+  bool contactRegion(std::size_t e) const { return contactRegion_[e] != 0; }
   const std::vector<std::int32_t>& jointElements() const { return jointElements_; }  // 2 per joint
   // Per element, for the output: the largest damage of its joints' ends, 1 if one of its joints
   // is broken, the failure mode of its joints (largest code: 1 I, 2 II, 3 mixed), removed or not.
@@ -184,10 +186,11 @@ class FdemSystem {
   JointState jointState_, scratchState_;
   std::vector<std::int32_t> jointElements_;      // 2 per joint
   std::vector<std::uint8_t> zone_, removed_;     // per element
+  std::vector<std::uint8_t> contactRegion_;      // per element: may touch (zone, and the continuum ring)
   // Elements still carrying forces: the CST loop runs over these copies (rebuilt on removal).
   std::vector<std::int32_t> activeConn_, activeIds_;
   std::vector<CstReference> activeRef_;
-  // Contact: candidates (elements next to a broken joint end), and the element pairs still held
+  // Contact: candidates (the contact region still in place), and the element pairs still held
   // by a joint (excluded from contact), sorted.
   ContactModel contact_, contactScratch_;
   std::vector<std::int32_t> contactCandidates_;
