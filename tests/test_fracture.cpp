@@ -54,7 +54,10 @@ std::array<double, 2> Centroid(const fdem::FdemSystem& sys, std::size_t e) {
 // break, it flies through the hole, and once its centroid enters the removal circle it is removed.
 // Undamped, nothing loaded: the initial kinetic energy must be found again as kinetic + strain +
 // fracture + friction + removed energy (no energy created beyond the 2 %); no NaN; removal
-// only inside d_r; the removed area is the element's.
+// only inside d_r; the removed area is the element's. 60 000 steps: the damaged joints left
+// behind vibrate undamped long after the removal (step 4490), and with the secant shear
+// unloading their Coulomb coupling made the error grow from 1.4 % at 20 000 steps to 278 % at
+// 60 000 (docs/fracture.md, Findings).
 TEST(Fracture, FragmentEjectedIntoTheHoleIsRemovedWithoutCreatingEnergy) {
   auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDisc(3e-3), "fracture-eject");
   ASSERT_TRUE(mesh);
@@ -79,7 +82,7 @@ TEST(Fracture, FragmentEjectedIntoTheHoleIsRemovedWithoutCreatingEnergy) {
   std::size_t bad;
   bool nonFinite;
   std::size_t removedAt = 0;
-  for (std::size_t step = 1; step <= 20000; ++step) {
+  for (std::size_t step = 1; step <= 60000; ++step) {
     sys.setTime(step * dt);
     ASSERT_TRUE(sys.step(dt, 1.0, &bad, &nonFinite)) << "step " << step << (nonFinite ? ": NaN" : ": inverted");
     if (step % 10 == 0 && sys.removeElementsWithin(0, 0, removalRadius) && !removedAt) removedAt = step;
@@ -165,19 +168,20 @@ void ImpactTheContinuum(double speed, double jointTanPhi, ZoneEdgeImpact& out) {
 // An element on the fracture zone's edge, its joints broken, thrown outward into the bonded
 // continuum beyond the zone: the continuum elements touching the zone are contact candidates, so
 // it bounces. (They used to be left out, and such an element moved into the continuum
-// unopposed: on the 1.5 mm TWC, elements at r = 24-25 mm had moved 2 mm.) Undamped, so the
-// ledger must close (the 2 %):
-//  * the Table 3.2.3.1 rock at 0.2 m/s, the speed of a loosened fragment in the TWC runs, where
-//    half of the energy goes into contact friction (the booking of a slip and of a spring
-//    released by a parting pair is what this measures: mu |F_n| x slip missed 5 %);
-//  * 20 m/s with the joints' tan(phi) = 0: the impact stress (rho c v, about 80 MPa) damages
-//    the neighbours' joints, and with tan(phi) = 0.39 the joint law's Coulomb coupling creates
-//    energy (+12 % at 1 m/s, +48 % at 20 m/s: docs/fracture.md, Findings), which is not what this
-//    test is about.
+// unopposed: on the 1.5 mm TWC, elements at r = 24-25 mm had moved 2 mm.) Undamped, with the
+// Table 3.2.3.1 rock, so the ledger must close (the 2 %) on a hard case:
+//  * at 0.2 m/s, the speed of a loosened fragment in the TWC runs, half of the energy goes into
+//    contact friction (what this measures: the booking of a slip and of a spring released by a
+//    parting pair; mu |F_n| x slip missed 5 %);
+//  * at 1 and 20 m/s the impact stress (rho c v: 4 and 80 MPa) damages the neighbours' joints
+//    under compression, where f_s = c + sigma_n tan(phi) follows the opening: with the secant
+//    shear unloading the ledger read +12 % and +48 % (the joint law's Coulomb coupling,
+//    docs/fracture.md); the damaged shear is now a slider under Munjiza's curve.
 // In each the fragment stops within a small share of the distance it would fly unopposed, and
 // rebounds (its mean velocity turns inward, at more than a tenth of the impact speed).
 TEST(Fracture, ElementOnTheZoneEdgeBouncesOffTheContinuum) {
-  for (const auto& [speed, tanPhi] : {std::pair{0.2, 0.39}, std::pair{20.0, 0.0}}) {
+  for (const double speed : {0.2, 1.0, 20.0}) {
+    const double tanPhi = 0.39;
     ZoneEdgeImpact r;
     ImpactTheContinuum(speed, tanPhi, r);
     if (HasFatalFailure()) return;

@@ -245,9 +245,13 @@ TEST(JointLaw, PureShearDissipatesGIIPlusThePrePeakArea) {
   EXPECT_NEAR(p.work, exact, 0.005 * exact);
   EXPECT_EQ(p.breakStep, Nsoft + 1);
   EXPECT_EQ(J.st.mode[0], std::uint8_t(FailureMode::II));
+  // Dissipated: the pre-peak exactly (at the onset), then the slider's work at its bound, cap |ds_p|
+  // per step: a right Riemann sum of the decreasing curve, so -c Delta <= Phi - exact, plus the
+  // spring's share sum dtau^2 / (2 k_t) <= (max|dtau| / 2 k_t) c with max|dtau| <= max|z'| c / Nsoft,
+  // |z'| <= 40 (z'(0) = 0, |z''| < 40): <= 10 c s_t / Nsoft (k_t = p_t / h = 2 c / s_t).
   const double Phi = J.st.dissipated[0];
-  EXPECT_GE(Phi - exact, -1e-12 * exact);
-  EXPECT_LE(Phi - exact, m.cohesion * Delta + 1e-12 * exact);
+  EXPECT_GE(Phi - exact, -m.cohesion * Delta - 1e-12 * exact);
+  EXPECT_LE(Phi - exact, 10 * m.cohesion * st / Nsoft + 1e-12 * exact);
   std::printf("  shear: peak/c - 1 = %.1e, work %.9f J/m vs G_II + pre %.9f (rel. %.1e), dissipated - exact = %.2e\n",
               p.peak / m.cohesion - 1, p.work, exact, p.work / exact - 1, Phi - exact);
 }
@@ -276,8 +280,8 @@ TEST(JointLaw, ShearUnderCompressionPeaksAtCoulombStrength) {
   EXPECT_EQ(p.breakStep, Nsoft + 1);
   EXPECT_EQ(J.st.mode[0], std::uint8_t(FailureMode::II));
   const double Phi = J.st.dissipated[0];  // G_II + pre-peak, no penalty energy (0.5 p_n d0^2 / h)
-  EXPECT_GE(Phi - exact, -1e-12 * exact);
-  EXPECT_LE(Phi - exact, fs * Delta + 1e-12 * exact);
+  EXPECT_GE(Phi - exact, -fs * Delta - 1e-12 * exact);  // the slider's right Riemann sum (pure shear test)
+  EXPECT_LE(Phi - exact, 10 * fs * st / Nsoft + 1e-12 * exact);
   std::printf("  shear at sigma_n = 5 MPa: peak %.6f MPa (c + sigma_n tan phi = %.6f), work rel. error %.1e\n",
               p.peak / 1e6, fs / 1e6, p.work / exact - 1);
   // Broken: still compressed, yet no force at all.
@@ -347,7 +351,9 @@ TEST(JointLaw, BrokenJointCarriesNothing) {
   EXPECT_EQ(J.stored(), 0.0);
   // The pointwise law on a broken end.
   double Dmax = 1, sigma = 1, tau = 1;
-  EXPECT_EQ(JointEndTraction(m, kH, -1e-6, 1e-6, Dmax, sigma, tau), JointEndStatus::Broken);
+  SliderState slider;
+  slider.offset = 0;
+  EXPECT_EQ(JointEndTraction(m, kH, -1e-6, 1e-6, Dmax, slider, sigma, tau), JointEndStatus::Broken);
   EXPECT_EQ(sigma, 0.0);
   EXPECT_EQ(tau, 0.0);
 }
@@ -439,7 +445,8 @@ TEST(JointLaw, UnloadReloadFollowsTheDamagedSecant) {
 
 // Random mixed paths in the open half-plane that damage the joint (D up to 0.7) and come back to
 // the origin: the work done on the joint equals stored + dissipated energy at every step (to the
-// derived quadrature bound), the dissipation never decreases, and the closed path's work is >= 0.
+// derived quadrature bound), the dissipation never decreases by more than a step's quadrature
+// bound, and the closed path's work is >= 0.
 TEST(JointLaw, RandomPathsNeverCreateEnergy) {
   const FractureMaterial m = Twc();
   const double dt = PeakOpening(m), st = PeakSlip(m, m.cohesion);
@@ -453,7 +460,7 @@ TEST(JointLaw, RandomPathsNeverCreateEnergy) {
       way.emplace_back(uniform() * (dt + 0.5 * LI), (2 * uniform() - 1) * (st + 0.5 * LII));
     way.emplace_back(0, 0);
     Work w;
-    double tol = 0, prevPhi = 0, S0 = 0, T0 = 0;
+    double tol = 0, prevPhi = 0, S0 = 0, T0 = 0, maxDrop = 0;
     const double eps = 2e-10;  // step length [m]: s_t / 22
     J.at(0, 0);
     for (std::size_t k = 1; k < way.size(); ++k) {
@@ -471,10 +478,15 @@ TEST(JointLaw, RandomPathsNeverCreateEnergy) {
         const double z = SofteningZ(D0), Dl = dt + D0 * LI, Sl = st + D0 * LII;
         const double kn = z * m.ft * (1 + dt / Dl) / Dl, ks = z * m.cohesion * (1 + st / Sl) / Sl;
         const double dd = J.d - d0, ds = J.s - s0;
-        tol += 0.5 * (kn * dd * dd + ks * ds * ds + std::fabs(J.S - S0) * std::fabs(dd) + std::fabs(J.T - T0) * std::fabs(ds));
+        const double stepTol =
+            0.5 * (kn * dd * dd + ks * ds * ds + std::fabs(J.S - S0) * std::fabs(dd) + std::fabs(J.T - T0) * std::fabs(ds));
+        tol += stepTol;
         S0 = J.S, T0 = J.T;
         const double Phi = J.st.dissipated[0];
-        ASSERT_GE(Phi, prevPhi);
+        // A slide is booked as the trapezoid's work less the spring's gain, which can fall short
+        // of zero by the step's quadrature error (where the bound moves against the slip).
+        if (Phi < prevPhi) maxDrop = std::max(maxDrop, (prevPhi - Phi) / stepTol);
+        ASSERT_GE(Phi, prevPhi - stepTol - 1e-15 * Phi);
         prevPhi = Phi;
         ASSERT_NEAR(w.W, J.stored() + Phi, tol + 1e-12 * (w.W + Phi)) << trial << " " << k << " " << i;
       }
@@ -486,8 +498,56 @@ TEST(JointLaw, RandomPathsNeverCreateEnergy) {
     EXPECT_GE(w.W, -tol);
     EXPECT_NEAR(w.W, prevPhi, tol + 1e-12 * prevPhi);
     EXPECT_LT(tol, 1e-3 * prevPhi);  // the bound is tight enough to mean something
-    std::printf("  random path %d: D_max %.3f, closed-path work %.6f J/m, dissipated %.6f J/m, |diff| %.1e (bound %.1e)\n",
-                trial, J.st.damage[0], w.W, prevPhi, std::fabs(w.W - prevPhi), tol);
+    std::printf("  random path %d: D_max %.3f, closed-path work %.6f J/m, dissipated %.6f J/m, |diff| %.1e (bound %.1e), "
+                "largest drop of the dissipation %.2f of its step's bound\n",
+                trial, J.st.damage[0], w.W, prevPhi, std::fabs(w.W - prevPhi), tol, maxDrop);
+  }
+}
+
+// A damaged end under compression driven round closed loops in (delta, s) that change sigma_n
+// (1 and 3 MPa) at fixed damage, both ways round. Munjiza's secant unloading with f_s following
+// sigma_n did net work on such loops (energy out of nothing one way round: the curl of tau in
+// delta); the slider cannot: each loop's work done on the joint is >= 0 and equals what it
+// dissipated (stored energy back where it started), to the trapezoid's bound.
+TEST(JointLaw, ClosedLoopsUnderChangingCompressionCreateNoEnergy) {
+  const FractureMaterial m = Twc();
+  auto opening = [&](double sn) { return -sn * kH / m.pn; };  // the closing that holds sigma_n
+  const double d1 = opening(1e6), d2 = opening(3e6), dMid = opening(2e6);
+  const double fs = m.cohesion + 2e6 * m.tanPhi, st = PeakSlip(m, fs), L = SoftLength(m, m.GII, fs);
+  for (int way = 0; way < 2; ++way) {
+    Single J(m);
+    J.at(dMid, 0);
+    Work w;
+    w.d = dMid, w.S = J.S;
+    const int N = 20000;
+    const double sStar = st + 0.4 * L;  // D = 0.4 at sigma_n = 2 MPa
+    for (int i = 1; i <= N; ++i) J.at(dMid, sStar * i / N), w.add(J.d, J.s, J.S, J.T);
+    const double D0 = J.st.damage[0];
+    EXPECT_NEAR(D0, 0.4, 1e-3);
+    // To the loop's corner (d1, s_a), then 10 loops: s between s_a and s_b, delta between d1 and d2.
+    const double sa = 0.9 * sStar, sb = 0.3 * sStar;
+    const int M = 4000;
+    auto leg = [&](double da, double sa_, double db, double sb_) {
+      for (int i = 1; i <= M; ++i)
+        J.at(da + (db - da) * i / M, sa_ + (sb_ - sa_) * i / M), w.add(J.d, J.s, J.S, J.T);
+    };
+    leg(dMid, sStar, d1, sa);
+    const double W0 = w.W, Phi0 = J.st.dissipated[0], stored0 = J.stored();
+    double bound = 0;
+    for (int loop = 0; loop < 10; ++loop) {
+      if (way == 0) leg(d1, sa, d1, sb), leg(d1, sb, d2, sb), leg(d2, sb, d2, sa), leg(d2, sa, d1, sa);
+      else leg(d1, sa, d2, sa), leg(d2, sa, d2, sb), leg(d2, sb, d1, sb), leg(d1, sb, d1, sa);
+    }
+    // Trapezoid bound per step |dT| |ds| / 2 + |dS| |dd| / 2 (the fields are linear between samples
+    // but for the bound's moves): the shear jumps by at most 2 tau_M per reversal.
+    bound = 4 * 10 * (2 * fs * (sa - sb) / M + m.pn / kH * (d1 - d2) * (d1 - d2) / M) + 1e-12 * W0;
+    const double Wloops = w.W - W0, dPhi = J.st.dissipated[0] - Phi0, dStored = J.stored() - stored0;
+    std::printf("  loops %s: work done on the joint %.6e J/m, dissipated %.6e, stored change %.1e, D %.6f -> %.6f\n",
+                way ? "clockwise" : "anticlockwise", Wloops, dPhi, dStored, D0, J.st.damage[0]);
+    EXPECT_EQ(J.st.damage[0], D0) << "the loops stay below the damage reached";
+    EXPECT_GT(Wloops, 0.0) << "a closed loop gave energy out";
+    EXPECT_NEAR(Wloops, dPhi + dStored, bound);
+    EXPECT_NEAR(dStored, 0.0, 1e-9 * W0);
   }
 }
 
@@ -542,7 +602,8 @@ TEST(JointLaw, PrePeakMatchesTheIntactJointForces) {
   const double stp = PeakSlip(m, m.cohesion);
   for (double q : {-0.9, -0.2, 0.1, 0.5, 1.0}) {
     double Dmax = 0, sigma, tau;
-    EXPECT_EQ(JointEndTraction(m, kH, 0.4 * PeakOpening(m), q * stp, Dmax, sigma, tau), JointEndStatus::Intact);
+    SliderState slider;
+    EXPECT_EQ(JointEndTraction(m, kH, 0.4 * PeakOpening(m), q * stp, Dmax, slider, sigma, tau), JointEndStatus::Intact);
     const double a = std::fabs(q);
     EXPECT_NEAR(tau, (q < 0 ? -1 : 1) * m.cohesion * (2 * a - a * a), 1e-12 * m.cohesion) << q;
     EXPECT_NEAR(sigma, m.ft * (2 * 0.4 - 0.16), 1e-12 * m.ft);

@@ -54,22 +54,43 @@
 //    (delta, s) psi decreases with D* (dpsi/dD = f_t [z' Delta G_w - z Delta' r^2 ((1+w)/2 -
 //    2wr/3) + z Delta (r^2/2 - r^3/3) w'] <= 0 for r <= 1, as z' <= 0, Delta' >= 0, w' <= 0), so
 //    the dissipation -dpsi/dD dD* >= 0: no cycle creates energy.
-//    Caveat (inherent in the Coulomb strength, as in Lisjak 2014): f_s depends on the current
-//    sigma_n, so under compression the shear law is not derived from a potential in delta;
-//    the statements above hold exactly at fixed sigma_n and whenever the end is open.
+//    That holds for the normal part as written. The shear part written the same way would not
+//    hold under compression: f_s follows sigma_n, so tau depends on delta while sigma does not
+//    depend on s, and closed paths in (delta, s) at fixed D* do net work. Measured: an undamped
+//    mesh (tests/test_fracture.cpp, the ejected fragment) gained energy from its damaged joints'
+//    vibrations, 4.5 % of the balance by 40 000 steps and a runaway by 60 000 (docs/fracture.md).
+//  * Shear of a damaged end: a slider under that curve. From the damage onset on, an end carries
+//        tau = k_t (s - s_p),  |tau| <= z(D*) f_s g_v(|s| / Sigma(D*)) = tau_M,   k_t = p_t / h,
+//    with the offset s_p (one more history variable per end) moved to the bound whenever the
+//    trial k_t (s - s_p) exceeds it (a return map, as for contact friction). While the slip
+//    grows, tau_M rises more slowly than k_t s, so the end slides on the bound: on every loading
+//    path tau is Munjiza's tau_M exactly, the softening, the Coulomb peak and G_II unchanged.
+//    When the slip reverses, the end unloads with the stiffness p_t/h and slides back on -tau_M:
+//    the reversal dissipates (friction-like) instead of returning energy at a strength that has
+//    moved with sigma_n. The stored shear energy k_t (s - s_p)^2 / 2 does not depend on delta, and
+//    the bound's dependence on delta (through f_s) moves only s_p, whose work cap |ds_p| is
+//    dissipated: no path creates energy, under compression too. (A secant toward the origin,
+//    Munjiza's unloading, would store that energy; the slider keeps the loading curve and drops
+//    the reversal's recovery.) At the onset the parabola's energy beyond the spring's,
+//    psi_int(s) - tau_M^2 / (2 k_t) >= 0, is dissipated.
 //  * Breakage: when D >= 1 the end breaks, stores D_max = 1 and carries nothing from then on,
 //    neither tension, shear nor compression: contact takes over (DESIGN.md). The failure mode
 //    is I if D_II = 0 at breakage, II if D_I = 0, mixed otherwise.
 //
 // Dissipated energy (per unit length at an end; the kernel integrates it with the trapezoidal
-// weight L/2 into J/m of thickness): each time D_max grows from D0 to D1 at the current (delta, s),
-//     dPhi = psi_coh(delta, s; D0) - psi_coh(delta, s; D1)      (>= 0, see above)
-// and at breakage dPhi = psi_coh(delta, s; D0) (the end then stores nothing). psi_coh is the
+// weight L/2 into J/m of thickness): each time D_max grows from D0 to D1 at the current delta,
+//     dPhi = psi_n(delta; D0) - psi_n(delta; D1)      (>= 0, see above; psi_n the normal part)
+// plus, while the slider slides, the work of its traction over the step's slip less the spring's
+// gain, (tau_0 + tau)(trial - tau)/(2 k_t) (cap |ds_p| at a steady bound; see the kernel), and
+// the onset term above; and at breakage
+// dPhi = psi_coh(delta, s; D0) (the end then stores nothing). psi_coh is the
 // cohesive part of psi (the closed-normal penalty energy is not fracture energy: when an end
 // breaks closed, its penalty energy p_n delta^2/(2h) is handed to contact, not dissipated).
-// Because the kernel holds the damage fixed between two calls, the force between two calls is
-// the conservative field at the previous D_max, and this rule makes the energy identity of the
-// discrete model exact: the work of that field along the path = psi + Phi. For a quasi-static
+// Because the kernel holds the damage fixed between two calls, the normal force between two calls
+// is the conservative field at the previous D_max, and this rule makes its energy identity exact:
+// the work of that field along the path = psi + Phi; the slider's booking is the work its
+// traction does in the central-difference update (the mean of the tractions before and after a
+// step over the step's slip, as contact friction books it). For a quasi-static
 // path refined to zero step it converges to the continuum dissipation; in pure mode I loaded to
 // breakage Phi = G_I + (2/3) f_t delta_t ("exact" softening; the test bounds the step error).
 // JointEndStoredEnergy gives psi for the energy balance.
@@ -170,19 +191,24 @@ inline double CurveShapeIntegral(double r, double w) {
 }
 }  // namespace detail
 
-// Cohesive free energy per unit length at damage D (z = z(D)): normal part when open, shear part.
-inline double CohesiveEnergy(const FractureMaterial& m, const JointEndScales& e, double delta, double slip, double D,
-                             double z) {
-  double psi = 0;
-  if (delta > 0) {
-    const double Dl = e.dt + D * e.LI;
-    psi += z * m.ft * Dl * detail::CurveShapeIntegral(delta / Dl, e.dt / Dl);
-  }
-  if (e.fs > 0 && slip != 0) {
-    const double Sl = e.st + D * e.LII;
-    psi += z * e.fs * Sl * detail::CurveShapeIntegral(std::fabs(slip) / Sl, e.st / Sl);
-  }
-  return psi;
+// Cohesive free energy per unit length of the normal part at damage D (z = z(D)), when open.
+inline double NormalCohesiveEnergy(const FractureMaterial& m, const JointEndScales& e, double delta, double D, double z) {
+  if (!(delta > 0)) return 0.0;
+  const double Dl = e.dt + D * e.LI;
+  return z * m.ft * Dl * detail::CurveShapeIntegral(delta / Dl, e.dt / Dl);
+}
+
+// Shear energy per unit length of an intact end: f_s s_t G_1(|s|/s_t), the pre-peak parabola's
+// integral (C1-extended past s_t), at the current f_s.
+inline double IntactShearEnergy(const JointEndScales& e, double slip) {
+  if (!(e.fs > 0) || slip == 0) return 0.0;
+  return e.fs * e.st * detail::CurveShapeIntegral(std::fabs(slip) / e.st, 1.0);
+}
+
+// Shear energy per unit length of a damaged end: its slider's spring, (p_t/h) (s - s_p)^2 / 2.
+inline double SliderEnergy(const FractureMaterial& m, double h, double slip, double slipOffset) {
+  const double u = slip - slipOffset;
+  return 0.5 * m.pt / h * u * u;
 }
 
 struct JointEndResult {
@@ -193,8 +219,18 @@ struct JointEndResult {
   FailureMode mode = FailureMode::None;  // set when status is BrokenNow
 };
 
-// The pointwise law of one end: tractions at (delta, slip), D_max updated in place (1 when broken).
-inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double delta, double slip, double& Dmax) {
+// The slider of a damaged end: its offset s_p (NaN while the end is intact) and the shear
+// traction of its last evaluation (for the booking of a slide, see below).
+struct SliderState {
+  double offset = std::numeric_limits<double>::quiet_NaN();
+  double tau = 0;
+};
+
+// The pointwise law of one end: tractions at (delta, slip); D_max and the slider updated in place
+// (D_max = 1 when broken).
+inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double delta, double slip, double& Dmax,
+                                       SliderState& slider) {
+  double& slipOffset = slider.offset;
   JointEndResult r;
   if (Dmax >= 1) {
     r.status = JointEndStatus::Broken;
@@ -221,8 +257,14 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
   r.DI = delta > dt ? (delta - dt) / e.LI : 0.0;
   r.DII = (fs > 0 && as > st) ? (as - st) / e.LII : 0.0;
   const double D = std::sqrt(r.DI * r.DI + r.DII * r.DII);
-  if (D >= 1) {  // breaks: everything the end held at D_max is dissipated
-    r.dissipated = CohesiveEnergy(m, e, delta, slip, Dmax, SofteningZ(Dmax));
+  const bool sliderOn = slipOffset == slipOffset;  // not NaN: the end's slider is on
+  const double kt = m.pt / h;                     // its stiffness: the intact tangent p_t / h
+  const double shearOld = sliderOn ? SliderEnergy(m, h, slip, slipOffset) : IntactShearEnergy(e, slip);
+  if (D >= 1) {  // breaks: everything the end held is dissipated
+    // The slider's share: its spring before the step, tau_0^2/(2 k_t), plus the work of the mean
+    // of tau_0 and 0 (the broken end's traction) over the step's slip: tau_0 trial/(2 k_t).
+    const double shearAtBreak = sliderOn ? 0.5 * slider.tau * (slip - slipOffset) : shearOld;
+    r.dissipated = NormalCohesiveEnergy(m, e, delta, Dmax, SofteningZ(Dmax)) + shearAtBreak;
     r.mode = r.DII == 0 ? FailureMode::I : r.DI == 0 ? FailureMode::II : FailureMode::Mixed;
     r.status = JointEndStatus::BrokenNow;
     Dmax = 1;
@@ -235,12 +277,34 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
     const double Dl = dt + Ds * e.LI;
     r.sigma = z * m.ft * detail::CurveShape(delta / Dl, dt / Dl);
   }
-  if (fs > 0) {
+  if (Ds > 0) {  // shear: the slider, its strength Munjiza's damaged traction at (delta, s, D*)
     const double Sl = st + Ds * e.LII;
-    r.tau = sgn * z * fs * detail::CurveShape(as / Sl, st / Sl);
+    const double cap = fs > 0 ? z * fs * detail::CurveShape(as / Sl, st / Sl) : 0.0;
+    if (!sliderOn) {  // damage onset: the slider starts at Munjiza's traction, sliding
+      r.tau = sgn * cap;
+      slipOffset = slip - r.tau / kt;
+      r.dissipated = shearOld - 0.5 * r.tau * r.tau / kt;  // the parabola's energy beyond the spring's
+    } else {
+      const double trial = kt * (slip - slipOffset);
+      if (std::fabs(trial) > cap) {  // slides: back to the strength
+        r.tau = std::copysign(cap, trial);
+        // Dissipated: the work of the end's traction over the step's slip, less the spring's gain.
+        // The central-difference update does the work of the mean of the tractions before and
+        // after the step, (tau_0 + tau)/2 per unit of slip (trial - tau_0)/k_t, so the step
+        // dissipates (tau_0 + tau)(trial - tau)/(2 k_t): cap |ds_p| while the end slides at a
+        // steady bound, and what the integrator does at a reversal (where cap |ds_p|, the
+        // continuum slider's work, booked up to 25 % too much in the ejected-fragment test:
+        // one step's slip there is 100 times the spring's elastic range).
+        r.dissipated = 0.5 * (slider.tau + r.tau) * (trial - r.tau) / kt;
+        slipOffset = slip - r.tau / kt;
+      } else {
+        r.tau = trial;
+      }
+    }
+    slider.tau = r.tau;
   }
-  if (D > Dmax) {  // the damage grows: the free energy released at fixed (delta, s)
-    r.dissipated = CohesiveEnergy(m, e, delta, slip, Dmax, SofteningZ(Dmax)) - CohesiveEnergy(m, e, delta, slip, D, z);
+  if (D > Dmax) {  // the damage grows: the normal free energy released at fixed delta
+    r.dissipated += NormalCohesiveEnergy(m, e, delta, Dmax, SofteningZ(Dmax)) - NormalCohesiveEnergy(m, e, delta, D, z);
     Dmax = D;
   }
   r.status = Ds > 0 ? JointEndStatus::Damaged : JointEndStatus::Intact;
@@ -249,20 +313,23 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
 
 // The pointwise law with the plain signature: tractions out, D_max in-out, the end's status back.
 inline JointEndStatus JointEndTraction(const FractureMaterial& m, double h, double delta, double slip, double& Dmax,
-                                       double& sigma, double& tau) {
-  const JointEndResult r = JointEndEvaluate(m, h, delta, slip, Dmax);
+                                       SliderState& slider, double& sigma, double& tau) {
+  const JointEndResult r = JointEndEvaluate(m, h, delta, slip, Dmax, slider);
   sigma = r.sigma, tau = r.tau;
   return r.status;
 }
 
-// Stored (recoverable) energy per unit length of an end in the state D_max: the cohesive free
-// energy plus the closed-normal penalty; 0 when broken. Evaluate it at the positions of the last
-// force call (where the current D <= D_max).
-inline double JointEndStoredEnergy(const FractureMaterial& m, double h, double delta, double slip, double Dmax) {
+// Stored (recoverable) energy per unit length of an end in the state (D_max, s_p): the normal
+// cohesive free energy, the shear energy (the parabola's while intact, the slider's spring once
+// damaged) and the closed-normal penalty; 0 when broken. Evaluate it at the positions of the last
+// force call.
+inline double JointEndStoredEnergy(const FractureMaterial& m, double h, double delta, double slip, double Dmax,
+                                   double slipOffset) {
   if (Dmax >= 1) return 0.0;
   const JointEndScales e = EndScales(m, h, delta);
   const double pen = delta < 0 ? 0.5 * m.pn * delta * delta / h : 0.0;
-  return pen + CohesiveEnergy(m, e, delta, slip, Dmax, SofteningZ(Dmax));
+  const double shear = slipOffset == slipOffset ? SliderEnergy(m, h, slip, slipOffset) : IntactShearEnergy(e, slip);
+  return pen + NormalCohesiveEnergy(m, e, delta, Dmax, SofteningZ(Dmax)) + shear;
 }
 
 // Per-joint state, a struct of arrays owned by the system.
@@ -272,8 +339,10 @@ struct JointState {
   std::vector<std::uint8_t> mode;     // per joint: FailureMode of the first end to break (0 none, 1 I, 2 II, 3 mixed)
   std::vector<double> failureTime;    // per joint: time the first end broke; NaN while no end is broken
   std::vector<double> dissipated;     // per joint: fracture energy dissipated [J/m of thickness]
+  std::vector<SliderState> slider;    // 2 per joint: the slider of a damaged end (offset NaN while intact)
   void resize(std::size_t joints) {
     damage.resize(2 * joints, 0.0);
+    slider.resize(2 * joints);
     broken.resize(joints, 0);
     mode.resize(joints, 0);
     failureTime.resize(joints, std::numeric_limits<double>::quiet_NaN());
@@ -294,6 +363,7 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
   const FractureMaterial m = material;  // a local copy: f cannot alias it
   std::size_t brokeNow = 0;
   double* damage = state.damage.data();
+  SliderState* slider = state.slider.data();
   std::uint8_t* broken = state.broken.data();
   for (std::size_t j = begin; j < end; ++j) {
     if (broken[j] == 3) continue;  // a broken joint carries nothing
@@ -308,7 +378,7 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
       if (broken[j] >> k & 1) continue;
       const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
       const double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
-      const JointEndResult r = JointEndEvaluate(m, J.h, delta, slip, damage[2 * j + k]);
+      const JointEndResult r = JointEndEvaluate(m, J.h, delta, slip, damage[2 * j + k], slider[2 * j + k]);
       if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
       if (r.status == JointEndStatus::BrokenNow) {
         broken[j] |= static_cast<std::uint8_t>(1u << k);
@@ -331,7 +401,7 @@ inline double JointStrainEnergyFracture(std::size_t begin, std::size_t end, cons
   for (std::size_t j = begin; j < end; ++j) {
     if (state.broken[j] == 3) continue;
     W += JointEnergy(joints[j], x, [&](int k, double delta, double slip) {
-      return JointEndStoredEnergy(m, joints[j].h, delta, slip, state.damage[2 * j + k]);
+      return JointEndStoredEnergy(m, joints[j].h, delta, slip, state.damage[2 * j + k], state.slider[2 * j + k].offset);
     });
   }
   return W;
