@@ -257,22 +257,27 @@ inline bool EdgeForces(const double* c, const double (*l)[3], double pc, double*
 // coordinates of each triangle's vertices in the other are computed once and serve both the
 // separating-axis test and the clipping; a pair separated along any of the 6 edge normals returns
 // before either direction clips an edge. True if the pair overlaps.
-inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double pc, double* fa, double* fb,
-                       Accumulator* acc) {
+// invA2a, invA2b: 1/A2a and 1/A2b where positive (the caller may hold them per element).
+inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double invA2a, double invA2b,
+                       double pc, double* fa, double* fb, Accumulator* acc) {
   const bool ta = A2a > 0, tb = A2b > 0;
   double la[3][3], lb[3][3];  // la: a's vertices in b, lb: b's vertices in a
   if (tb) {
-    VertexBarycentrics(a, b, 1.0 / A2b, la);
+    VertexBarycentrics(a, b, invA2b, la);
     if (OutsideAnEdge(la)) return false;
   }
   if (ta) {
-    VertexBarycentrics(b, a, 1.0 / A2a, lb);
+    VertexBarycentrics(b, a, invA2a, lb);
     if (OutsideAnEdge(lb)) return false;
   }
   bool any = false;
   if (tb) any = EdgeForces(a, la, pc, fa, fb, +1.0, acc);
   if (ta) any = EdgeForces(b, lb, pc, fb, fa, -1.0, acc) || any;
   return any;
+}
+inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double pc, double* fa, double* fb,
+                       Accumulator* acc) {
+  return PairForces(a, b, A2a, A2b, A2a > 0 ? 1.0 / A2a : 0.0, A2b > 0 ? 1.0 / A2b : 0.0, pc, fa, fb, acc);
 }
 
 // \int_{c ∩ t} phi_t dA, by clipping the contactor against each sub-triangle of t (Sutherland-
@@ -599,15 +604,21 @@ class ContactModel {
   ContactStep forces(const std::int32_t* conn, const double* x, const double* v, double dt, double* f,
                      bool energy = false) {
     ContactStep st;
+    // The sums run in locals: st is the caller's return slot, which f might alias, so sums kept
+    // in it would be stored and reloaded for every pair (a chain through memory).
+    std::size_t touching = 0;
+    double dissipation = 0, tangentialEnergy = 0, normalEnergy = 0;
     const auto& P = search_.pairs();
     hist_.resize(P.size());
     st.pairs = P.size();
     const double pc = par_.penalty, mu = par_.friction, kt = par_.tangentialStiffness();
-    // Exact boxes first: most pairs of the buffered list do not touch. Each member's box is
-    // computed once per call, in the members' order, so the test of a pair reads two boxes instead
-    // of gathering its six nodes (a pair's nodes are gathered only when the boxes overlap).
+    // Exact boxes first: most pairs of the buffered list do not touch. Each member's box (and
+    // twice its area, with the inverse) is computed once per call, in the members' order, so the
+    // test of a pair reads two boxes instead of gathering its six nodes (a pair's nodes are
+    // gathered only when the boxes overlap), and no pair divides by an area.
     const auto& members = search_.members();
     box_.resize(4 * static_cast<std::size_t>(search_.maxMember() + 1));  // no reallocation once grown
+    area_.resize(2 * static_cast<std::size_t>(search_.maxMember() + 1));
     for (const std::int32_t e : members) {
       const std::int32_t* n = conn + 3 * e;
       const double x0 = x[2 * n[0]], x1 = x[2 * n[1]], x2 = x[2 * n[2]];
@@ -615,12 +626,19 @@ class ContactModel {
       double* B = &box_[4 * e];
       B[0] = std::min(std::min(x0, x1), x2), B[1] = std::max(std::max(x0, x1), x2);
       B[2] = std::min(std::min(y0, y1), y2), B[3] = std::max(std::max(y0, y1), y2);
+      const double t[6] = {x0, y0, x1, y1, x2, y2};
+      const double A2 = contact_detail::TwiceArea(t);
+      area_[2 * e] = A2, area_[2 * e + 1] = A2 > 0 ? 1.0 / A2 : 0.0;
     }
+    // A pair that stops touching releases its spring (booked as dissipated); most have none.
+    auto release = [&](Spring& h) {
+      if (h.ux != 0 || h.uy != 0) dissipation += releaseSpring(h, kt);
+    };
     for (std::size_t k = 0; k < P.size(); ++k) {
       const double* Ba = &box_[4 * P[k].a];
       const double* Bb = &box_[4 * P[k].b];
       if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) {
-        st.dissipation += release(hist_[k], kt);
+        release(hist_[k]);
         continue;
       }
       const std::int32_t* na = conn + 3 * P[k].a;
@@ -631,21 +649,23 @@ class ContactModel {
         b[2 * q] = x[2 * nb[q]], b[2 * q + 1] = x[2 * nb[q] + 1];
       }
       double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
-      const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
+      const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
+      const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
       contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
-      if (!contact_detail::PairForces(a, b, A2a, A2b, pc, fa, fb, mu > 0 ? &acc : nullptr)) {
-        st.dissipation += release(hist_[k], kt);
+      if (!contact_detail::PairForces(a, b, A2a, A2b, invA2a, invA2b, pc, fa, fb, mu > 0 ? &acc : nullptr)) {
+        release(hist_[k]);
         continue;
       }
-      ++st.touching;
-      if (energy) st.normalEnergy += ContactPairPotential(a, b, pc);
+      ++touching;
+      if (energy) normalEnergy += ContactPairPotential(a, b, pc);
       const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
       if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
-        const double nx = acc.rx / Fn, ny = acc.ry / Fn, tx = -ny, ty = nx;
-        const double px = acc.wx / acc.w, py = acc.wy / acc.w;
+        const double invFn = 1.0 / Fn, invW = 1.0 / acc.w;  // two divisions, not four
+        const double nx = acc.rx * invFn, ny = acc.ry * invFn, tx = -ny, ty = nx;
+        const double px = acc.wx * invW, py = acc.wy * invW;
         double wa[3], wb[3];
-        contact_detail::Barycentric(a, 1.0 / A2a, px, py, wa);
-        contact_detail::Barycentric(b, 1.0 / A2b, px, py, wb);
+        contact_detail::Barycentric(a, invA2a, px, py, wa);
+        contact_detail::Barycentric(b, invA2b, px, py, wb);
         double vt = 0;
         for (int q = 0; q < 3; ++q)
           vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
@@ -662,24 +682,26 @@ class ContactModel {
           // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
           // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
           const double uc = std::copysign(cap / kt, us);
-          st.dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
+          dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
           us = uc;
         }
         hist_[k].ux = us * tx, hist_[k].uy = us * ty;
-        st.tangentialEnergy += 0.5 * kt * us * us;
+        tangentialEnergy += 0.5 * kt * us * us;
         const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
         for (int q = 0; q < 3; ++q) {
           fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
           fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
         }
       } else {
-        st.dissipation += release(hist_[k], kt);
+        release(hist_[k]);
       }
       for (int q = 0; q < 3; ++q) {
         f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
         f[2 * nb[q]] += fb[2 * q], f[2 * nb[q] + 1] += fb[2 * q + 1];
       }
     }
+    st.touching = touching, st.dissipation = dissipation;
+    st.tangentialEnergy = tangentialEnergy, st.normalEnergy = normalEnergy;
     return st;
   }
 
@@ -706,7 +728,7 @@ class ContactModel {
   };
   // A pair that stops touching loses its stick spring: its energy k u^2 / 2 (part of the stored
   // contact energy until now) is dissipated, so the ledger keeps it.
-  static double release(Spring& s, double kt) {
+  static double releaseSpring(Spring& s, double kt) {
     const double W = 0.5 * kt * (s.ux * s.ux + s.uy * s.uy);
     s = Spring{};
     return W;
@@ -715,7 +737,8 @@ class ContactModel {
   ContactSearch search_;
   std::vector<ContactPair> old_;
   std::vector<Spring> hist_, newHist_;
-  std::vector<double> box_;  // per element index: the exact box at the last forces() call
+  std::vector<double> box_;   // per element index: the exact box at the last forces() call
+  std::vector<double> area_;  // per element index: twice its area there, and the inverse (0 if <= 0)
 };
 
 }  // namespace breakout::fdem

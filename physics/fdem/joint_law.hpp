@@ -228,30 +228,42 @@ struct SliderState {
 
 // The pointwise law of one end: tractions at (delta, slip); D_max and the slider updated in place
 // (D_max = 1 when broken).
-inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double delta, double slip, double& Dmax,
-                                       SliderState& slider) {
+// invH = 1/h (the joint loop computes it once for both ends). The intact branch, which nearly
+// every end takes nearly every step, is written with one division: with pen = p_n delta/h,
+// delta <= delta_t reads pen <= 2 f_t and delta/delta_t = pen/(2 f_t); with a = p_t |s|/(2h),
+// |s| <= s_t reads a <= f_s and f_s (2q - q^2) at q = |s|/s_t = a/f_s is 2a - a^2/f_s.
+// The intact end (D_max = 0, below both peaks): Munjiza's pre-peak parabola, as joint.hpp writes
+// it. True, with the tractions, if the end is intact; the hot loop's inline path.
+inline bool JointEndIntactTraction(const FractureMaterial& m, double invH, double delta, double slip, double Dmax,
+                                   double& sigma, double& tau) {
+  const double pen = m.pn * delta * invH;          // the closed-normal penalty stress (used when delta < 0)
+  const double sn = delta < 0 ? -pen : 0.0;        // compressive normal stress
+  const double fs = m.cohesion + sn * m.tanPhi;    // Coulomb shear strength
+  const double as = std::fabs(slip);
+  const double a = 0.5 * m.pt * as * invH;         // |s|/s_t = a/f_s
+  if (!(Dmax == 0 && pen <= 2.0 * m.ft && a <= fs)) return false;
+  // Opening and closing selected, not branched on: the sign of an intact joint's opening flips
+  // with every vibration (joint.hpp measured mispredicted branches 1.5x slower).
+  const double q = pen * (0.5 / m.ft), open = m.ft * (2.0 * q - q * q);
+  sigma = delta < 0 ? pen : open;
+  tau = fs > 0 ? std::copysign(2.0 * a - a * a / fs, slip) : 0.0;
+  return true;
+}
+
+inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double invH, double delta, double slip,
+                                       double& Dmax, SliderState& slider) {
   double& slipOffset = slider.offset;
   JointEndResult r;
   if (Dmax >= 1) {
     r.status = JointEndStatus::Broken;
     return r;
   }
-  const double pen = m.pn * delta / h;             // the closed-normal penalty stress (used when delta < 0)
-  const double sn = delta < 0 ? -pen : 0.0;        // compressive normal stress
-  const double fs = m.cohesion + sn * m.tanPhi;    // Coulomb shear strength
-  const double dt = 2.0 * h * m.ft / m.pn, st = 2.0 * h * fs / m.pt;
+  if (JointEndIntactTraction(m, invH, delta, slip, Dmax, r.sigma, r.tau)) return r;
+  const double pen = m.pn * delta * invH;
+  const double sn = delta < 0 ? -pen : 0.0;
+  const double fs = m.cohesion + sn * m.tanPhi;
   const double as = std::fabs(slip), sgn = slip < 0 ? -1.0 : 1.0;
-  if (Dmax == 0 && delta <= dt && as <= st) {  // intact: Munjiza's pre-peak parabola, as joint.hpp writes it
-    // Opening and closing selected, not branched on: the sign of an intact joint's opening flips
-    // with every vibration (joint.hpp measured mispredicted branches 1.5x slower).
-    const double q = delta / dt, open = m.ft * (2.0 * q - q * q);
-    r.sigma = delta < 0 ? pen : open;
-    if (fs > 0) {
-      const double q = as / st;
-      r.tau = sgn * fs * (2.0 * q - q * q);
-    }
-    return r;
-  }
+  const double dt = 2.0 * h * m.ft / m.pn, st = 2.0 * h * fs / m.pt;
   const double k = SofteningFactor(m.softening);
   const JointEndScales e{fs, dt, st, k * m.GI / m.ft, fs > 0 ? k * m.GII / fs : std::numeric_limits<double>::infinity()};
   r.DI = delta > dt ? (delta - dt) / e.LI : 0.0;
@@ -309,6 +321,11 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
   }
   r.status = Ds > 0 ? JointEndStatus::Damaged : JointEndStatus::Intact;
   return r;
+}
+
+inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double delta, double slip, double& Dmax,
+                                       SliderState& slider) {
+  return JointEndEvaluate(m, h, 1.0 / h, delta, slip, Dmax, slider);
 }
 
 // The pointwise law with the plain signature: tractions out, D_max in-out, the end's status back.
@@ -374,19 +391,25 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
     const double nx = uy, ny = -ux;  // outward normal of triangle 1's edge: towards triangle 2
     const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
     const double w = 0.5 * L;  // trapezoidal weight of an end
+    const double invH = 1.0 / J.h;
     for (int k = 0; k < 2; ++k) {
       if (broken[j] >> k & 1) continue;
       const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
       const double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
-      const JointEndResult r = JointEndEvaluate(m, J.h, delta, slip, damage[2 * j + k], slider[2 * j + k]);
-      if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
-      if (r.status == JointEndStatus::BrokenNow) {
-        broken[j] |= static_cast<std::uint8_t>(1u << k);
-        ++brokeNow;
-        if (state.mode[j] == 0) state.mode[j] = static_cast<std::uint8_t>(r.mode), state.failureTime[j] = time;
-        continue;
+      double sigma, tau;
+      // Intact ends inline (nearly all, nearly always); the damaged law out of the hot path.
+      if (!JointEndIntactTraction(m, invH, delta, slip, damage[2 * j + k], sigma, tau)) {
+        const JointEndResult r = JointEndEvaluate(m, J.h, invH, delta, slip, damage[2 * j + k], slider[2 * j + k]);
+        if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
+        if (r.status == JointEndStatus::BrokenNow) {
+          broken[j] |= static_cast<std::uint8_t>(1u << k);
+          ++brokeNow;
+          if (state.mode[j] == 0) state.mode[j] = static_cast<std::uint8_t>(r.mode), state.failureTime[j] = time;
+          continue;
+        }
+        sigma = r.sigma, tau = r.tau;
       }
-      const double fx = w * (r.sigma * nx + r.tau * ux), fy = w * (r.sigma * ny + r.tau * uy);
+      const double fx = w * (sigma * nx + tau * ux), fy = w * (sigma * ny + tau * uy);
       f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy;  // pulled towards triangle 2 when open
       f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
     }
