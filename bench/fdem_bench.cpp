@@ -166,8 +166,11 @@ void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMate
   fm.fractureZone.assign(m.ref.size(), 1);
   for (size_t i = 0; i < m.x.size() / 2; ++i)  // the grid vertex of each node copy
     fm.nodeVertex.push_back(static_cast<std::int32_t>(std::lround(m.x[2 * i] / h) + (n + 1) * std::lround(m.x[2 * i + 1] / h)));
-  double rate[2] = {0, 0};
-  size_t pairs = 0;
+  // Both systems are built first and timed in turns, best of five, so that the two figures
+  // (and their ratio) see the same machine: the bonded step itself varies by +-15 % between
+  // runs here.
+  fdem::FdemSystem sys[2];
+  double dt[2];
   for (int law = 0; law < 2; ++law) {
     fdem::FdemParameters par;
     par.cst = mat;
@@ -180,20 +183,28 @@ void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMate
       par.contactParameters.penalty = jm.pn * 0.707 / 6;  // p_n a/(6h) for these right triangles
       par.contactParameters.friction = 0.39;
     }
-    fdem::FdemSystem sys;
-    sys.init(fm, par);
+    sys[law].init(fm, par);
     if (law == 1)
-      for (size_t j = 0; j < sys.joints(); j += static_cast<size_t>(std::lround(1.0 / brokenShare))) sys.breakJoint(j);
-    for (size_t i = 0; i < 2 * sys.nodes(); ++i) sys.v()[i] = 1e-4 * std::sin(0.1 * i);
-    const double dt = 0.5 * sys.criticalTimeStep(50);
+      for (size_t j = 0; j < sys[law].joints(); j += static_cast<size_t>(std::lround(1.0 / brokenShare)))
+        sys[law].breakJoint(j);
+    for (size_t i = 0; i < 2 * sys[law].nodes(); ++i) sys[law].v()[i] = 1e-4 * std::sin(0.1 * i);
+    dt[law] = 0.5 * sys[law].criticalTimeStep(50);
     size_t bad;
     bool nonFinite;
-    for (int w = 0; w < 3; ++w) sys.step(dt, 1.0, &bad, &nonFinite);  // contact list built
-    const double t0 = Now();
-    for (long s = 0; s < steps; ++s) sys.step(dt, 1.0, &bad, &nonFinite);
-    rate[law] = static_cast<double>(sys.elements()) * steps / (Now() - t0);
-    if (law == 1) pairs = sys.fracture().contactPairs;
+    for (int w = 0; w < 3; ++w) sys[law].step(dt[law], 1.0, &bad, &nonFinite);  // contact list built
   }
+  double best[2] = {INFINITY, INFINITY};
+  for (int rep = 0; rep < 5; ++rep)
+    for (int law = 0; law < 2; ++law) {
+      size_t bad;
+      bool nonFinite;
+      const double t0 = Now();
+      for (long s = 0; s < steps; ++s) sys[law].step(dt[law], 1.0, &bad, &nonFinite);
+      best[law] = std::min(best[law], Now() - t0);
+    }
+  const double rate[2] = {static_cast<double>(sys[0].elements()) * steps / best[0],
+                          static_cast<double>(sys[1].elements()) * steps / best[1]};
+  const size_t pairs = sys[1].fracture().contactPairs;
   std::printf("%zu,%zu,%.2f,%zu,%ld,%.4g,%.4g,%.3f\n", m.ref.size(), m.joints.size(), brokenShare, pairs, steps,
               rate[0], rate[1], rate[1] / rate[0]);
 }
@@ -273,7 +284,7 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("\nfracture and contact (munjiza-mixed, contact over every element, a share of the joints broken;\n"
-              "local damping) against bonded (elastic joints) on the same mesh\n"
+              "local damping) against bonded (elastic joints) on the same mesh, timed in turns, best of 5\n"
               "triangles,joints,broken_share,contact_pairs,steps,bonded_tri_steps_per_s,fracture_tri_steps_per_s,ratio\n");
   for (long target : {10000L, 100000L}) {
     if (target > maxTriangles) break;

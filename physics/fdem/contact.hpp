@@ -164,10 +164,31 @@ inline void VertexBarycentrics(const double* c, const double* t, double inv, dou
 // either way: the contactor edges meet the other triangle at most on its boundary, where phi = 0
 // (touching exactly, at zero overlap, gives zero force; clipping it would integrate a round-off-
 // sized phi at most).
-inline bool OutsideAnEdge(const double (*l)[3]) {
-  double d[3];  // the largest l_m over the contactor's vertices
-  for (int m = 0; m < 3; ++m) d[m] = std::max(std::max(l[0][m], l[1][m]), l[2][m]);
-  return std::min(std::min(d[0], d[1]), d[2]) <= 0;
+// Returns the edge line m of the target that separates (l_m <= 0 at every contactor vertex), or -1.
+inline int SeparatingEdge(const double (*l)[3]) {
+  for (int m = 0; m < 3; ++m)
+    if (std::max(std::max(l[0][m], l[1][m]), l[2][m]) <= 0) return m;
+  return -1;
+}
+
+// The same test on one edge line m of the target t (inv = 1/(2 area)), computing l_m as
+// Barycentric does, so it agrees with SeparatingEdge on that axis to the bit.
+inline bool SeparatedAlong(const double* c, const double* t, double inv, int m) {
+  double d = -INFINITY;
+  for (int v = 0; v < 3; ++v) {
+    const double px = c[2 * v], py = c[2 * v + 1];
+    double lm;
+    if (m == 2) {
+      double l[3];
+      Barycentric(t, inv, px, py, l);
+      lm = l[2];
+    } else {
+      lm = m == 0 ? ((t[2] - px) * (t[5] - py) - (t[4] - px) * (t[3] - py)) * inv
+                  : ((t[4] - px) * (t[1] - py) - (t[0] - px) * (t[5] - py)) * inv;
+    }
+    d = std::max(d, lm);
+  }
+  return d <= 0;
 }
 
 inline void SortThree(double& x, double& y, double& z) {  // a sorting network: min/max, no branches
@@ -258,18 +279,28 @@ inline bool EdgeForces(const double* c, const double (*l)[3], double pc, double*
 // separating-axis test and the clipping; a pair separated along any of the 6 edge normals returns
 // before either direction clips an edge. True if the pair overlaps.
 // invA2a, invA2b: 1/A2a and 1/A2b where positive (the caller may hold them per element).
+// axis: in, the separating axis found last time for this pair (0-2 an edge of b, 3-5 of a; other
+// values none), tested first; out, the axis found now (or 6). Temporal coherence: a pair that
+// stays apart stays apart along the same edge, and one edge line costs 3 cross products where
+// the full test costs up to 12. The hint changes no result: a pair separated along it is
+// separated for the full test too.
 inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double invA2a, double invA2b,
-                       double pc, double* fa, double* fb, Accumulator* acc) {
+                       double pc, double* fa, double* fb, Accumulator* acc, std::uint8_t& axis) {
   const bool ta = A2a > 0, tb = A2b > 0;
+  if (axis < 3 ? tb && SeparatedAlong(a, b, invA2b, axis) : axis < 6 && ta && SeparatedAlong(b, a, invA2a, axis - 3))
+    return false;
   double la[3][3], lb[3][3];  // la: a's vertices in b, lb: b's vertices in a
   if (tb) {
     VertexBarycentrics(a, b, invA2b, la);
-    if (OutsideAnEdge(la)) return false;
+    const int m = SeparatingEdge(la);
+    if (m >= 0) return axis = static_cast<std::uint8_t>(m), false;
   }
   if (ta) {
     VertexBarycentrics(b, a, invA2a, lb);
-    if (OutsideAnEdge(lb)) return false;
+    const int m = SeparatingEdge(lb);
+    if (m >= 0) return axis = static_cast<std::uint8_t>(3 + m), false;
   }
+  axis = 6;
   bool any = false;
   if (tb) any = EdgeForces(a, la, pc, fa, fb, +1.0, acc);
   if (ta) any = EdgeForces(b, lb, pc, fb, fa, -1.0, acc) || any;
@@ -277,7 +308,8 @@ inline bool PairForces(const double* a, const double* b, double A2a, double A2b,
 }
 inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double pc, double* fa, double* fb,
                        Accumulator* acc) {
-  return PairForces(a, b, A2a, A2b, A2a > 0 ? 1.0 / A2a : 0.0, A2b > 0 ? 1.0 / A2b : 0.0, pc, fa, fb, acc);
+  std::uint8_t axis = 6;
+  return PairForces(a, b, A2a, A2b, A2a > 0 ? 1.0 / A2a : 0.0, A2b > 0 ? 1.0 / A2b : 0.0, pc, fa, fb, acc, axis);
 }
 
 // \int_{c ∩ t} phi_t dA, by clipping the contactor against each sub-triangle of t (Sutherland-
@@ -587,6 +619,7 @@ class ContactModel {
     old_.assign(search_.pairs().begin(), search_.pairs().end());
     search_.search(candidates, nc, conn, x, excluded, ctx);
     const auto& P = search_.pairs();
+    axis_.assign(P.size(), 6);  // no separating axis known for the new list
     newHist_.assign(P.size(), Spring{});
     if (par_.friction > 0 && !hist_.empty()) {  // merge of two sorted lists
       std::size_t i = 0;
@@ -610,6 +643,7 @@ class ContactModel {
     double dissipation = 0, tangentialEnergy = 0, normalEnergy = 0;
     const auto& P = search_.pairs();
     hist_.resize(P.size());
+    axis_.resize(P.size(), 6);  // (reset to none by a search)
     st.pairs = P.size();
     const double pc = par_.penalty, mu = par_.friction, kt = par_.tangentialStiffness();
     // Exact boxes first: most pairs of the buffered list do not touch. Each member's box (and
@@ -652,7 +686,7 @@ class ContactModel {
       const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
       const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
       contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
-      if (!contact_detail::PairForces(a, b, A2a, A2b, invA2a, invA2b, pc, fa, fb, mu > 0 ? &acc : nullptr)) {
+      if (!contact_detail::PairForces(a, b, A2a, A2b, invA2a, invA2b, pc, fa, fb, mu > 0 ? &acc : nullptr, axis_[k])) {
         release(hist_[k]);
         continue;
       }
@@ -739,6 +773,7 @@ class ContactModel {
   std::vector<Spring> hist_, newHist_;
   std::vector<double> box_;   // per element index: the exact box at the last forces() call
   std::vector<double> area_;  // per element index: twice its area there, and the inverse (0 if <= 0)
+  std::vector<std::uint8_t> axis_;  // per pair: the separating axis of its last test (PairForces)
 };
 
 }  // namespace breakout::fdem
