@@ -357,6 +357,7 @@ struct JointState {
   std::vector<double> failureTime;    // per joint: time the first end broke; NaN while no end is broken
   std::vector<double> dissipated;     // per joint: fracture energy dissipated [J/m of thickness]
   std::vector<SliderState> slider;    // 2 per joint: the slider of a damaged end (offset NaN while intact)
+  std::size_t onsets = 0;             // ends whose damage has become positive (a running count)
   void resize(std::size_t joints) {
     damage.resize(2 * joints, 0.0);
     slider.resize(2 * joints);
@@ -399,7 +400,9 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
       double sigma, tau;
       // Intact ends inline (nearly all, nearly always); the damaged law out of the hot path.
       if (!JointEndIntactTraction(m, invH, delta, slip, damage[2 * j + k], sigma, tau)) {
+        const bool wasIntact = damage[2 * j + k] == 0;
         const JointEndResult r = JointEndEvaluate(m, J.h, invH, delta, slip, damage[2 * j + k], slider[2 * j + k]);
+        if (wasIntact && damage[2 * j + k] > 0) ++state.onsets;
         if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
         if (r.status == JointEndStatus::BrokenNow) {
           broken[j] |= static_cast<std::uint8_t>(1u << k);
@@ -432,7 +435,8 @@ inline double JointStrainEnergyFracture(std::size_t begin, std::size_t end, cons
 
 // ---- Registry of joint laws ---------------------------------------------------------------
 // A law adds the forces of joints [begin, end) to f, updates state, and returns the number of
-// ends that broke. material points to the law's own material struct:
+// ends that broke; it adds to state.onsets the ends whose damage first became positive (the
+// system re-checks which pairs the joints still hold only then). material points to the law's own material struct:
 //   "munjiza-mixed": FractureMaterial (this file);  "elastic": JointMaterial (joint.hpp).
 using JointLawKernel = std::size_t (*)(std::size_t begin, std::size_t end, const Joint*, const void* material,
                                        JointState&, const double* x, double* f, double time);

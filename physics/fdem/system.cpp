@@ -48,6 +48,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   par_.fracture.pn = par_.joint.pn, par_.fracture.pt = par_.joint.pt, par_.fracture.ft = par_.joint.ft;
   elasticLaw_ = par_.jointLaw == "elastic";  // decided once, not per step
   jointState_ = JointState();
+  onsetsSeen_ = 0;
   jointState_.resize(joints_.size());
   jointElements_ = mesh.jointElements;
   zone_ = mesh.fractureZone;
@@ -332,7 +333,11 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
       counters_.brokenEnds += broke, contactDirty_ = true;
       if (!nodeDamping_.empty()) refreshNodeDamping();
     }
-    if (par_.contact && noteDamageOnset()) contactDirty_ = true;
+    // Which pairs the joints hold changes only at a damage onset or a break (or a joint broken
+    // by hand, which sets contactDirty_): the scan over the joints runs only then.
+    if (par_.contact && (broke || contactDirty_ || jointState_.onsets != onsetsSeen_) && noteDamageOnset())
+      contactDirty_ = true;
+    onsetsSeen_ = jointState_.onsets;
   } else {
     scratchState_ = jointState_;  // (no allocation once sized)
     law_(0, joints_.size(), joints_.data(), material, scratchState_, x, f, time_);

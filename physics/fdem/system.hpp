@@ -200,6 +200,7 @@ class FdemSystem {
   std::vector<std::uint8_t> vertexDamaged_;      // a joint end at this vertex has damage > 0
   std::vector<std::uint8_t> jointDamagedSeen_;   // per joint: its damage onset has been booked
   bool contactDirty_ = false;
+  std::size_t onsetsSeen_ = 0;                   // jointState_.onsets at the last scan
  public:
   // Contact exclusion (the search's predicate): pairs held by undamaged joints.
   bool heldTogether(std::int32_t a, std::int32_t b) const;
