@@ -43,7 +43,8 @@ struct FdemParameters {
   // c, tan phi, G_II, the softening length rule).
   std::string jointLaw = "elastic";
   FractureMaterial fracture;
-  // Contact between the elements next to a broken joint (contact.hpp), once any joint breaks.
+  // Contact (contact.hpp) among the fracture zone's elements and the continuum elements touching
+  // the zone; pairs still held by their joints are excluded (heldTogether).
   bool contact = false;
   ContactParameters contactParameters;
   double contactBuffer = 0;  // 0: DefaultContactBuffer(mean element size)
