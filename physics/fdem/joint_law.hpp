@@ -250,15 +250,12 @@ inline bool JointEndIntactTraction(const FractureMaterial& m, double invH, doubl
   return true;
 }
 
-inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double invH, double delta, double slip,
-                                       double& Dmax, SliderState& slider) {
+// The law of an end that JointEndIntactTraction has found not intact and that is not broken
+// (D_max < 1): softening, the slider, breakage.
+inline JointEndResult JointEndEvaluateDamaged(const FractureMaterial& m, double h, double invH, double delta,
+                                              double slip, double& Dmax, SliderState& slider) {
   double& slipOffset = slider.offset;
   JointEndResult r;
-  if (Dmax >= 1) {
-    r.status = JointEndStatus::Broken;
-    return r;
-  }
-  if (JointEndIntactTraction(m, invH, delta, slip, Dmax, r.sigma, r.tau)) return r;
   const double pen = m.pn * delta * invH;
   const double sn = delta < 0 ? -pen : 0.0;
   const double fs = m.cohesion + sn * m.tanPhi;
@@ -271,11 +268,10 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
   const double D = std::sqrt(r.DI * r.DI + r.DII * r.DII);
   const bool sliderOn = slipOffset == slipOffset;  // not NaN: the end's slider is on
   const double kt = m.pt / h;                     // its stiffness: the intact tangent p_t / h
-  const double shearOld = sliderOn ? SliderEnergy(m, h, slip, slipOffset) : IntactShearEnergy(e, slip);
   if (D >= 1) {  // breaks: everything the end held is dissipated
     // The slider's share: its spring before the step, tau_0^2/(2 k_t), plus the work of the mean
     // of tau_0 and 0 (the broken end's traction) over the step's slip: tau_0 trial/(2 k_t).
-    const double shearAtBreak = sliderOn ? 0.5 * slider.tau * (slip - slipOffset) : shearOld;
+    const double shearAtBreak = sliderOn ? 0.5 * slider.tau * (slip - slipOffset) : IntactShearEnergy(e, slip);
     r.dissipated = NormalCohesiveEnergy(m, e, delta, Dmax, SofteningZ(Dmax)) + shearAtBreak;
     r.mode = r.DII == 0 ? FailureMode::I : r.DI == 0 ? FailureMode::II : FailureMode::Mixed;
     r.status = JointEndStatus::BrokenNow;
@@ -295,7 +291,7 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
     if (!sliderOn) {  // damage onset: the slider starts at Munjiza's traction, sliding
       r.tau = sgn * cap;
       slipOffset = slip - r.tau / kt;
-      r.dissipated = shearOld - 0.5 * r.tau * r.tau / kt;  // the parabola's energy beyond the spring's
+      r.dissipated = IntactShearEnergy(e, slip) - 0.5 * r.tau * r.tau / kt;  // the parabola's beyond the spring's
     } else {
       const double trial = kt * (slip - slipOffset);
       if (std::fabs(trial) > cap) {  // slides: back to the strength
@@ -325,7 +321,14 @@ inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, doub
 
 inline JointEndResult JointEndEvaluate(const FractureMaterial& m, double h, double delta, double slip, double& Dmax,
                                        SliderState& slider) {
-  return JointEndEvaluate(m, h, 1.0 / h, delta, slip, Dmax, slider);
+  JointEndResult r;
+  if (Dmax >= 1) {
+    r.status = JointEndStatus::Broken;
+    return r;
+  }
+  const double invH = 1.0 / h;
+  if (JointEndIntactTraction(m, invH, delta, slip, Dmax, r.sigma, r.tau)) return r;
+  return JointEndEvaluateDamaged(m, h, invH, delta, slip, Dmax, slider);
 }
 
 // The pointwise law with the plain signature: tractions out, D_max in-out, the end's status back.
@@ -401,7 +404,9 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
       // Intact ends inline (nearly all, nearly always); the damaged law out of the hot path.
       if (!JointEndIntactTraction(m, invH, delta, slip, damage[2 * j + k], sigma, tau)) {
         const bool wasIntact = damage[2 * j + k] == 0;
-        const JointEndResult r = JointEndEvaluate(m, J.h, invH, delta, slip, damage[2 * j + k], slider[2 * j + k]);
+        // (an end with D_max >= 1 has its broken bit set and was skipped above)
+        const JointEndResult r =
+            JointEndEvaluateDamaged(m, J.h, invH, delta, slip, damage[2 * j + k], slider[2 * j + k]);
         if (wasIntact && damage[2 * j + k] > 0) ++state.onsets;
         if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
         if (r.status == JointEndStatus::BrokenNow) {

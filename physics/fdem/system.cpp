@@ -82,11 +82,8 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
       if (zone_[e])
         for (int k = 0; k < 3; ++k) zoneVertex[elementVertex_[3 * e + k]] = 1;
     contactRegion_.assign(ne, 0);
-    for (std::size_t e = 0; e < ne; ++e) {
-      bool touches = zone_[e] != 0;
-      for (int k = 0; k < 3 && !touches; ++k) touches = zoneVertex[elementVertex_[3 * e + k]] != 0;
-      contactRegion_[e] = touches;
-    }
+    for (std::size_t e = 0; e < ne; ++e)
+      for (int k = 0; k < 3; ++k) contactRegion_[e] |= zoneVertex[elementVertex_[3 * e + k]];
   }
   jointDamagedSeen_.assign(joints_.size(), 0);
   // The joints at each mesh vertex (CSR), for heldAround.
