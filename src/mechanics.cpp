@@ -19,6 +19,7 @@
 #include "physics/fdem/loads.hpp"
 #include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/model.hpp"
+#include "physics/fdem/perturb.hpp"
 #include "physics/fdem/system.hpp"
 
 namespace breakout {
@@ -235,7 +236,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   lawHelp += "): elastic never breaks; munjiza-mixed softens and breaks";
   const char* softenings[] = {"exact", "munjiza"};
   PetscInt soft = o.softening == "exact" ? 0 : 1;
-  PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE;
+  PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
   PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
   PetscCall(PetscOptionsReal("-pn", "Joint normal penalty p_n [Pa] (stiffness p_n/h)", "", o.pn, &o.pn, nullptr));
   PetscCall(PetscOptionsReal("-pt", "Joint tangential penalty p_t [Pa]", "", o.pt, &o.pt, nullptr));
@@ -304,7 +305,18 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
                              "", o.removalDiameter, &o.removalDiameter, nullptr));
   PetscCall(PetscOptionsReal("-collapse_solids", "Solids production [%] at which the run counts the sample as collapsed",
                              "", o.collapseSolids, &o.collapseSolids, nullptr));
+  PetscCall(PetscOptionsBool("-stop_at_onset",
+                             "End the run at the onset of solids production, the first removal (for ensembles of the "
+                             "onset; needs -fdem_removal_diameter)",
+                             "", stopAtOnset, &stopAtOnset, nullptr));
+  PetscCall(PetscOptionsInt("-perturb_seed",
+                            "Ensemble member: > 0 displaces every free node at t = 0 by a random vector from this seed, "
+                            "at most -fdem_perturb_size (0: the unperturbed run)",
+                            "", o.perturbSeed, &o.perturbSeed, nullptr));
+  PetscCall(PetscOptionsReal("-perturb_size", "Ensemble member: the largest displacement at t = 0, as a fraction of the "
+                             "shortest element edge", "", o.perturbSize, &o.perturbSize, nullptr));
   PetscOptionsEnd();
+  o.stopAtOnset = stopAtOnset;
   o.jointLaw = law;
   o.softening = softenings[soft];
   o.contact = contact;
@@ -321,6 +333,14 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
              o.removalDiameter);
   PetscCheck(o.collapseSolids > 0 && o.collapseSolids <= 100, comm, PETSC_ERR_USER_INPUT,
              "-fdem_collapse_solids must lie in (0, 100], got %g", o.collapseSolids);
+  PetscCheck(!o.stopAtOnset || o.removalDiameter > 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_stop_at_onset needs a removal circle to define the onset, and -fdem_removal_diameter is %g",
+             o.removalDiameter);
+  PetscCheck(o.perturbSeed >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_perturb_seed must be >= 0, got %" PetscInt_FMT,
+             o.perturbSeed);
+  PetscCheck(o.perturbSize > 0 && o.perturbSize < 1e-3, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_perturb_size must lie in (0, 1e-3) (a fraction of the shortest edge: a perturbation, not a load), "
+             "got %g", o.perturbSize);
   o.dtOverride = dtOverride;
   o.stop = stop;
   o.damping = dampings[damping];
@@ -509,7 +529,7 @@ struct FdemRunContext {
   double removalRadius = 0, transit = 0;  // removal circle; P-wave transit time of the domain [s]
   double lambda = 0;                      // the staged load factor (confinement / -load_confinement)
   int stage = 0;
-  bool holding = false, stagesDone = false, collapsed = false;
+  bool holding = false, stagesDone = false, collapsed = false, stoppedAtOnset = false;
   double stageTarget = 0, rampRate = 0, phaseStart = 0, lastRemoval = -INFINITY, lastCheckTime = 0;
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN, onsetLoadFactor = NAN;
@@ -681,6 +701,13 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
         PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                               "fdem: onset of solids production at t = %.4e s, confinement %.4g MPa (load factor %.4g)\n",
                               t, c.onsetConfinement / 1e6, c.onsetLoadFactor));
+        if (c.opts->stopAtOnset) {
+          c.stoppedAtOnset = true;
+          SolidsRow(c, step, t);
+          PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: stopping at the onset (-fdem_stop_at_onset)\n"));
+          PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+          PetscFunctionReturn(0);
+        }
       }
     }
   }
@@ -933,7 +960,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.firstBreakLoadFactor = ctx.firstBreakLoadFactor, run.firstBreakTime = ctx.firstBreakTime;
   run.onsetLoadFactor = ctx.onsetLoadFactor;
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
-  run.stagesDone = ctx.stagesDone, run.stage = ctx.stage;
+  run.stagesDone = ctx.stagesDone, run.stage = ctx.stage, run.stoppedAtOnset = ctx.stoppedAtOnset;
   run.loadFactor = ctx.loadFactor(run.time);
   if (platens)
     for (size_t k = 0; k < platens->size() && k < ctx.peakPlatenStress.size(); ++k)
@@ -1078,6 +1105,21 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   sys.trackEnergy(true);
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
   if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
+  double perturbation = 0;  // the largest node displacement of an ensemble member [m]
+  if (fo.perturbSeed > 0) {
+    double shortestEdge = INFINITY;
+    for (size_t e = 0; e < fm.elements(); ++e)
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t a = fm.triangles[3 * e + k], b = fm.triangles[3 * e + (k + 1) % 3];
+        shortestEdge = std::min(shortestEdge, std::hypot(fm.x0[2 * b] - fm.x0[2 * a], fm.x0[2 * b + 1] - fm.x0[2 * a + 1]));
+      }
+    perturbation = fdem::PerturbNodePositions(sys.x(), sys.nodes(), static_cast<std::uint64_t>(fo.perturbSeed),
+                                              fo.perturbSize * shortestEdge,
+                                              [&](std::size_t dof) { return sys.constrained(dof); });
+    sys.bookInitialEnergy();  // the perturbation's strain energy (~1e-15 of the loads' work) enters the balance
+    PetscCall(PetscPrintf(comm, "fdem: ensemble member %" PetscInt_FMT ": nodes displaced by up to %.3g m (%g of the shortest edge)\n",
+                          fo.perturbSeed, perturbation, fo.perturbSize));
+  }
   double addedMass = 0;
   if (fo.massScaling > 0) ScaleMasses(sys, fm, fo, fo.massScaling, addedMass);
   sys.refreshMasses();
@@ -1257,7 +1299,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         .set("friction_energy_J_per_m", f.frictionDissipated)
         .set("contact_searches", static_cast<long>(f.contactSearches))
         .set("final_confinement_Pa", run.loadFactor * o.problem.confinement)
-        .set("collapsed", run.collapsed);
+        .set("collapsed", run.collapsed)
+        .set("stopped_at_onset", run.stoppedAtOnset);
     if (!std::isnan(run.onsetConfinement))
       fr.set("onset_confinement_Pa", run.onsetConfinement)
           .set("onset_load_factor", run.onsetLoadFactor)
@@ -1312,6 +1355,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("damping", fo.damping)
       .set("damping_scope", fo.dampingScope)
       .set("initial_state", fo.initialState)
+      .set("perturb_seed", static_cast<long>(fo.perturbSeed))
+      .set("perturbation_m", perturbation)
       .set("mass_scaling_added_fraction", addedMass)
       .set("ts", fo.tsType)
       .set("steps", static_cast<long>(steps))

@@ -270,6 +270,11 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-load_stage_first 2e\\+06 is above -load_stage_max 1e\\+06");
   ExpectFailure("staged-and-ramp", kFdem + "-load_confinement 1e6 -load_staged -load_ramp_time 1",
                 "give -load_staged or -load_ramp_time/-load_schedule, not both");
+  ExpectFailure("onset-without-removal", kFdem + "-fdem_stop_at_onset",
+                "-fdem_stop_at_onset needs a removal circle to define the onset, and -fdem_removal_diameter is 0");
+  ExpectFailure("bad-seed", kFdem + "-fdem_perturb_seed -3", "-fdem_perturb_seed must be >= 0, got -3");
+  ExpectFailure("bad-perturb-size", kFdem + "-fdem_perturb_seed 1 -fdem_perturb_size 0.01",
+                "-fdem_perturb_size must lie in \\(0, 1e-3\\) .*got 0.01");
 }
 
 TEST(CliBadInput, DegenerateElementAtTheStart) {
@@ -678,9 +683,10 @@ TEST(Cli, FieldWellBreaksOutOnTheMinimumStressAzimuth) {
 // in solids.csv never decrease, and the energy balance closes within the 2 %.
 TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   const std::string dir = TempDir() + "/cli-twc-small";
-  const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
-                               " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
-                               " -fdem_monitor_seconds 0 -output_dir " + dir);
+  const std::string run = "-options_file " + Source("cases/twc/twc.yaml") +
+                          " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
+                          " -fdem_monitor_seconds 0";
+  const RunResult r = Breakout(run + " -output_dir " + dir);
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::string summary = ReadFile(dir + "/summary.json");
   ASSERT_FALSE(JsonValue(summary, "onset_confinement_Pa").empty()) << "no production:\n" << r.output;
@@ -713,6 +719,39 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   EXPECT_GT(lastSolids, 0.0);
   PetscPrintf(PETSC_COMM_WORLD, "TWC small (4 mm): onset %.4g MPa, %ld removed (solids %.3g %%, centroids within %.4g m), "
               "energy balance %.2e, %d solids rows\n", onset / 1e6, removed, lastSolids, rMax, balance, rows);
+
+  // The same run ended at its onset (-fdem_stop_at_onset, for the ensembles of bench/
+  // stagger_ensemble.py): the trajectory up to the onset is the same, so the onset is the same to
+  // the printed digit, and the run ends on the check that found it.
+  const RunResult stop = Breakout(run + " -fdem_stop_at_onset -output_dir " + dir + "-stop");
+  ASSERT_EQ(stop.exitCode, 0) << stop.output;
+  const std::string stopped = ReadFile(dir + "-stop/summary.json");
+  EXPECT_EQ(JsonValue(stopped, "onset_confinement_Pa"), JsonValue(summary, "onset_confinement_Pa"));
+  EXPECT_EQ(JsonValue(stopped, "stopped_at_onset"), "true");
+  EXPECT_EQ(JsonValue(summary, "stopped_at_onset"), "false");
+  EXPECT_EQ(std::stod(JsonValue(stopped, "time_s")), std::stod(JsonValue(stopped, "onset_time_s")));
+  EXPECT_GE(std::stol(JsonValue(stopped, "removed_elements")), 1);
+  EXPECT_LT(std::stod(JsonValue(stopped, "relative_error")), 0.02);
+
+  // An ensemble member (-fdem_perturb_seed 1: every node displaced by up to 1e-9 of the shortest
+  // edge). On this 4 mm mesh the onset is not chaotic (six members scatter by 0.24 %,
+  // docs/coupling.md), so a member stays within the 2 % of the stagger's acceptance; its
+  // perturbation is reported, and it starts from its own tiny strain energy, which the balance books.
+  const RunResult member = Breakout(run + " -fdem_stop_at_onset -fdem_perturb_seed 1 -output_dir " + dir + "-seed1");
+  ASSERT_EQ(member.exitCode, 0) << member.output;
+  const std::string seeded = ReadFile(dir + "-seed1/summary.json");
+  ASSERT_FALSE(JsonValue(seeded, "onset_confinement_Pa").empty()) << member.output;
+  const double memberOnset = std::stod(JsonValue(seeded, "onset_confinement_Pa"));
+  const double minEdge = std::stod(JsonValue(seeded, "min_edge_m")), moved = std::stod(JsonValue(seeded, "perturbation_m"));
+  EXPECT_EQ(JsonValue(seeded, "perturb_seed"), "1");
+  EXPECT_GT(moved, 0.5e-9 * minEdge);
+  EXPECT_LE(moved, 1e-9 * minEdge * (1 + 1e-9));
+  EXPECT_NE(memberOnset, onset) << "the perturbation changed nothing";
+  EXPECT_LT(std::fabs(memberOnset - onset), 0.02 * onset);
+  EXPECT_LT(std::stod(JsonValue(seeded, "relative_error")), 0.02);
+  PetscPrintf(PETSC_COMM_WORLD, "TWC small, stopped at the onset: %s Pa; member 1 (moved %.3g m): %.4g MPa (%+.2f %%)\n",
+              JsonValue(stopped, "onset_confinement_Pa").c_str(), moved, memberOnset / 1e6,
+              100 * (memberOnset - onset) / onset);
 }
 
 // The staged confinement (the TWC procedure, -load_staged) on a coarse TWC disc with intact

@@ -11,6 +11,7 @@
 #include "breakout/mechanics.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
+#include "physics/fdem/perturb.hpp"
 #include "physics/fdem/system.hpp"
 #include "support.hpp"
 
@@ -396,4 +397,37 @@ TEST(FdemSystem, NonFiniteStateIsDetectedWithItsElement) {
   bool touches = false;
   for (int k = 0; k < 3; ++k) touches |= static_cast<std::size_t>(fm.triangles[3 * bad + k]) == node;
   EXPECT_TRUE(touches) << "element " << bad;
+}
+
+// The ensemble perturbation (-fdem_perturb_seed, physics/fdem/perturb.hpp): a seed gives the same
+// member every time, different seeds give different members, no node moves farther than the
+// length, a constrained component does not move, and the displacements fill the disc uniformly
+// (E[r^2] = L^2 / 2, checked to 4 standard errors of the sample mean: Var r^2 = L^4 / 12).
+TEST(FdemEnsemble, PerturbationIsSeededBoundedUniformAndLeavesConstrainedComponents) {
+  const std::size_t nodes = 4000;
+  const double L = 1e-3;
+  auto isConstrained = [](std::size_t dof) { return dof % 7 == 0; };
+  std::vector<double> a(2 * nodes, 1.0), b(2 * nodes, 1.0), c(2 * nodes, 1.0);
+  const double largest = fdem::PerturbNodePositions(a.data(), nodes, 42, L, isConstrained);
+  fdem::PerturbNodePositions(b.data(), nodes, 42, L, isConstrained);
+  fdem::PerturbNodePositions(c.data(), nodes, 43, L, isConstrained);
+  EXPECT_EQ(a, b) << "the same seed must give the same member";
+  EXPECT_NE(a, c) << "another seed must give another member";
+  double sumR2 = 0, farthest = 0;
+  std::size_t full = 0;
+  for (std::size_t n = 0; n < nodes; ++n) {
+    const double dx = a[2 * n] - 1.0, dy = a[2 * n + 1] - 1.0;
+    for (int k = 0; k < 2; ++k) {
+      if (isConstrained(2 * n + k)) {
+        EXPECT_EQ(a[2 * n + k], 1.0) << "constrained dof " << 2 * n + k << " moved";
+      }
+    }
+    farthest = std::max(farthest, std::hypot(dx, dy));
+    if (!isConstrained(2 * n) && !isConstrained(2 * n + 1)) sumR2 += dx * dx + dy * dy, ++full;
+  }
+  EXPECT_LE(farthest, L * (1 + 1e-12));
+  EXPECT_GT(farthest, 0.99 * L);
+  EXPECT_NEAR(largest, farthest, 1e-15);
+  const double meanR2 = sumR2 / full, se = L * L / std::sqrt(12.0 * full);
+  EXPECT_NEAR(meanR2, 0.5 * L * L, 4 * se) << "not uniform in the disc";
 }

@@ -68,6 +68,10 @@ struct FdemOptions {
   double contactFriction = -1;       // < 0: the joints' friction coefficient
   double removalDiameter = 0;        // d_r of the removal circle at the hole centre [m] (0: none)
   double collapseSolids = 20;        // [%] solids production at which the sample counts as collapsed
+  bool stopAtOnset = false;          // end the run at the first removal (ensembles of the onset)
+  // Ensemble members (physics/fdem/perturb.hpp): seed 0 is the unperturbed run.
+  PetscInt perturbSeed = 0;
+  double perturbSize = 1e-9;         // largest node displacement at t = 0 / the shortest edge
 };
 
 PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& opts);
@@ -122,7 +126,7 @@ struct FdemTsRun {
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN;  // the first fully broken joint end
   double onsetLoadFactor = NAN;                              // the load factor at the first removal
-  bool collapsed = false, stagesDone = false;
+  bool collapsed = false, stagesDone = false, stoppedAtOnset = false;
   int stage = 0;
   std::string collapseReason;
   double loadFactor = 1;  // at the end
