@@ -391,7 +391,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
                           problem.convention == analytic::TractionConvention::Total ? "total" : "effective",
                           mechOpts.conventionGiven ? "" : " (default; state -load_convention in the case file)",
                           mechOpts.flow == "thiem" ? (darcyOpts.P_o == 0 && darcyOpts.P_w == 0 ? "none (dry)" : "analytic Thiem")
-                                                   : coupleOpts.twoWay() ? (coupleOpts.tight() ? "Darcy (two-way, re-solved every step)"
+                                                   : coupleOpts.twoWay() ? (coupleOpts.tight() ? "Darcy (two-way, re-solved after every step that changed it)"
                                                                            : "Darcy (two-way, staggered)")
                                                    : "Darcy (one solve)"));
     if (mechOpts.kind == MechKind::Fe) PetscCall(RunStaticFe(mesh, mechOpts, mechResult));

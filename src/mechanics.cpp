@@ -94,7 +94,8 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscCall(PetscOptionsEList("-flow",
                               "Pore pressure of the mechanics: thiem (the analytic field), darcy_once (one Darcy solve), "
                               "darcy (two-way: re-solved as the cavity and the cracks change, FDEM), darcy_tight (re-solved "
-                              "after every step: the tightly coupled reference)",
+                              "after every step that changed the permeability or the cavity: the tightly coupled "
+                              "reference)",
                               "", flows, 4, flows[flow], &flow, nullptr));
   PetscOptionsEnd();
   PetscBool staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;

@@ -47,7 +47,7 @@ struct CrackScene {
 };
 
 void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k, double wellPressure = 0,
-                     double anisotropy = 1.0) {
+                     double anisotropy = 1.0, const std::string& flow = "darcy") {
   MeshOptions mo = Annulus(h, 0);
   mo.embedDiameter = true;
   s.mesh = MakeMesh(PETSC_COMM_WORLD, mo, name);
@@ -74,7 +74,7 @@ void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k,
   ASSERT_EQ(fdem::ApplyLoads(*s.mesh, s.fm, s.problem, s.sys), 0);
   s.elementPressure.assign(s.sys.elements(), 0.0);
   coupling::CouplingOptions co;
-  co.flow = "darcy";
+  co.flow = flow;
   ASSERT_EQ(s.flow.setup(*s.mesh, s.darcy, s.rock, co), 0);
   ASSERT_EQ(s.flow.attach(s.sys, s.fm, s.problem, &s.elementPressure), 0);
 }
@@ -268,6 +268,41 @@ TEST(Coupling, ReSolveFollowsTheTensorChangeAndTheCapHolds) {
       EXPECT_GT(st.kMaxCell, 0.999 * 1e6 * k);
     }
   }
+}
+
+// The tightly coupled reference (-couple_flow darcy_tight) re-solves after every step that changed
+// the permeability at all -- a change far below -couple_k_change included -- and skips a step that
+// changed nothing. The skip is exact to rounding: solving the unchanged system again only applies
+// the Newton correction of the last solution's rounding-level residual, so the reference is the
+// one that solves after every step. Bound: 1e-12 of the pressure drop (a backward-stable LU on
+// this well-conditioned system lands within ~1e-15 of it).
+TEST(Coupling, TightReSolvesAfterEveryChangeAndSkippingAnUnchangedStepIsExact) {
+  const double k = 1e-13;
+  CrackScene s;
+  BuildCrackScene(s, "tight", 0.25, k, 0, 0.1, "darcy_tight");
+  ASSERT_EQ(s.flow.afterStep(1), 0);
+  EXPECT_EQ(s.flow.stats().solves, 0) << "nothing changed since the first solve";
+  const double hMean = 0.25, area = 0.433 * hMean * hMean, L = hMean;
+  const double w = std::cbrt(1e-16 * 12 * area / (0.5 * L));  // adds 1e-3 of k: below the loose threshold
+  OpenCrack(s, w);
+  ASSERT_EQ(s.flow.afterStep(2), 0);
+  EXPECT_EQ(s.flow.stats().solves, 1) << "a change below -couple_k_change re-solves the tight reference";
+  const std::vector<double> afterChange = s.flow.vertexPressure();
+  ASSERT_EQ(s.flow.afterStep(3), 0);
+  EXPECT_EQ(s.flow.stats().solves, 1) << "an unchanged step must not re-solve";
+  ASSERT_EQ(s.flow.resolveNow(), 0);  // what the skipped step would have done
+  EXPECT_EQ(s.flow.stats().solves, 2);
+  double again = 0;
+  for (size_t v = 0; v < afterChange.size(); ++v) again = std::max(again, std::fabs(s.flow.vertexPressure()[v] - afterChange[v]));
+  EXPECT_LE(again, 1e-12 * 1e6) << "the skipped solve would have changed the pressure";
+  PetscPrintf(PETSC_COMM_WORLD, "tight reference: an unchanged system solved again moves the pressure by %.2e Pa (of 1e6)\n",
+              again);
+  OpenCrack(s, 1.01 * w);
+  ASSERT_EQ(s.flow.afterStep(4), 0);
+  EXPECT_EQ(s.flow.stats().solves, 3) << "the next change re-solves";
+  double dp = 0;
+  for (size_t v = 0; v < afterChange.size(); ++v) dp = std::max(dp, std::fabs(s.flow.vertexPressure()[v] - afterChange[v]));
+  EXPECT_GT(dp, 0.0);
 }
 
 }  // namespace

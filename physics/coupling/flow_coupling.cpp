@@ -201,7 +201,12 @@ PetscErrorCode FlowCoupling::finish() {
 PetscErrorCode FlowCoupling::afterStep(PetscInt step) {
   PetscFunctionBeginUser;
   const double t0 = WallTime();
-  bool solve = opts_.tight();
+  // Tight: a solve after every step in which the cavity or any cell's tensor changed at all. A
+  // step that changed neither would solve the same system again: a Newton correction of the last
+  // solution's rounding-level residual, which moves the pressure by ~1e-15 of its range
+  // (Coupling.TightReSolvesAfterEveryChange...). Skipping it saves the solves before the first
+  // damage and while the openings stand still.
+  bool solve = false;
   // The cavity: a removal (counted, so checked every step), a fragment loose in the hole (looked
   // for at the permeability checks).
   const bool check = opts_.tight() || step % opts_.interval == 0;
@@ -216,11 +221,12 @@ PetscErrorCode FlowCoupling::afterStep(PetscInt step) {
     // A cell changed if its tensor moved by more than k_change of the one the last solve used,
     // in the spectral norm of the difference (a crack along the weak axis of an anisotropic rock
     // changes the tensor without changing its largest eigenvalue).
+    const double threshold = opts_.tight() ? 0.0 : opts_.kChange;
     for (std::size_t c = 0; c < cellArea_.size() && !solve; ++c) {
       const double* a = &current_[3 * c];
       const double* b = &used_[3 * c];
       const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-      solve = SpectralNorm(d) > opts_.kChange * LargestEigenvalue(b);
+      solve = SpectralNorm(d) > threshold * LargestEigenvalue(b);
     }
   }
   if (solve) PetscCall(solveAndForce());

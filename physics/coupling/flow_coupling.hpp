@@ -15,10 +15,11 @@
 // After a solve the seepage force -alpha grad p of every element is recomputed (loads.hpp).
 //
 // Modes (-couple_flow): thiem (the report's analytic field), darcy_once (one solve, one-way),
-// darcy (two-way, the thresholds above), darcy_tight (a re-solve after every step, whatever
-// changed: the tightly coupled reference). In an explicit scheme the positions at t_{n+1}
-// follow from the forces at t_n, so the flow solve at x_n is the only iterate within a step:
-// iterating the stagger to convergence in one step means one solve at x_n per step.
+// darcy (two-way, the thresholds above), darcy_tight (the permeability evaluated after every
+// step, a re-solve whenever it or the cavity changed at all: the tightly coupled reference). In
+// an explicit scheme the positions at t_{n+1} follow from the forces at t_n, so the flow solve at
+// x_n is the only iterate within a step: iterating the stagger to convergence in one step means
+// one solve at x_n per step.
 #pragma once
 #include <petscsys.h>
 

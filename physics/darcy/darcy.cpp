@@ -595,7 +595,14 @@ PetscErrorCode DarcySolver::vertexPressure(std::vector<double>& p) {
   PetscCall(DMGetLocalSection(dm_, &s));
   PetscCall(DMGetLocalVector(dm_, &loc));
   PetscCall(DMGlobalToLocal(dm_, solution_, INSERT_VALUES, loc));
-  PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, loc, 0.0, nullptr, nullptr, nullptr));
+  if (p1_) {  // the Dirichlet values cached by setupP1: DMPlexInsertBoundaryValues cost as much as a solve
+    PetscScalar* w;
+    PetscCall(VecGetArray(loc, &w));
+    for (size_t i = 0; i < dirichletOffset_.size(); ++i) w[dirichletOffset_[i]] = dirichletValue_[i];
+    PetscCall(VecRestoreArray(loc, &w));
+  } else {
+    PetscCall(DMPlexInsertBoundaryValues(dm_, PETSC_TRUE, loc, 0.0, nullptr, nullptr, nullptr));
+  }
   PetscCall(VecGetArrayRead(loc, &a));
   p.resize(vEnd - vStart);
   for (PetscInt v = vStart; v < vEnd; ++v) {
