@@ -305,5 +305,30 @@ TEST(Coupling, TightReSolvesAfterEveryChangeAndSkippingAnUnchangedStepIsExact) {
   EXPECT_GT(dp, 0.0);
 }
 
+// A rebuild (the cavity grew) starts the next solve from the last pressure, not from the uniform
+// (P_w + P_o)/2: right after DarcySolver::rebuild the free vertices hold the last solution, bit
+// for bit, and the Dirichlet ones their boundary value.
+TEST(Coupling, RebuildStartsFromTheLastPressure) {
+  CrackScene s;
+  BuildCrackScene(s, "warm", 0.25, 1e-13);
+  std::vector<double> last, guess;
+  ASSERT_EQ(s.darcy.vertexPressure(last), 0);
+  ASSERT_EQ(s.darcy.rebuild(), 0);
+  ASSERT_EQ(s.darcy.vertexPressure(guess), 0);
+  ASSERT_EQ(guess.size(), last.size());
+  std::size_t interior = 0;
+  for (std::size_t v = 0; v < last.size(); ++v) {
+    EXPECT_EQ(guess[v], last[v]) << "vertex " << v;
+    interior += last[v] > 0 && last[v] < 1e6;
+  }
+  EXPECT_GT(interior, last.size() / 2) << "the check must see free vertices";
+  ASSERT_EQ(s.darcy.solve(), 0);
+  std::vector<double> again;
+  ASSERT_EQ(s.darcy.vertexPressure(again), 0);
+  double d = 0;
+  for (std::size_t v = 0; v < last.size(); ++v) d = std::max(d, std::fabs(again[v] - last[v]));
+  EXPECT_LT(d, 1e-9 * 1e6);
+}
+
 }  // namespace
 }  // namespace breakout::test

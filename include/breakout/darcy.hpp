@@ -65,7 +65,8 @@ class DarcySolver {
   PetscErrorCode setPermeability(const PermeabilityField& k);
   PetscErrorCode solve();
   // Rebuild everything on the same mesh, options and permeability after the Dirichlet labels
-  // changed ('well' grew with the cavity): a new section, matrix and factorization.
+  // changed ('well' grew with the cavity): a new section, matrix and factorization. P1: the last
+  // pressure is the next solve's first guess.
   PetscErrorCode rebuild();
   const std::vector<double>& permeabilityTensor() const { return tensor_; }
 

@@ -114,8 +114,30 @@ PetscErrorCode DarcySolver::rebuild() {
   PetscCheck(mesh_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "DarcySolver::rebuild before setup");
   PermeabilityField k;
   k.tensor = tensor_;
+  // The last pressure is the new solve's first guess (P1: one value per vertex), so an iterative
+  // solver starts near the answer instead of from the uniform (P_w + P_o)/2.
+  std::vector<double> last;
+  if (solution_ && opts_.degree == 1) PetscCall(vertexPressure(last));
   PetscCall(destroy());
   PetscCall(setup(*mesh_, opts_, k));
+  if (!last.empty()) {
+    PetscInt vStart, vEnd, rStart;
+    PetscSection gs;
+    PetscScalar* a;
+    PetscCall(DMPlexGetDepthStratum(dm_, 0, &vStart, &vEnd));
+    PetscCall(DMGetGlobalSection(dm_, &gs));
+    PetscCall(VecGetOwnershipRange(solution_, &rStart, nullptr));
+    PetscCall(VecGetArray(solution_, &a));
+    for (PetscInt v = vStart; v < vEnd; ++v) {
+      PetscInt dof, cdof, off;
+      PetscCall(PetscSectionGetDof(gs, v, &dof));
+      PetscCall(PetscSectionGetConstraintDof(gs, v, &cdof));
+      if (dof - cdof <= 0) continue;  // another rank's, or a Dirichlet vertex (its value is the boundary's)
+      PetscCall(PetscSectionGetOffset(gs, v, &off));
+      a[off - rStart] = last[v - vStart];
+    }
+    PetscCall(VecRestoreArray(solution_, &a));
+  }
   PetscFunctionReturn(0);
 }
 
