@@ -133,6 +133,9 @@ def report(args, rows):
             if s not in summary:
                 continue
             n1, m1, sd1, se1, _ = summary[s]
+            if min(n0, n1) < 2:
+                print(f"| {s} | {100 * (m1 - m0) / m0:+.2f} % | (needs 2 members of each) | |")
+                continue
             se = math.sqrt(se0**2 + se1**2)
             df = se**4 / (se0**4 / (n0 - 1) + se1**4 / (n1 - 1))
             half = t_quantile_975(df) * se
@@ -157,10 +160,12 @@ def report(args, rows):
             n, mean, sd, se, on = summary[s]
             xs = [i + 0.25 * ((k * 0.618034) % 1 - 0.5) for k in range(n)]
             ax.plot(xs, on, "o", ms=4, alpha=0.6, color="C0")
-            ax.errorbar([i + 0.3], [mean], yerr=[t_quantile_975(max(n - 1, 1)) * se], fmt="s", color="C3",
-                        capsize=4, label="mean, 95 % interval" if i == 0 else None)
+            if n > 1:
+                ax.errorbar([i + 0.3], [mean], yerr=[t_quantile_975(n - 1) * se], fmt="s", color="C3",
+                            capsize=4, label="mean, 95 % interval" if i == 0 else None)
         ax.set_xticks(range(len(settings)))
-        ax.set_xticklabels([s.replace("darcy:", "darcy, interval ") for s in settings])
+        ax.set_xticklabels([s.replace("darcy:", "darcy, interval ") + f"\n{summary[s][0] if s in summary else 0} members"
+                            for s in settings])
         ax.set_ylabel("onset of solids production [MPa]")
         ax.set_title("TWC 1.5 mm: onset over ensemble members (seeds)", fontsize=10)
         ax.legend(loc="best", fontsize=8)
