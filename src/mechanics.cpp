@@ -1108,14 +1108,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
   double perturbation = 0;  // the largest node displacement of an ensemble member [m]
   if (fo.perturbSeed > 0) {
-    double shortestEdge = INFINITY;
-    for (size_t e = 0; e < fm.elements(); ++e)
-      for (int k = 0; k < 3; ++k) {
-        const std::int32_t a = fm.triangles[3 * e + k], b = fm.triangles[3 * e + (k + 1) % 3];
-        shortestEdge = std::min(shortestEdge, std::hypot(fm.x0[2 * b] - fm.x0[2 * a], fm.x0[2 * b + 1] - fm.x0[2 * a + 1]));
-      }
     perturbation = fdem::PerturbNodePositions(sys.x(), sys.nodes(), static_cast<std::uint64_t>(fo.perturbSeed),
-                                              fo.perturbSize * shortestEdge,
+                                              fo.perturbSize * mesh.stats.minEdge,  // the mesh's shortest edge
                                               [&](std::size_t dof) { return sys.constrained(dof); });
     sys.bookInitialEnergy();  // the perturbation's strain energy (~1e-15 of the loads' work) enters the balance
     PetscCall(PetscPrintf(comm, "fdem: ensemble member %" PetscInt_FMT ": nodes displaced by up to %.3g m (%g of the shortest edge)\n",
