@@ -42,6 +42,8 @@ add_library(breakout_core
   src/output.cpp
   src/driver.cpp
   src/util.cpp
+  src/output_stage.cpp
+  src/options_check.cpp
   src/linear_solver.cpp
   physics/darcy/darcy.cpp
   physics/darcy/permeability.cpp

@@ -9,9 +9,10 @@ import sys
 out = subprocess.run([sys.argv[1], "-help"], capture_output=True, text=True).stdout
 groups = {"mesh": "Geometry and mesh (`-mesh_`)", "darcy": "Darcy flow and permeability (`-darcy_`)",
           "mech": "Mechanics and rock (`-mech`, `-mech_`)", "load": "Mechanical loads (`-load_`)",
-          "fdem": "Explicit FDEM (`-fdem_`)", "couple": "Coupling (`-couple_`)", "output": "Output (`-output_`)"}
+          "fdem": "Explicit FDEM (`-fdem_`)", "couple": "Coupling (`-couple_`)", "output": "Output (`-output_`)",
+          "unused": "Checking the options (`-unused_options`)"}
 rows = {g: [] for g in groups}
-pat = re.compile(r"^\s+-((mesh|darcy|output|mech|load|fdem|couple)(?:_\w+)?)(?::)?\s*<([^>]*)>:?\s*(.*?)\s*\(\)\s*$")
+pat = re.compile(r"^\s+-((mesh|darcy|output|mech|load|fdem|couple|unused)(?:_\w+)?)(?::)?\s*<([^>]*)>:?\s*(.*?)\s*\(\)\s*$")
 for line in out.splitlines():
     m = pat.match(line)
     if not m:
@@ -50,6 +51,10 @@ print("""## PETSc options that breakout passes through
 - The static FE mechanics (`-mech fe`) has the prefix `mech_`: `-mech_ksp_type`, `-mech_pc_type`, ... (default
   MUMPS LU as for Darcy). The FDEM's TS has the prefix `fdem_` (`-fdem_ts_monitor`, `-fdem_ts_max_steps`).
 - `-dm_view`, `-log_view` (stages `breakout: mesh`, `setup`, `solve`, `mechanics`, `output`), `-options_left` (the cases set
-  it: unused options are reported), `-help`.
+  it: PETSc lists the options at the end), `-help`.
+- An option that nothing reads stops the run with its name and the closest registered option: breakout's own
+  options right after they are read (before the mesh), a PETSc object's (`-darcy_ksp_*`, `-mech_pc_*`,
+  `-fdem_ts_*`, `-dm_*`) once that object has read its options (before the first solve or step).
+  `-unused_options warn` turns this into a warning.
 - `-dm_plex_gmsh_use_regions` is set by breakout (one DMPlex label per gmsh physical name).
 """)

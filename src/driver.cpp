@@ -19,6 +19,7 @@
 #include "breakout/logging.hpp"
 #include "breakout/mechanics.hpp"
 #include "breakout/mesh.hpp"
+#include "breakout/options_check.hpp"
 #include "breakout/output.hpp"
 #include "breakout/permeability.hpp"
 #include "breakout/util.hpp"
@@ -81,6 +82,7 @@ PetscErrorCode PrintHelp(MPI_Comm comm) {
   DarcyOptions darcy;
   MeshOptions mesh;
   PermeabilityOptions perm;
+  PetscCall(UnusedOptionsFromOptions(comm));
   PetscCall(OutputOptionsFromOptions(comm, "", out));
   PetscCall(DarcyOptionsFromOptions(comm, darcy));
   PetscCall(MeshOptionsFromOptions(comm, darcy.degree, mesh));
@@ -233,7 +235,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(PetscLogStageRegister("breakout: mechanics", &stageMech));
   PetscCall(PetscLogStageRegister("breakout: output", &stageOutput));
 
-  // Options, all read and checked before anything is computed or written.
+  // Options, all read and checked before anything is computed or written; an option that no
+  // reader asked for stops the run here (the PETSc objects' own options once they have read them).
+  OptionsCapture capture;
+  PetscCall(UnusedOptionsFromOptions(comm));
   OutputOptions out;
   DarcyOptions darcyOpts;
   MeshOptions meshOpts;
@@ -249,6 +254,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   coupling::CouplingOptions coupleOpts;
   PetscCall(coupling::CouplingOptionsFromOptions(comm, coupleOpts));
   coupleOpts.flow = mechOpts.flow;
+  PetscCall(capture.finish());
+  std::vector<std::string> lateOptions;
+  for (const auto& p : LateOptionPrefixes()) lateOptions.push_back(p.prefix);
+  PetscCall(CheckOptionsConsumed(comm, lateOptions, "after breakout's options were read"));
   const bool mech = mechOpts.kind != MechKind::None;
   PetscCall(CheckSolidSpecimen(comm, meshOpts, darcyOpts, mechOpts, out));
   PetscCheck(!coupleOpts.twoWay() || mechOpts.kind == MechKind::Fdem, comm, PETSC_ERR_USER_INPUT,
@@ -287,6 +296,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist
   PetscCall(PetscLogStagePop());
   clock.add("mesh", WallTime() - t0);
+  lateOptions.erase(lateOptions.begin(), lateOptions.begin() + 2);  // dm_, petscpartitioner_: read with the mesh
+  PetscCall(CheckOptionsConsumed(comm, lateOptions, "after the mesh was read"));
 
   // Permeability and the Darcy problem.
   t0 = WallTime();
@@ -304,6 +315,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (runDarcy) PetscCall(darcy.setup(mesh, darcyOpts, k));
   PetscCall(PetscLogStagePop());
   clock.add("setup", WallTime() - t0);
+  if (runDarcy) {  // the Darcy solver has read its darcy_ options: the mechanics' ones are left
+    lateOptions = {"mech_snes_", "mech_ksp_", "mech_pc_", "mech_mat_", "fdem_ts_"};
+    PetscCall(CheckOptionsConsumed(comm, lateOptions, "after the Darcy solver's set-up"));
+  }
 
   t0 = WallTime();
   PetscCall(PetscLogStagePush(stageSolve));
@@ -462,6 +477,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     PetscCall(PetscLogStagePop());
     clock.add("mechanics", WallTime() - t0);
   }
+  PetscCall(CheckOptionsConsumed(comm, {}, "after the run"));
   t0 = WallTime();
   PetscCall(PetscLogStagePush(stageOutput));
 

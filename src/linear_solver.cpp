@@ -4,6 +4,8 @@
 
 #include <cstring>
 
+#include "breakout/options_check.hpp"
+
 namespace breakout {
 
 PetscErrorCode CreateLinearSnes(DM dm, const char* prefix, SNES* snes) {
@@ -21,7 +23,11 @@ PetscErrorCode CreateLinearSnes(DM dm, const char* prefix, SNES* snes) {
   PetscCall(PCSetType(pc, PCLU));
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
   PetscCall(KSPSetTolerances(ksp, 1e-10, 1e-50, PETSC_DEFAULT, 10000));
-  PetscCall(SNESSetFromOptions(*snes));
+  {
+    OptionsCapture capture;  // the solver's option names, for the unknown-option check's suggestions
+    PetscCall(SNESSetFromOptions(*snes));
+    PetscCall(capture.finish());
+  }
   KSPType kspType;
   PCType pcType;
   PetscCall(KSPGetType(ksp, &kspType));

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "breakout/logging.hpp"
+#include "breakout/options_check.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/model.hpp"
@@ -944,7 +945,13 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(TSSetMaxTime(ts, fo.maxTime > 0 ? fo.maxTime : PETSC_MAX_REAL));
   PetscCall(TSSetExactFinalTime(ts, TS_EXACTFINALTIME_STEPOVER));
   PetscCall(TSSetPostStep(ts, PostStep));
-  PetscCall(TSSetFromOptions(ts));
+  {
+    OptionsCapture capture;  // the stepper's option names, for the unknown-option check's suggestions
+    PetscCall(TSSetFromOptions(ts));
+    PetscCall(capture.finish());
+  }
+  PetscCall(CheckOptionsConsumed(PetscObjectComm((PetscObject)ts), {"mech_snes_", "mech_ksp_", "mech_pc_", "mech_mat_"},
+                                 "after the FDEM time stepper read its options"));
   ctx.wallStart = ctx.lastMonitor = WallTime();
   PetscCall(Snapshot(ctx, 0, 0.0));
   PetscCall(TSSolve(ts, U));

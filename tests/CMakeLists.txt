@@ -36,6 +36,9 @@ breakout_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>"
                           MPIEXEC_PATH="${MPIEXEC_EXE}")
 add_dependencies(test_cli breakout)
+breakout_test(test_cli_safety)
+target_compile_definitions(test_cli_safety PRIVATE BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>")
+add_dependencies(test_cli_safety breakout)
 breakout_test(test_analytic)
 breakout_test(test_fdem_cst)
 # GCC 12 reports a false maybe-uninitialized inside its own AVX-512 intrinsics, reached through Eigen.

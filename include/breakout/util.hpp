@@ -1,5 +1,5 @@
 // Small utilities shared by the driver, the physics and the tests: wall-clock stage timing,
-// a staging output folder that is committed atomically, a tiny JSON writer, string helpers.
+// the output folder (output_stage.hpp), a tiny JSON writer, string helpers.
 #pragma once
 #include <petscsys.h>
 
@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "breakout/output_stage.hpp"
 
 namespace breakout {
 
@@ -40,26 +42,6 @@ class Json {
 
  private:
   std::vector<std::pair<std::string, std::string>> items_;  // key, already-encoded value
-};
-
-// Everything a run writes goes to a hidden staging folder beside the output folder; commit()
-// moves each file into place with rename(2) (atomic on one file system) only once the run has
-// succeeded, abort() removes the staging folder. A failed run therefore leaves no file behind.
-class OutputStage {
- public:
-  OutputStage() = default;
-  PetscErrorCode open(MPI_Comm comm, const std::string& finalDir);
-  std::string path(const std::string& name) const { return staging_ + "/" + name; }
-  const std::string& finalDir() const { return final_; }
-  std::string finalPath(const std::string& name) const { return final_ + "/" + name; }
-  PetscErrorCode commit();
-  void abort();
-  bool isOpen() const { return !staging_.empty(); }
-  ~OutputStage() { abort(); }
-
- private:
-  MPI_Comm comm_ = MPI_COMM_NULL;
-  std::string final_, staging_;
 };
 
 // Writes text to `path` through a temporary file and a rename (rank 0 only).
