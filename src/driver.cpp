@@ -219,6 +219,33 @@ PetscErrorCode CheckSolidSpecimen(MPI_Comm comm, const MeshOptions& mesh, const 
   PetscFunctionReturn(0);
 }
 
+// The analytic Thiem field p(r) = P_w + (P_o - P_w) ln(r/R_w)/ln(R_o/R_w) solves Darcy's problem
+// only on an annulus centred at the origin whose 'well' and 'outer' are the circles r = R_w and
+// r = R_o of -mesh_R_w and -mesh_R_o. Checked on the mesh's own boundary vertices: every one within
+// 1e-3 of its radius (the field's boundary values are then within about 1e-3 (P_o - P_w)/ln(R_o/R_w)).
+PetscErrorCode CheckThiemApplies(const Mesh& mesh, bool stated) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
+  PetscFunctionBeginUser;
+  const double tolerance = 1e-3;
+  const struct {
+    const char* label;
+    double R;
+    const char* option;
+  } walls[] = {{"well", mesh.geometry.R_w, "-mesh_R_w"}, {"outer", mesh.geometry.R_o, "-mesh_R_o"}};
+  for (const auto& w : walls) {
+    double range[2];
+    PetscCall(LabelVertexRadii(mesh, w.label, range[0], range[1]));
+    const bool fits = range[0] <= range[1] && std::fabs(range[0] - w.R) <= tolerance * w.R &&
+                      std::fabs(range[1] - w.R) <= tolerance * w.R;
+    PetscCheck(fits, comm, PETSC_ERR_USER_INPUT,
+               "-couple_flow thiem%s: the analytic Thiem field needs a concentric annulus centred at the origin, "
+               "'%s' the circle r = %s %g m, but the vertices of this mesh's '%s' lie at r = %g..%g m; use "
+               "-couple_flow darcy_once (the Darcy solve on this mesh)",
+               stated ? "" : " (the default)", w.label, w.option, w.R, w.label, range[0], range[1]);
+  }
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
@@ -253,6 +280,10 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(FdemOptionsFromOptions(comm, mechOpts, fdemOpts));
   coupling::CouplingOptions coupleOpts;
   PetscCall(coupling::CouplingOptionsFromOptions(comm, coupleOpts));
+  // A uniform pore pressure (P_w = P_o and no inflow: dry rock, a solid specimen) is the Darcy
+  // solution itself: the default takes it as the (uniform) analytic field, with no solve.
+  const bool uniformPressure = darcyOpts.P_w == darcyOpts.P_o && darcyOpts.fluxLabel.empty();
+  if (!mechOpts.flowGiven && uniformPressure) mechOpts.flow = "thiem";
   coupleOpts.flow = mechOpts.flow;
   PetscCall(capture.finish());
   std::vector<std::string> lateOptions;
@@ -291,6 +322,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
              "inside the mesh); use -output_profile_angle on this one",
              out.profileAverage);
   PetscCall(PrintMeshStats(mesh));
+  if (mech && mechOpts.flow == "thiem" && !uniformPressure) PetscCall(CheckThiemApplies(mesh, mechOpts.flowGiven));
   // The pore pressure decides whether 'well' and 'outer' carry loads (ElasticityProblem::labels).
   mechOpts.problem.flow.P_o = darcyOpts.P_o, mechOpts.problem.flow.P_w = darcyOpts.P_w;
   if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist

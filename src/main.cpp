@@ -7,6 +7,7 @@
 #include <string>
 
 #include "breakout/driver.hpp"
+#include "breakout/util.hpp"
 
 static const char help[] =
     "breakout: Darcy pore pressure (and, in later versions, FDEM fracture) around a borehole on a gmsh/DMPlex mesh.\n"
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     }
     std::fclose(f);
   }
+  breakout::QuietHwlocGlProbe();
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(PetscPushErrorHandler(ErrorHandler, nullptr));
   PetscCall(PetscLogDefaultBegin());  // stage and event times for summary.json (and -log_view)

@@ -70,7 +70,10 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   const char* flows[] = {"thiem", "darcy_once", "darcy", "darcy_tight"};
   const char* conventions[] = {"total", "effective"};
   const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
-  PetscInt kind = static_cast<PetscInt>(o.kind), flow = o.flow == "thiem" ? 0 : 1;
+  PetscInt kind = static_cast<PetscInt>(o.kind), flow = 1;
+  for (PetscInt i = 0; i < 4; ++i)
+    if (o.flow == flows[i]) flow = i;
+  PetscBool flowSet = o.flowGiven ? PETSC_TRUE : PETSC_FALSE;
   ElasticityProblem& p = o.problem;
   PetscInt convention = p.convention == analytic::TractionConvention::Total ? 0 : 1;
   PetscInt outer = static_cast<PetscInt>(p.outerLoad), degree = o.feDegree;
@@ -83,6 +86,10 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscOptionsBegin(comm, "", "Mechanics", "breakout");
   PetscCall(PetscOptionsEList("-mech", "Mechanics: none, static FE (SNES) or explicit FDEM (TS)", "", kinds, 3,
                               kinds[kind], &kind, nullptr));
+  PetscBool quiet = o.quiet ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-quiet", "No progress lines during a run (the FDEM monitor and its ETA)", "", quiet, &quiet,
+                             nullptr));
+  o.quiet = quiet;
   PetscOptionsEnd();
   PetscOptionsBegin(comm, "mech_", "Rock (both mechanics paths)", "breakout");
   PetscCall(PetscOptionsReal("-E", "Young's modulus [Pa]", "", p.material.E, &p.material.E, nullptr));
@@ -93,11 +100,12 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscOptionsEnd();
   PetscOptionsBegin(comm, "couple_", "Hydro-mechanical coupling", "breakout");
   PetscCall(PetscOptionsEList("-flow",
-                              "Pore pressure of the mechanics: thiem (the analytic field), darcy_once (one Darcy solve), "
-                              "darcy (two-way: re-solved as the cavity and the cracks change, FDEM), darcy_tight (re-solved "
-                              "after every step that changed the permeability or the cavity: the tightly coupled "
-                              "reference)",
-                              "", flows, 4, flows[flow], &flow, nullptr));
+                              "Pore pressure of the mechanics: darcy_once (one Darcy solve on the run's mesh; the "
+                              "default), thiem (the analytic field: only on a concentric annulus, or for a uniform "
+                              "pressure), darcy (two-way: re-solved as the cavity and the cracks change, FDEM), "
+                              "darcy_tight (re-solved after every step that changed the permeability or the cavity: "
+                              "the tightly coupled reference)",
+                              "", flows, 4, flows[flow], &flow, &flowSet));
   PetscOptionsEnd();
   PetscBool staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;
   PetscOptionsBegin(comm, "load_", "Mechanical loads", "breakout");
@@ -146,7 +154,8 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscOptionsEnd();
   o.kind = static_cast<MechKind>(kind);
   o.feDegree = static_cast<int>(degree);
-  o.flow = flows[flow];
+  if (flowSet || o.flowGiven) o.flow = flows[flow];
+  o.flowGiven = flowSet || o.flowGiven;
   o.conventionGiven = conventionSet;
   p.convention = convention == 0 ? analytic::TractionConvention::Total : analytic::TractionConvention::Effective;
   p.outerLoad = static_cast<ElasticityProblem::OuterLoad>(outer);
@@ -221,7 +230,7 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, FdemOptions& o) {
+PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& o) {
   const char* dampings[] = {"none", "viscous", "local"};
   const char* tsTypes[] = {"cd", "basicsymplectic"};
   const char* scopes[] = {"all", "bonded"};
@@ -273,8 +282,8 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   PetscCall(PetscOptionsReal("-stop_residual", "Stop rule: |out-of-balance force| / |external force| below this", "",
                              o.stopResidual, &o.stopResidual, nullptr));
   PetscCall(PetscOptionsInt("-check_every", "Steps between stop-rule checks", "", o.checkEvery, &o.checkEvery, nullptr));
-  PetscCall(PetscOptionsReal("-monitor_seconds", "Wall time between monitor lines (0: none)", "", o.monitorSeconds,
-                             &o.monitorSeconds, nullptr));
+  PetscCall(PetscOptionsReal("-monitor_seconds", "Wall time between monitor lines (0: none; -quiet: none)", "",
+                             o.monitorSeconds, &o.monitorSeconds, nullptr));
   PetscCall(PetscOptionsReal("-mass_scaling", "Selective mass scaling to this dt [s] (quasi-static only; 0: off)", "",
                              o.massScaling, &o.massScaling, nullptr));
   PetscCall(PetscOptionsEList("-initial_state",
@@ -318,6 +327,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
   PetscCall(PetscOptionsReal("-perturb_size", "Ensemble member: the largest displacement at t = 0, as a fraction of the "
                              "shortest element edge", "", o.perturbSize, &o.perturbSize, nullptr));
   PetscOptionsEnd();
+  if (mech.quiet) o.monitorSeconds = 0;
   o.stopAtOnset = stopAtOnset;
   o.jointLaw = law;
   o.softening = softenings[soft];
@@ -365,6 +375,15 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions&, Fd
 
 std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {
   const auto& p = o.problem;
+  // The references are for a circular hole of radius R_w centred at the origin: a user's mesh is
+  // compared with them only if its 'well' is that circle (to 1e-3 of R_w, on its vertices).
+  if (mesh.geometry.kind == SceneKind::File) {
+    double rMin = 1, rMax = 0;
+    const double R = mesh.geometry.R_w;
+    if (LabelVertexRadii(mesh, "well", rMin, rMax) || rMin > rMax || std::fabs(rMin - R) > 1e-3 * R ||
+        std::fabs(rMax - R) > 1e-3 * R)
+      return "";
+  }
   if (p.outerLoad != ElasticityProblem::OuterLoad::Pressure) return "kirsch";
   if (mesh.geometry.circularOuter() && p.velocities.empty() && p.fixedPoints.empty()) return "poro_cylinder";
   return "";
@@ -682,6 +701,48 @@ void SolidsRow(FdemRunContext& c, PetscInt step, double t) {
 // Every check: removal into the removal circle (report 5.2.4), onset and collapse, and the staged
 // confinement: ramp (paused while E_k/E_s is above the quasi-static ratio), hold until no element
 // has been removed for the hold time, raise by the stage increase, up to the last level.
+std::string FormatMpa(double pa) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g MPa", pa / 1e6);
+  return buf;
+}
+
+// The staged confinement's rules (docs/fracture.md): a stage ends after this hold without removal,
+double StageHoldTime(const MechanicsOptions& m, double transit) { return m.stageHold > 0 ? m.stageHold : 20 * transit; }
+// and the ramp raises the load factor (confinement / -load_confinement) at this rate [1/s].
+double StageRampRate(const MechanicsOptions& m, double transit) {
+  return (m.stageRate > 0 ? m.stageRate : m.stageIncrease * m.stageMax / (10 * transit)) / m.problem.confinement;
+}
+
+// Bounds on the simulated time the staged loading still needs [s]. Ramps: up to the last level at
+// the ramp rate (the pauses of the kinetic-energy rule add to them, unbounded in principle: not
+// counted). Holds: each at least one hold time, and at most 10 (a stage still producing after 10
+// hold times is a collapse, FractureCheck). Stages: known once the onset has set the first level;
+// before it, at least the last one and at most those from the present level up.
+// `stagesLeft`: the stages after the present one, once they are known (else 0).
+void StagedTimeLeft(const FdemRunContext& c, double t, double& least, double& most, int& stagesLeft) {
+  const MechanicsOptions& m = *c.mech;
+  const double P = m.problem.confinement, hold = StageHoldTime(m, c.transit);
+  const double rate = c.rampRate > 0 ? c.rampRate : StageRampRate(m, c.transit), last = m.stageMax / P;
+  least = most = 0, stagesLeft = 0;
+  if (c.stagesDone || c.collapsed) return;
+  const bool onsetKnown = c.rampRate > 0 && (m.stageFirst > 0 || c.stage > 0 || c.stageTarget < m.stageMax * (1 - 1e-12));
+  const double ramps = std::max(0.0, last - c.lambda) / rate;
+  least = ramps + (c.holding ? std::max(0.0, hold - (t - std::max(c.phaseStart, c.lastRemoval))) : hold);
+  most = ramps + (c.holding ? std::max(0.0, 10 * hold - (t - c.phaseStart)) : 10 * hold);
+  auto stagesAbove = [&](double level) {
+    int n = 0;
+    for (; level < last * (1 - 1e-12); level = std::min(level * (1 + m.stageIncrease), last)) ++n;
+    return n;
+  };
+  if (onsetKnown) {
+    stagesLeft = stagesAbove(c.stageTarget / P);
+    least += stagesLeft * hold, most += stagesLeft * 10 * hold;
+  } else {
+    most += stagesAbove(std::max(c.lambda, 1e-3 * last)) * 10 * hold;
+  }
+}
+
 PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) {
   PetscFunctionBeginUser;
   fdem::FdemSystem& sys = *c.sys;
@@ -716,9 +777,9 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   const double solids = 100.0 * sys.fracture().removedArea / sys.fracture().intactArea;
   if (!c.collapsed && solids >= c.opts->collapseSolids) c.collapsed = true, c.collapseReason = "solids production";
   if (m.staged() && !c.collapsed && !c.stagesDone) {
-    const double hold = m.stageHold > 0 ? m.stageHold : 20 * c.transit;
+    const double hold = StageHoldTime(m, c.transit);
     if (c.rampRate == 0) {  // the first stage: to the first level, or until production starts
-      c.rampRate = (m.stageRate > 0 ? m.stageRate : m.stageIncrease * m.stageMax / (10 * c.transit)) / P;
+      c.rampRate = StageRampRate(m, c.transit);
       c.stageTarget = m.stageFirst > 0 ? m.stageFirst : m.stageMax, c.phaseStart = t;
     }
     if (!c.holding) {
@@ -827,10 +888,21 @@ PetscErrorCode PostStep(TS ts) {
     }
   }
   if (monitor) {
-    // ETA: from the decay of the out-of-balance force towards its tolerance (stop rule), or
-    // from the step and time limits.
+    // ETA: staged loading, the bounds of its rules at the wall time per simulated second so far;
+    // else from the decay of the out-of-balance force towards its tolerance (stop rule), or from
+    // the time limit.
     std::string eta = "?";
-    if (t >= c->mech->scheduleEnd() && o.stop) {
+    if (c->mech->staged()) {
+      // Event-driven (stages end when production stops): a lower bound from the schedule's rules
+      // at the wall time per simulated second measured so far.
+      int stagesLeft = 0;
+      double least, most;
+      StagedTimeLeft(*c, t, least, most, stagesLeft);
+      if (o.maxTime > 0) most = std::min(most, o.maxTime - t);
+      const double wallPerSecond = (now - c->wallStart) / std::max(static_cast<double>(t), 1e-300);
+      eta = std::to_string(static_cast<long>(wallPerSecond * std::min(least, most) + 0.5)) + ".." +
+            std::to_string(static_cast<long>(wallPerSecond * most + 0.5)) + " s";
+    } else if (t >= c->mech->scheduleEnd() && o.stop) {
       if (std::isnan(c->firstResidual)) {
         c->firstResidual = c->residualRatio, c->firstResidualWall = now;
       } else if (c->residualRatio < c->firstResidual) {
@@ -844,15 +916,28 @@ PetscErrorCode PostStep(TS ts) {
     char fracture[160] = "";
     if (c->fracture) {
       const fdem::FractureCounters& f = c->sys->fracture();
-      std::snprintf(fracture, sizeof fracture, "  broken joints %zu, removed %zu (%.3g %%)%s", f.brokenJoints,
-                    f.removedElements, 100.0 * f.removedArea / f.intactArea,
-                    c->mech->staged() ? (c->holding ? ", holding" : ", ramping") : "");
+      std::snprintf(fracture, sizeof fracture, "  broken joints %zu, removed %zu (solids %.3g %%)", f.brokenJoints,
+                    f.removedElements, 100.0 * f.removedArea / f.intactArea);
+    }
+    char stage[160] = "";
+    if (c->mech->staged()) {
+      int stagesLeft = 0;
+      double least, most;
+      StagedTimeLeft(*c, t, least, most, stagesLeft);
+      std::snprintf(stage, sizeof stage, "  stage %d%s, confinement %.4g MPa %s", c->stage + 1,
+                    stagesLeft > 0 ? (" of " + std::to_string(c->stage + 1 + stagesLeft)).c_str() : "",
+                    lambda * c->mech->problem.confinement / 1e6,
+                    c->holding ? "(holding)"
+                                : ("(ramping to " +
+                                   FormatMpa(c->stageTarget > 0 ? c->stageTarget
+                                                                : c->mech->stageFirst > 0 ? c->mech->stageFirst : c->mech->stageMax) +
+                                   ")").c_str());
     }
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                           "fdem: step %" PetscInt_FMT " t %.4e s load %.3f  E_k %.3e J E_s %.3e J (ratio %.1e)  "
-                          "|v|max %.3e m/s  out-of-balance %.2e%s  ETA %s\n",
-                          step, (double)t, lambda, K, W, c->kineticRatio, c->sys->maxSpeed(), c->residualRatio, fracture,
-                          c->mech->staged() ? "?" : eta.c_str()));
+                          "|v|max %.3e m/s  out-of-balance %.2e%s%s  ETA %s\n",
+                          step, (double)t, lambda, K, W, c->kineticRatio, c->sys->maxSpeed(), c->residualRatio, stage,
+                          fracture, eta.c_str()));
     c->lastMonitor = now;
   }
   PetscFunctionReturn(0);

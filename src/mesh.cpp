@@ -345,19 +345,49 @@ PetscErrorCode LabelValuesAllRanks(DM dm, const char* name, std::vector<PetscInt
   PetscFunctionReturn(0);
 }
 
+bool IsCanonicalLabel(const std::string& label) {
+  const auto& c = CanonicalLabels();
+  return std::find(c.begin(), c.end(), label) != c.end();
+}
+
 bool HasLabel(const Mesh& mesh, const std::string& label) {
   PetscBool has = PETSC_FALSE;
   DMHasLabel(mesh.dm, label.c_str(), &has);
   return has;
 }
 
+PetscErrorCode LabelVertexRadii(const Mesh& mesh, const std::string& label, double& rMin, double& rMax) {
+  DMLabel l = nullptr;
+  PetscInt eStart, eEnd, vStart, vEnd;
+  PetscFunctionBeginUser;
+  double local[2] = {PETSC_MAX_REAL, PETSC_MAX_REAL}, global[2];  // min r, min -r
+  if (HasLabel(mesh, label)) PetscCall(DMGetLabel(mesh.dm, label.c_str(), &l));
+  PetscCall(DMPlexGetHeightStratum(mesh.dm, 1, &eStart, &eEnd));
+  PetscCall(DMPlexGetDepthStratum(mesh.dm, 0, &vStart, &vEnd));
+  for (PetscInt e = eStart; l && e < eEnd; ++e) {
+    PetscInt value;
+    PetscCall(DMLabelGetValue(l, e, &value));
+    if (value < 0) continue;
+    const PetscInt* cone;
+    PetscCall(DMPlexGetCone(mesh.dm, e, &cone));
+    for (int k = 0; k < 2; ++k) {
+      const PetscInt v = cone[k] - vStart;
+      const double r = std::hypot(mesh.vertexXY[2 * v], mesh.vertexXY[2 * v + 1]);
+      local[0] = std::min(local[0], r), local[1] = std::min(local[1], -r);
+    }
+  }
+  PetscCallMPI(MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MIN, PetscObjectComm((PetscObject)mesh.dm)));
+  rMin = global[0], rMax = -global[1];
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode RequireLabel(const Mesh& mesh, const std::string& label, const std::string& neededFor) {
   PetscFunctionBeginUser;
   PetscCheck(HasLabel(mesh, label), PetscObjectComm((PetscObject)mesh.dm), PETSC_ERR_USER_INPUT,
-             "the mesh %s has no physical group '%s', needed for %s. Its physical groups are: %s. "
-             "Name one of them with -mesh_label_%s NAME",
+             "the mesh %s has no physical group '%s', needed for %s. Its physical groups are: %s. %s%s%s",
              mesh.source.c_str(), label.c_str(), neededFor.c_str(), JoinNames(mesh.labelNames).c_str(),
-             label.c_str());
+             IsCanonicalLabel(label) ? "Name one of them with -mesh_label_" : "Name one of them in the option that asked for it",
+             IsCanonicalLabel(label) ? label.c_str() : "", IsCanonicalLabel(label) ? " NAME" : "");
   PetscFunctionReturn(0);
 }
 
@@ -418,6 +448,16 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   PetscCall(PetscLogEventBegin(Events().meshLoad, 0, 0, 0, 0));
   PetscCall(DMPlexCreateGmshFromFile(comm, readPath.c_str(), PETSC_TRUE, &serial));
   PetscCall(PetscObjectSetName((PetscObject)serial, "mesh"));
+  {
+    PetscInt dim;
+    PetscCall(DMGetDimension(serial, &dim));
+    if (dim != 2) PetscCall(DMDestroy(&serial));
+    PetscCheck(dim == 2, comm, PETSC_ERR_USER_INPUT,
+               "the mesh %s has no triangles (its highest elements are of dimension %" PetscInt_FMT "): gmsh writes only "
+               "the elements of physical groups, so a .geo needs a Physical Surface holding the rock (e.g. "
+               "Physical Surface(\"rock\") = {1};)",
+               o.kind == SceneKind::File ? o.file.c_str() : SceneKindName(o.kind), dim);
+  }
   // Rank 0 read the file: its label names are the mesh's, and every rank gets the same labels.
   {
     std::string joined;

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -206,6 +207,8 @@ PetscErrorCode WriteTextFileAtomic(const std::string& path, const std::string& t
              "cannot rename %s to %s: %s", tmp.c_str(), path.c_str(), std::strerror(errno));
   PetscFunctionReturn(0);
 }
+
+void QuietHwlocGlProbe() { setenv("HWLOC_COMPONENTS", "-gl", 0); }
 
 PetscErrorCode OptionsInForce(std::vector<std::pair<std::string, std::string>>& options) {
   PetscFunctionBeginUser;

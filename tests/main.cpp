@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
+#include "breakout/util.hpp"
+
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
+  breakout::QuietHwlocGlProbe();
   if (PetscInitialize(&argc, &argv, nullptr, nullptr)) return 1;
   int rank = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);

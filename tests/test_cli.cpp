@@ -131,6 +131,22 @@ TEST(CliBadInput, RequiredLabelMissing) {
                 "no physical group 'well'.*borehole.*-mesh_label_well");
 }
 
+TEST(CliBadInput, ALabelNamedByALoadIsNotOfferedAsAMeshLabelOption) {
+  // 'anchor' is the user's own name, given to -load_rollers: there is no -mesh_label_anchor.
+  ExpectFailure("missing-roller-label", "-options_file " + Source("cases/lame/lame.yaml") + " -load_rollers anchor:x",
+                "no physical group 'anchor', needed for a mechanical load or constraint.*Name one of them in the option "
+                "that asked for it");
+}
+
+TEST(CliBadInput, GeoWithoutAPhysicalSurface) {
+  const std::string geo = TempDir() + "/no-surface.geo";
+  std::ofstream(geo) << "Point(1) = {0, 0, 0, 0.1}; Point(2) = {1, 0, 0, 0.1}; Point(3) = {0, 1, 0, 0.1};\n"
+                        "Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 1}; Curve Loop(1) = {1, 2, 3};\n"
+                        "Plane Surface(1) = {1}; Physical Curve(\"outer\") = {1, 2, 3};\n";
+  ExpectFailure("no-surface", "-mesh_file " + geo, "no-surface.geo has no triangles \\(its highest elements are of "
+                "dimension 1\\).*needs a Physical Surface");
+}
+
 TEST(CliBadInput, NonPositivePermeability) {
   ExpectFailure("negative-k", "-darcy_k -1e-13", "-darcy_k must be finite and > 0, got -1e-13");
   ExpectFailure("zero-k-layer", "-darcy_k_field layers -darcy_k_layer_bounds 0 -darcy_k_layer_values 1e-13,0",
@@ -308,7 +324,7 @@ TEST(Cli, EveryOptionIsDocumented) {
   ASSERT_EQ(r.exitCode, 0);
   const std::string doc = ReadFile(Source("docs/options.md"));
   ASSERT_FALSE(doc.empty()) << "docs/options.md";
-  const std::regex option("\\n\\s+-((mesh|darcy|output|mech|load|fdem|couple|unused)(_\\w+)?)[ :<]");
+  const std::regex option("\\n\\s+-((mesh|darcy|output|mech|load|fdem|couple|unused|quiet)(_\\w+)?)[ :<]");
   int count = 0;
   for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), option); it != std::sregex_iterator(); ++it) {
     ++count;

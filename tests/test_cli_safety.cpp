@@ -1,11 +1,13 @@
 // What a run must never do to a user (issue 15): delete or overwrite a file it did not write,
 // run on with an option nobody read, or give the mechanics a pore pressure that belongs to
 // another geometry.
+#include <hdf5.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <sstream>
 #include <thread>
 
 #include "breakout/options_check.hpp"
@@ -221,4 +223,94 @@ TEST(CliOptions, ClosestOptionIsTheNearestByEditDistance) {
   EXPECT_EQ(ClosestOption("-mesh_h_wel", names), "-mesh_h_well");
   EXPECT_EQ(ClosestOption("-load_confinment", names), "-load_confinement");
   EXPECT_EQ(ClosestOption("-completely_different", names), "") << "no suggestion when nothing is close";
+}
+
+namespace {
+
+// The offset, tilted elliptical opening in a block (tests/data/offset_ellipse.geo), its labels mapped.
+const std::string kUserMesh = "-mesh_file " + Source("tests/data/offset_ellipse.geo") +
+                              " -mesh_label_well opening -mesh_label_outer sides -mesh_label_rock block ";
+
+std::vector<double> VertexPressure(const std::string& dir) {
+  std::vector<double> p;
+  hid_t h5 = H5Fopen((dir + "/fields.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (h5 < 0) return p;
+  hid_t ds = H5Dopen2(h5, "/vertex_fields/p", H5P_DEFAULT), sp = H5Dget_space(ds);
+  p.resize(H5Sget_simple_extent_npoints(sp));
+  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data());
+  H5Sclose(sp), H5Dclose(ds), H5Fclose(h5);
+  return p;
+}
+
+}  // namespace
+
+TEST(CliPorePressure, OnAUsersMeshTheDefaultIsTheDarcySolveOfThatMesh) {
+  const std::string flow = TempDir() + "/safety-user-darcy", mech = TempDir() + "/safety-user-fe";
+  const RunResult darcy = Breakout(kUserMesh + "-darcy_P_w 0 -darcy_P_o 1e6 -output_dir " + flow);
+  ASSERT_EQ(darcy.exitCode, 0) << darcy.output;
+  const RunResult fe = Breakout(kUserMesh + "-darcy_P_w 0 -darcy_P_o 1e6 -mech fe -load_convention total "
+                                "-load_confinement 2e6 -output_dir " + mech);
+  ASSERT_EQ(fe.exitCode, 0) << fe.output;
+  EXPECT_NE(fe.output.find("pore pressure Darcy (one solve)"), std::string::npos) << fe.output;
+  EXPECT_EQ(JsonValue(ReadFile(mech + "/summary.json"), "pore_pressure"), "\"darcy_once\"");
+  const auto p = VertexPressure(mech), pDarcy = VertexPressure(flow);
+  ASSERT_EQ(p.size(), pDarcy.size());
+  ASSERT_GT(p.size(), 500u);
+  // The written p is what the mechanics used: the Darcy solution of this mesh, to the last bit
+  // (the same solve), and between the boundary values (the discrete maximum principle of P1 on
+  // this mesh's non-obtuse-enough triangles holds to round-off).
+  EXPECT_EQ(p, pDarcy);
+  const auto [lo, hi] = std::minmax_element(p.begin(), p.end());
+  EXPECT_GE(*lo, -1e-9 * 1e6);
+  EXPECT_LE(*hi, 1e6 * (1 + 1e-9));
+  EXPECT_EQ(*lo, 0.0) << "p = P_w on the opening";
+  EXPECT_EQ(*hi, 1e6) << "p = P_o on the sides";
+}
+
+TEST(CliPorePressure, ThiemIsRefusedWhereItDoesNotHoldAndAcceptedWhereItDoes) {
+  ExpectFailure("user-thiem", kUserMesh + "-mech fe -load_convention total -load_confinement 2e6 -couple_flow thiem",
+                "-couple_flow thiem: the analytic Thiem field needs a concentric annulus centred at the origin, 'well' "
+                "the circle r = -mesh_R_w 0.5 m, but the vertices of this mesh's 'well' lie at r = .* use -couple_flow "
+                "darcy_once");
+  // A concentric annulus of the user's (two_rings.geo: R_w 0.5, R_o 3 about the origin) passes the check.
+  const std::string dir = TempDir() + "/safety-rings-thiem";
+  const RunResult rings = Breakout("-mesh_file " + Source("tests/data/two_rings.geo") +
+                                   " -mesh_label_well borehole -mesh_label_outer farfield -mech fe -load_convention total "
+                                   "-load_confinement 2e6 -couple_flow thiem -output_dir " + dir);
+  EXPECT_EQ(rings.exitCode, 0) << rings.output;
+  EXPECT_NE(rings.output.find("pore pressure analytic Thiem"), std::string::npos) << rings.output;
+  // ... but not with radii that are not its own.
+  ExpectFailure("rings-thiem-radii", "-mesh_file " + Source("tests/data/two_rings.geo") +
+                " -mesh_label_well borehole -mesh_label_outer farfield -mech fe -load_convention total "
+                "-load_confinement 2e6 -couple_flow thiem -mesh_R_o 2.9",
+                "'outer' the circle r = -mesh_R_o 2.9 m, but the vertices of this mesh's 'outer' lie at r = 3\\.?\\.\\.3\\.? m");
+  // A uniform pore pressure (dry) needs neither: the default takes it without a solve.
+  const std::string dry = TempDir() + "/safety-user-dry";
+  const RunResult d = Breakout(kUserMesh + "-darcy_P_w 0 -darcy_P_o 0 -mech fe -load_convention total "
+                               "-load_confinement 2e6 -output_dir " + dry);
+  EXPECT_EQ(d.exitCode, 0) << d.output;
+  EXPECT_NE(d.output.find("pore pressure none (dry)"), std::string::npos) << d.output;
+  EXPECT_EQ(d.output.find("darcy:"), std::string::npos) << "no Darcy solve for a uniform pressure";
+}
+
+TEST(CliProgress, TheStagedTwcRunPrintsANumericEtaFromItsFirstStageOn) {
+  const std::string run = "-options_file " + Source("cases/twc/twc.yaml") +
+                          " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 4e-3 -output_series_every 0 ";
+  const RunResult r = Breakout(run + "-fdem_monitor_seconds 0.2 -output_dir " + TempDir() + "/safety-eta");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::regex line("fdem: step [0-9]+ .*stage ([0-9]+).* confinement ([0-9.]+) MPa .*ETA ([0-9]+)\\.\\.([0-9]+) s\\n");
+  int lines = 0;
+  for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), line); it != std::sregex_iterator(); ++it) {
+    ++lines;
+    EXPECT_LE(std::stol((*it)[3]), std::stol((*it)[4])) << "the bounds in order: " << (*it)[0];
+    if (lines == 1) EXPECT_EQ((*it)[1], "1") << "from the first stage on";
+  }
+  std::istringstream out(r.output);
+  int monitorLines = 0;
+  for (std::string l; std::getline(out, l);) monitorLines += l.rfind("fdem: step", 0) == 0;
+  EXPECT_GE(lines, 2) << r.output;
+  EXPECT_EQ(lines, monitorLines) << "every progress line has the numeric ETA:\n" << r.output;
+  const RunResult quiet = Breakout(run + "-quiet -output_dir " + TempDir() + "/safety-quiet");
+  ASSERT_EQ(quiet.exitCode, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("fdem: step"), std::string::npos) << "-quiet:\n" << quiet.output;
 }

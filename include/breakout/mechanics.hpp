@@ -20,7 +20,12 @@ enum class MechKind { None, Fe, Fdem };
 struct MechanicsOptions {
   MechKind kind = MechKind::None;  // -mech none | fe | fdem
   int feDegree = 1;                // -mech_fe_degree
-  std::string flow = "thiem";      // -couple_flow thiem | darcy_once | darcy | darcy_tight
+  // -couple_flow thiem | darcy_once | darcy | darcy_tight. The default is the Darcy solve on the
+  // run's own mesh; the analytic Thiem field only where it holds (a concentric annulus, or a
+  // uniform pressure), see CheckThiemApplies in driver.cpp.
+  std::string flow = "darcy_once";
+  bool flowGiven = false;          // -couple_flow was stated
+  bool quiet = false;              // -quiet: no progress lines
   ElasticityProblem problem;       // material (-mech_E, -mech_nu, -mech_rho, -mech_alpha), loads (-load_*)
   bool conventionGiven = false;    // -load_convention was stated
   // Load schedule: piecewise linear factor over time, held after the last point.

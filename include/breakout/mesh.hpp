@@ -114,6 +114,9 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& opts, const std::str
 // Fails with a message that names the label, the file and how to map another physical name.
 PetscErrorCode RequireLabel(const Mesh& mesh, const std::string& label, const std::string& neededFor);
 bool HasLabel(const Mesh& mesh, const std::string& label);
+// The smallest and largest distance from the origin of the vertices on `label`'s edges, over all
+// ranks (rMin > rMax when the label has no edge).
+PetscErrorCode LabelVertexRadii(const Mesh& mesh, const std::string& label, double& rMin, double& rMax);
 // The values of a label over all ranks, sorted (a rank may hold none of its points); collective.
 PetscErrorCode LabelValuesAllRanks(DM dm, const char* name, std::vector<PetscInt>& values);
 

@@ -56,6 +56,12 @@ int MakeDirs(const std::string& path);                // mkdir -p; 0 on success
 int RemoveTree(const std::string& path);              // rm -rf; 0 on success
 std::vector<std::string> SplitString(const std::string& s, char sep);
 
+// MPI_Init has hwloc discover the machine; its OpenGL component probes X displays at
+// "localhost:N", and where "localhost" is not in /etc/hosts (a fresh minimal Debian, a container)
+// each probe waits for DNS: 5 s per process, measured in a debootstrap chroot (0.36 s without it).
+// Call before PetscInitialize: excludes that component unless the user set HWLOC_COMPONENTS.
+void QuietHwlocGlProbe();
+
 // All options in force, as (name without dash, value) pairs in the order PETSc holds them.
 PetscErrorCode OptionsInForce(std::vector<std::pair<std::string, std::string>>& options);
 
