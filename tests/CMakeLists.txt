@@ -10,7 +10,7 @@ function(breakout_test name)
   target_link_libraries(${name} PRIVATE breakout_test_main breakout_core GTest::gtest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HWLOC_COMPONENTS=-gl")
 endfunction()
 
 breakout_test(test_darcy_thiem)
@@ -30,7 +30,7 @@ foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToToler
   add_test(NAME TwoRanks.${t}
            COMMAND ${MPIEXEC_EXE} --allow-run-as-root --oversubscribe -n 2 $<TARGET_FILE:test_mpi> --gtest_filter=TwoRanks.${t})
   set_tests_properties(TwoRanks.${t} PROPERTIES PROCESSORS 2 TIMEOUT 300
-                       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+                       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HWLOC_COMPONENTS=-gl")
 endforeach()
 breakout_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>"
@@ -49,3 +49,13 @@ breakout_test(test_contact)
 breakout_test(test_joint_law)
 breakout_test(test_fracture)
 breakout_test(test_coupling)
+
+
+# The tutorial docs/tutorial-user-mesh.md: every ./build/breakout command of its ```sh blocks, as
+# written, on a coarse copy of its mesh (element sizes x 3) and a temporary output folder; exit 0,
+# summary.json, the Darcy pressure within the boundary values (tests/tutorial/run_tutorial.py).
+add_test(NAME Tutorial.UserMeshCommandsRunAsWritten
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/tutorial/run_tutorial.py --exe $<TARGET_FILE:breakout>
+                 --source ${CMAKE_SOURCE_DIR})
+set_tests_properties(Tutorial.UserMeshCommandsRunAsWritten PROPERTIES TIMEOUT 180
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
