@@ -162,3 +162,7 @@ print("\n## Fracture, contact and the two-way flow coupling\n")
 print("Their verification tables sit beside the method: `docs/fracture.md` (joint law, contact, removal, "
       "the energy ledger, the scenes) and `docs/coupling.md` (the cubic law against the parallel-plate flow, "
       "the cavity's mass balance, the two-way run against the Thiem run, the stagger's convergence).")
+
+print("\n## The readers under fuzzing\n")
+print("`docs/fuzzing.md`: damaged `.msh`, `.geo` and case files and extreme option values, each ending as a valid run "
+      "or a clean error (counts, and what the faults found were).")

@@ -143,6 +143,28 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",
              o.refine);
   PetscCheck(o.order == 1 || o.order == 2, comm, PETSC_ERR_USER_INPUT, "-mesh_order must be 1 or 2, got %d", o.order);
+  // Lengths must be finite, and the mesh they ask for must fit one machine: gmsh aborts (SIGABRT,
+  // not an exception breakout can catch) on sizes like 1e-300 or inf (found by tests/fuzz).
+  const std::pair<const char*, double> lengths[] = {{"-mesh_R_w", o.R_w},       {"-mesh_R_o", o.R_o},
+                                                    {"-mesh_L", o.L},           {"-mesh_width", o.width},
+                                                    {"-mesh_height", o.height}, {"-mesh_h", o.h},
+                                                    {"-mesh_h_well", o.h_well}, {"-mesh_h_outer", o.h_outer},
+                                                    {"-mesh_h_radius", o.h_radius}};
+  for (const auto& [name, value] : lengths)
+    PetscCheck(std::isfinite(value), comm, PETSC_ERR_USER_INPUT, "%s must be a finite length, got %g", name, value);
+  if (o.kind != SceneKind::File) {
+    const double area = solid ? (o.kind == SceneKind::Rectangle ? o.width * o.height : M_PI * o.R_o * o.R_o)
+                              : (o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare ? o.L * o.L
+                                                                                                     : M_PI * o.R_o * o.R_o);
+    const char* smallest = solid ? "-mesh_h" : o.h_well <= o.h_outer ? "-mesh_h_well" : "-mesh_h_outer";
+    const double h = solid ? o.specimenSize() : std::min(o.h_well, o.h_outer);
+    // At most this many triangles at the smallest size everywhere: the upper bound of a graded mesh.
+    const double triangles = 2 * area / (h * h) * std::pow(4.0, o.refine), limit = 1e8;
+    PetscCheck(triangles <= limit, comm, PETSC_ERR_USER_INPUT,
+               "%s %g: the scene's mesh could have up to %.3g triangles at that size (area %g m^2%s), more than the %g "
+               "one machine holds; give a larger element size",
+               smallest, h, triangles, area, o.refine ? ", refined" : "", limit);
+  }
   const double hSolid = o.specimenSize() / std::pow(2.0, o.refine);
   if (o.kind == SceneKind::SolidDisc && 2 * o.platenAngleDeg * M_PI / 180 * o.R_o / hSolid < 2)
     PetscCall(PetscPrintf(comm, "breakout: warning: each loading arc (-mesh_platen_angle %g, radius %g) is shorter than two "
@@ -428,6 +450,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
           error = GmshMeshGeoFile(o, o.file, mshPath);
         } else {
           readPath = o.file;
+          error = GmshCheckMshFile(o.file);
         }
       } else {
         error = "-mesh_file " + o.file + ": unknown extension '." + ext + "' (expected .geo or .msh)";

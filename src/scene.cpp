@@ -5,10 +5,16 @@
 // no hole) take the uniform size -mesh_h. Uniform refinement is done by gmsh, which places new
 // boundary nodes on the circles, so that refinement studies converge at full order.
 #include <gmsh.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <exception>
+#include <functional>
 #include <sstream>
 
 #include "breakout/mesh.hpp"
@@ -37,6 +43,53 @@ std::string GmshErrors() {
   for (const auto& line : log)
     if (line.rfind("Error", 0) == 0) errors += (errors.empty() ? "" : "; ") + line;
   return errors;
+}
+
+// Runs `job` (gmsh on a file of the user's) in a child process: a damaged file that crashes the
+// reader ends in a clear message instead of a signal in breakout (found by tests/fuzz). The child
+// makes no MPI call; it returns the job's error text through a pipe and leaves with _exit.
+// `what`: the input, for the message ("-mesh_file X" or "the scene 'disc'").
+std::string Isolated(const std::string& what, const std::function<std::string()>& job) {
+  int fd[2];
+  if (pipe(fd) != 0) return job();
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fd[0]), close(fd[1]);
+    return job();
+  }
+  if (pid == 0) {
+    close(fd[0]);
+    // The parent's handlers (MPI's, PETSc's) would print their own reports of a crash here.
+    for (int sig : {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL}) signal(sig, SIG_DFL);
+    std::string error;
+    try {
+      error = job();
+    } catch (...) {
+      error = what + ": gmsh failed";
+    }
+    for (size_t done = 0; done < error.size();) {
+      const ssize_t n = write(fd[1], error.data() + done, error.size() - done);
+      if (n <= 0) break;
+      done += static_cast<size_t>(n);
+    }
+    close(fd[1]);
+    _exit(0);
+  }
+  close(fd[1]);
+  std::string error;
+  char buf[4096];
+  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) error.append(buf, static_cast<size_t>(n));
+  close(fd[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status))
+    return what + ": gmsh stopped on signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) +
+           (what.rfind("-mesh_file", 0) == 0 ? "): the file is damaged or not a mesh gmsh can read"
+                                             : "): check the scene's sizes (-mesh_*)");
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return what + ": gmsh failed";
+  return error;
 }
 
 void SetFileOptions(const MeshOptions& opts) {
@@ -70,6 +123,7 @@ std::string GmshVersion() {
 }
 
 std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
+  return Isolated(std::string("the scene '") + SceneKindName(o.kind) + "'", [&]() -> std::string {
   try {
     EnsureGmsh();
     gmsh::clear();
@@ -194,9 +248,11 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
     return "gmsh failed: " + GmshErrors();
   }
   return GmshErrors();
+  });
 }
 
 std::string GmshMeshGeoFile(const MeshOptions& o, const std::string& geoPath, const std::string& mshPath) {
+  return Isolated("-mesh_file " + geoPath, [&]() -> std::string {
   try {
     EnsureGmsh();
     gmsh::clear();
@@ -222,6 +278,27 @@ std::string GmshMeshGeoFile(const MeshOptions& o, const std::string& geoPath, co
     return "gmsh failed on " + geoPath + " (-mesh_file): " + GmshErrors();
   }
   return "";
+  });
+}
+
+std::string GmshCheckMshFile(const std::string& mshPath) {
+  return Isolated("-mesh_file " + mshPath, [&]() -> std::string {
+    try {
+      EnsureGmsh();
+      gmsh::clear();
+      gmsh::open(mshPath);
+      const std::string errors = GmshErrors();
+      if (!errors.empty()) return "cannot read " + mshPath + " (-mesh_file): " + errors;
+      std::vector<int> types;
+      gmsh::model::mesh::getElementTypes(types, 2);
+      if (types.empty()) return mshPath + " (-mesh_file) holds no triangles";
+    } catch (const std::exception& e) {
+      return "cannot read " + mshPath + " (-mesh_file): " + e.what();
+    } catch (...) {
+      return "cannot read " + mshPath + " (-mesh_file): " + GmshErrors();
+    }
+    return "";
+  });
 }
 
 }  // namespace breakout

@@ -50,6 +50,13 @@ breakout_test(test_joint_law)
 breakout_test(test_fracture)
 breakout_test(test_coupling)
 
+# Fuzzing the input readers (.msh, .geo, YAML case files, option values): a fixed-seed sample of
+# 40 cases; fails on any crash, hang or half-written output (tests/fuzz/fuzz_inputs.py).
+add_test(NAME Fuzz.InputReadersSeededSample
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_inputs.py --seed 1 --cases 40 --budget 60
+                 --exe $<TARGET_FILE:breakout> --source ${CMAKE_SOURCE_DIR})
+set_tests_properties(Fuzz.InputReadersSeededSample PROPERTIES TIMEOUT 120
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 # The tutorial docs/tutorial-user-mesh.md: every ./build/breakout command of its ```sh blocks, as
 # written, on a coarse copy of its mesh (element sizes x 3) and a temporary output folder; exit 0,

@@ -138,6 +138,24 @@ TEST(CliBadInput, ALabelNamedByALoadIsNotOfferedAsAMeshLabelOption) {
                 "that asked for it");
 }
 
+// Found by tests/fuzz: a damaged .msh crashed PETSc's reader, and extreme sizes aborted gmsh.
+TEST(CliBadInput, DamagedMeshFileAndExtremeSizesEndInACleanError) {
+  const std::string good = TempDir() + "/cli-damaged-source";
+  ASSERT_EQ(Breakout("-options_file " + Source("cases/thiem/thiem.yaml") + " " + kBase + "-mesh_format msh22 "
+                     "-mesh_binary -output_dir " + good).exitCode, 0);
+  std::string msh = ReadFile(good + "/mesh.msh");
+  ASSERT_GT(msh.size(), 2000u);
+  const auto elements = msh.find("$Elements");
+  ASSERT_NE(elements, std::string::npos);
+  for (size_t i = elements + 40; i < elements + 200 && i < msh.size(); i += 7) msh[i] = static_cast<char>(msh[i] ^ 0x5a);
+  const std::string damaged = TempDir() + "/damaged.msh";
+  std::ofstream(damaged, std::ios::binary) << msh;
+  ExpectFailure("damaged-msh", "-mesh_file " + damaged, "cannot read .*damaged.msh \\(-mesh_file\\)");
+  ExpectFailure("h-tiny", "-mesh_h_well 1e-300", "-mesh_h_well 1e-300: the scene's mesh could have up to inf triangles");
+  ExpectFailure("h-inf", "-mesh_h_outer inf", "-mesh_h_outer must be a finite length, got inf");
+  ExpectFailure("h-huge", "-mesh_h_well 1e300", "the scene 'disc': gmsh stopped on signal 6 \\(Aborted\\)");
+}
+
 TEST(CliBadInput, GeoWithoutAPhysicalSurface) {
   const std::string geo = TempDir() + "/no-surface.geo";
   std::ofstream(geo) << "Point(1) = {0, 0, 0, 0.1}; Point(2) = {1, 0, 0, 0.1}; Point(3) = {0, 1, 0, 0.1};\n"

@@ -126,6 +126,9 @@ PetscErrorCode PrintMeshStats(const Mesh& mesh);
 // message instead of throwing, so that the caller can stop every rank cleanly.
 std::string GmshBuildScene(const MeshOptions& opts, const std::string& mshPath);
 std::string GmshMeshGeoFile(const MeshOptions& opts, const std::string& geoPath, const std::string& mshPath);
+// Reads a user's .msh with gmsh (in a child process, so that a damaged file cannot crash breakout)
+// before PETSc reads it: "" when it is a readable mesh with triangles, else what is wrong.
+std::string GmshCheckMshFile(const std::string& mshPath);
 std::string GmshVersion();
 
 }  // namespace breakout
