@@ -8,10 +8,7 @@ MANIFEST = ".breakout-manifest"
 
 
 def save_png(fig, out, name, dpi):
-    tmp = os.path.join(out, "." + name + ".tmp")
-    fig.tight_layout()
-    fig.savefig(tmp, dpi=dpi, format="png")
-    os.replace(tmp, os.path.join(out, name))
+    # Registered first: a save interrupted between the two steps leaves only files of a listed name.
     manifest = os.path.join(out, MANIFEST)
     if os.path.isfile(manifest):
         with open(manifest) as f:
@@ -19,4 +16,8 @@ def save_png(fig, out, name, dpi):
         if name not in listed:
             with open(manifest, "a") as f:
                 f.write(name + "\n")
+    tmp = os.path.join(out, "." + name + ".tmp")
+    fig.tight_layout()
+    fig.savefig(tmp, dpi=dpi, format="png")
+    os.replace(tmp, os.path.join(out, name))
     print("plot: %s" % os.path.join(out, name))

@@ -286,9 +286,6 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (!mechOpts.flowGiven && uniformPressure) mechOpts.flow = "thiem";
   coupleOpts.flow = mechOpts.flow;
   PetscCall(capture.finish());
-  std::vector<std::string> lateOptions;
-  for (const auto& p : LateOptionPrefixes()) lateOptions.push_back(p.prefix);
-  PetscCall(CheckOptionsConsumed(comm, lateOptions, "after breakout's options were read"));
   const bool mech = mechOpts.kind != MechKind::None;
   PetscCall(CheckSolidSpecimen(comm, meshOpts, darcyOpts, mechOpts, out));
   PetscCheck(!coupleOpts.twoWay() || mechOpts.kind == MechKind::Fdem, comm, PETSC_ERR_USER_INPUT,
@@ -306,6 +303,17 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
              "-couple_flow %s: the FDEM runs on one rank in this version (%d ranks given)", mechOpts.flow.c_str(), size);
   const bool darcyMechanics = mechOpts.flow != "thiem";
   const bool runDarcy = (!mech || darcyMechanics) && !IsSolidSpecimen(meshOpts.kind);
+  // The PETSc objects this run will create read their options later; an option under another
+  // object's prefix (-mech_ksp_rtol in an FDEM run) has no reader and stops the run now.
+  std::vector<PendingOptions> pending = {{"dm_"}, {"petscpartitioner_"}};
+  const bool staticFe = mechOpts.kind == MechKind::Fe ||
+                        (mechOpts.kind == MechKind::Fdem && fdemOpts.initialState == "static_fe");
+  for (const char* solver : {"snes_", "ksp_", "pc_", "mat_"}) {
+    if (runDarcy) pending.push_back({std::string("darcy_") + solver});
+    if (staticFe) pending.push_back({std::string("mech_") + solver});
+  }
+  if (mechOpts.kind == MechKind::Fdem) pending.push_back({"fdem_ts_"});
+  PetscCall(CheckOptionsConsumed(comm, pending, "after breakout's options were read"));
   PetscCall(PetscPrintf(comm, "breakout %s: case '%s' on %d rank%s, output to %s\n", BREAKOUT_VERSION,
                         out.caseName.c_str(), size, size > 1 ? "s" : "", out.dir.c_str()));
 
@@ -328,8 +336,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist
   PetscCall(PetscLogStagePop());
   clock.add("mesh", WallTime() - t0);
-  lateOptions.erase(lateOptions.begin(), lateOptions.begin() + 2);  // dm_, petscpartitioner_: read with the mesh
-  PetscCall(CheckOptionsConsumed(comm, lateOptions, "after the mesh was read"));
+  pending.erase(pending.begin(), pending.begin() + 2);  // dm_, petscpartitioner_: read with the mesh
+  PetscCall(CheckOptionsConsumed(comm, pending, "after the mesh was read"));
 
   // Permeability and the Darcy problem.
   t0 = WallTime();
@@ -347,16 +355,18 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   if (runDarcy) PetscCall(darcy.setup(mesh, darcyOpts, k));
   PetscCall(PetscLogStagePop());
   clock.add("setup", WallTime() - t0);
-  if (runDarcy) {  // the Darcy solver has read its darcy_ options: the mechanics' ones are left
-    lateOptions = {"mech_snes_", "mech_ksp_", "mech_pc_", "mech_mat_", "fdem_ts_"};
-    PetscCall(CheckOptionsConsumed(comm, lateOptions, "after the Darcy solver's set-up"));
-  }
 
   t0 = WallTime();
   PetscCall(PetscLogStagePush(stageSolve));
   if (runDarcy) PetscCall(darcy.solve());
   PetscCall(PetscLogStagePop());
   clock.add("solve", WallTime() - t0);
+  if (runDarcy) {  // the Darcy solver has read all its options (some only when it solves)
+    pending.erase(std::remove_if(pending.begin(), pending.end(),
+                                 [](const PendingOptions& p) { return p.prefix.rfind("darcy_", 0) == 0; }),
+                  pending.end());
+    PetscCall(CheckOptionsConsumed(comm, pending, "after the Darcy solve"));
+  }
   double assembly = 0, residual = 0, linear = 0;
   PetscCall(EventTime(stageSolve, "SNESJacobianEval", assembly));
   PetscCall(EventTime(stageSolve, "SNESFunctionEval", residual));

@@ -24,7 +24,7 @@ PetscErrorCode CreateLinearSnes(DM dm, const char* prefix, SNES* snes) {
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
   PetscCall(KSPSetTolerances(ksp, 1e-10, 1e-50, PETSC_DEFAULT, 10000));
   {
-    OptionsCapture capture;  // the solver's option names, for the unknown-option check's suggestions
+    OptionsCapture capture(true);  // the solver's option names, for the unknown-option check's suggestions
     PetscCall(SNESSetFromOptions(*snes));
     PetscCall(capture.finish());
   }

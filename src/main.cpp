@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "breakout/driver.hpp"
 #include "breakout/util.hpp"
@@ -13,18 +15,49 @@ static const char help[] =
     "breakout: Darcy pore pressure (and, in later versions, FDEM fracture) around a borehole on a gmsh/DMPlex mesh.\n"
     "Usage: breakout -options_file cases/<scene>/<scene>.yaml [-option value ...]; -help lists every option.\n\n";
 
+// PETSc's messages for a value that is not a number or a truth value ("Input string abc has no
+// numeric value", "Unknown logical value: maybe") do not name the option: find the options that
+// hold that value, so that the message can.
+static std::string OptionsHolding(const char* mess) {
+  std::string value, m = mess ? mess : "";
+  for (const char* lead : {"Input string ", "Unknown logical value: "})
+    if (m.rfind(lead, 0) == 0) {
+      value = m.substr(std::strlen(lead));
+      value = value.substr(0, value.find(' '));
+    }
+  if (value.empty()) return "";
+  std::vector<std::pair<std::string, std::string>> options;
+  if (breakout::OptionsInForce(options)) return "";
+  std::string names;
+  for (const auto& [name, v] : options)
+    for (const auto& item : breakout::SplitString(v, ','))
+      if (item == value) {
+        names += (names.empty() ? "-" : ", -") + name + " " + v;
+        break;
+      }
+  return names;
+}
+
 // Input errors get one clear line (the message names the option and the value); internal errors
 // keep PETSc's traceback.
 static PetscErrorCode ErrorHandler(MPI_Comm comm, int line, const char* fun, const char* file, PetscErrorCode n,
                                    PetscErrorType p, const char* mess, void* ctx) {
+  // A bad value's error travels up the stack as PETSC_ERR_ARG_OUTOFRANGE without its message.
+  static bool badValueSeen = false;
+  const bool badValue = n == PETSC_ERR_ARG_OUTOFRANGE &&
+                        (p == PETSC_ERROR_INITIAL ? mess && std::strncmp(mess, "Input string ", 13) == 0 : badValueSeen);
+  if (p == PETSC_ERROR_INITIAL) badValueSeen = badValue;
   const bool inputError = n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ ||
                           n == PETSC_ERR_FILE_UNEXPECTED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_NOT_CONVERGED ||
-                          n == PETSC_ERR_ARG_UNKNOWN_TYPE || n == PETSC_ERR_USER || n == PETSC_ERR_ARG_WRONG || n == PETSC_ERR_SUP;
+                          n == PETSC_ERR_ARG_UNKNOWN_TYPE || n == PETSC_ERR_USER || n == PETSC_ERR_ARG_WRONG ||
+                          n == PETSC_ERR_SUP || badValue;
   if (!inputError) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
   if (p == PETSC_ERROR_INITIAL) {
     int rank = 0;
     MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-    if (rank == 0 || comm == PETSC_COMM_SELF) std::fprintf(stderr, "breakout: error: %s\n", mess ? mess : "");
+    const std::string holders = OptionsHolding(mess);
+    if (rank == 0 || comm == PETSC_COMM_SELF)
+      std::fprintf(stderr, "breakout: error: %s%s%s\n", holders.c_str(), holders.empty() ? "" : ": ", mess ? mess : "");
   }
   return n;
 }

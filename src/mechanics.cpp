@@ -1031,11 +1031,14 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(TSSetExactFinalTime(ts, TS_EXACTFINALTIME_STEPOVER));
   PetscCall(TSSetPostStep(ts, PostStep));
   {
-    OptionsCapture capture;  // the stepper's option names, for the unknown-option check's suggestions
+    OptionsCapture capture(true);  // the stepper's option names, for the unknown-option check's suggestions
     PetscCall(TSSetFromOptions(ts));
     PetscCall(capture.finish());
   }
-  PetscCall(CheckOptionsConsumed(PetscObjectComm((PetscObject)ts), {"mech_snes_", "mech_ksp_", "mech_pc_", "mech_mat_"},
+  // The stepper has read its options but for those it reads when it runs (-fdem_ts_view); the
+  // static FE's (-fdem_initial_state static_fe) may come later.
+  PetscCall(CheckOptionsConsumed(PetscObjectComm((PetscObject)ts),
+                                 {{"fdem_ts_", false}, {"mech_snes_"}, {"mech_ksp_"}, {"mech_pc_"}, {"mech_mat_"}},
                                  "after the FDEM time stepper read its options"));
   ctx.wallStart = ctx.lastMonitor = WallTime();
   PetscCall(Snapshot(ctx, 0, 0.0));

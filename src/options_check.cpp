@@ -72,8 +72,18 @@ bool StartsWith(const std::string& s, const std::string& prefix) { return s.comp
 bool ReadAtFinalize(const std::string& name) {
   for (const char* n : {"options_left", "options_view", "options_monitor", "log_view", "log_summary", "log_all",
                         "log_trace", "log_mpe", "log_perfstubs", "memory_view", "malloc_dump", "malloc_view",
-                        "malloc_debug", "malloc_test", "objects_dump", "help", "version", "on_error_abort"})
+                        "malloc_debug", "malloc_test", "objects_dump", "help", "version", "on_error_abort", "citations",
+                        "get_total_flops", "x_virtual", "mpidump", "nox_warning", "nox"})
     if (name == n || StartsWith(name, std::string(n) + "_")) return true;
+  return false;
+}
+
+// Options of a PETSc object that it reads when it solves, not when it reads its options: viewers,
+// the converged-reason report, the factorisation package's own options (-darcy_mat_mumps_icntl_4).
+bool ReadAtSolve(const std::string& name) {
+  for (const char* s : {"_view", "converged_reason", "_mat_mumps_", "_mat_superlu", "_mat_strumpack", "_mat_umfpack",
+                        "_mat_cholmod", "_mat_klu", "_mat_pastix"})
+    if (name.find(s) != std::string::npos) return true;
   return false;
 }
 
@@ -94,15 +104,14 @@ size_t EditDistance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-OptionsCapture::OptionsCapture() {
+OptionsCapture::OptionsCapture(bool typeLists) {
   PetscBool has = PETSC_FALSE;
   PetscOptionsHasName(nullptr, nullptr, "-help", &has);
   helpWasSet_ = has;
-  if (helpWasSet_ || SavedHelpPrintf) return;  // -help prints for the user; no nested capture
+  if (helpWasSet_ || SavedHelpPrintf) return;  // (SavedHelpPrintf set: a capture is on)  // -help prints for the user; no nested capture
   SavedHelpPrintf = PetscHelpPrintf;
   PetscHelpPrintf = CaptureHelp;
-  SavedVFPrintf = PetscVFPrintf;
-  PetscVFPrintf = CaptureStdout;
+  if (typeLists) SavedVFPrintf = PetscVFPrintf, PetscVFPrintf = CaptureStdout;
   PetscOptionsSetValue(nullptr, "-help", nullptr);
   active_ = true;
 }
@@ -115,7 +124,7 @@ PetscErrorCode OptionsCapture::finish() {
   active_ = false;
   PetscHelpPrintf = SavedHelpPrintf;
   SavedHelpPrintf = nullptr;
-  PetscVFPrintf = SavedVFPrintf;
+  if (SavedVFPrintf) PetscVFPrintf = SavedVFPrintf;
   SavedVFPrintf = nullptr;
   PetscCall(PetscOptionsClearValue(nullptr, "-help"));
   ParseCaptured();
@@ -166,7 +175,7 @@ std::string ClosestOption(const std::string& name, const std::vector<std::string
   return bestDistance <= std::max<size_t>(2, name.size() / 3) ? best : "";
 }
 
-PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<std::string>& stillToRead, const char* when) {
+PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<PendingOptions>& stillToRead, const char* when) {
   PetscInt n = 0;
   char **names = nullptr, **values = nullptr;
   PetscFunctionBeginUser;
@@ -177,7 +186,7 @@ PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<std::string
     if (!name.empty() && name[0] == '-') name.erase(0, 1);
     if (name.empty() || ReadAtFinalize(name) || reported.count(name)) continue;
     bool later = false;
-    for (const auto& p : stillToRead) later |= StartsWith(name, p);
+    for (const auto& p : stillToRead) later |= StartsWith(name, p.prefix) && (p.all || ReadAtSolve(name));
     if (!later) unused.emplace_back(name, values[i] ? values[i] : "");
   }
   PetscCall(PetscOptionsLeftRestore(nullptr, &n, &names, &values));
@@ -185,11 +194,12 @@ PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<std::string
   std::string message;
   for (const auto& [name, value] : unused) {
     const std::string closest = ClosestOption("-" + name, RegisteredOptionNames());
-    std::string readBy;
+    std::string what = ": no such option";
     for (const auto& p : LateOptionPrefixes())
-      if (StartsWith(name, p.prefix)) readBy = std::string(" (read by ") + p.readAt + ")";
-    message += (message.empty() ? "" : "; ") + ("-" + name) + (value.empty() ? "" : " " + value) +
-               ": no such option" + readBy + (closest.empty() ? " (breakout -help lists them)" : ", did you mean " + closest + "?");
+      if (StartsWith(name, p.prefix))
+        what = std::string(": not read by this run (such options are read at ") + p.readAt + ", if the run has one)";
+    message += (message.empty() ? "" : "; ") + ("-" + name) + (value.empty() ? "" : " " + value) + what +
+               (closest.empty() ? " (breakout -help lists them)" : ", did you mean " + closest + "?");
     reported.insert(name);
   }
   if (warnOnly) {

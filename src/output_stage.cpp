@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -28,8 +29,13 @@ const char* const kManifestHeader =
     "# breakout output folder: breakout (a run, or one of its plot scripts) wrote every file listed here.\n"
     "# The next run into this folder replaces them; it refuses the folder if it holds any other file.\n";
 
-// Plot files that scripts/ wrote into output folders before the manifest existed (old versions).
-const char* const kLegacyPlots[] = {"profile.png", "fields.png", "solids.png", "fracture.png", "coupling.png"};
+// Plot files that scripts/ wrote into output folders before the manifest existed (old versions),
+// each with the data file it is drawn from: a figure counts as breakout's only beside its data.
+const std::pair<const char*, const char*> kLegacyPlots[] = {{"profile.png", "profile.csv"},
+                                                            {"fields.png", "fields.h5"},
+                                                            {"solids.png", "solids.csv"},
+                                                            {"fracture.png", "series.h5"},
+                                                            {"coupling.png", "fields.h5"}};
 
 std::vector<std::string> ListFolder(const std::string& dir) {
   std::vector<std::string> names;
@@ -47,10 +53,24 @@ std::string CurrentDirectory() {
   return getcwd(cwd, sizeof cwd) ? cwd : "";
 }
 
+// `path` with "." and "x/.." taken out and no trailing slash, as written (relative stays relative).
+std::string LexicallyNormal(const std::string& path) {
+  const bool absolute = !path.empty() && path[0] == '/';
+  std::vector<std::string> parts;
+  for (const auto& part : SplitString(path, '/')) {
+    if (part.empty() || part == ".") continue;
+    if (part == ".." && !parts.empty() && parts.back() != "..") parts.pop_back();
+    else if (!(part == ".." && absolute && parts.empty())) parts.push_back(part);
+  }
+  std::string out = absolute ? "/" : "";
+  for (size_t i = 0; i < parts.size(); ++i) out += (i ? "/" : "") + parts[i];
+  return out.empty() ? "." : out;
+}
+
 // The absolute path with symbolic links resolved, for a path that may not exist yet (its nearest
 // existing ancestor is resolved and the rest appended).
 std::string ResolvedPath(const std::string& path) {
-  std::string abs = !path.empty() && path[0] == '/' ? path : CurrentDirectory() + "/" + path;
+  std::string abs = LexicallyNormal(!path.empty() && path[0] == '/' ? path : CurrentDirectory() + "/" + path);
   std::string rest;
   while (true) {
     char buf[PATH_MAX];
@@ -129,8 +149,12 @@ bool ProcessAlive(long pid) {
 // it is empty. Returns false when the folder had to stay (it holds other files).
 bool RemoveBreakoutFolder(const std::string& dir) {
   bool recognised = false;
-  for (const auto& name : OutputFolderFiles(dir, recognised))
-    if (SafeName(name)) RemoveTree(dir + "/" + name);
+  for (const auto& name : OutputFolderFiles(dir, recognised)) {
+    struct stat st;
+    // breakout writes files only: a listed name that is a folder is not removed (nor what it holds).
+    for (const std::string& file : {dir + "/" + name, dir + "/." + name + ".tmp"})
+      if (SafeName(name) && lstat(file.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) unlink(file.c_str());
+  }
   unlink((dir + "/" + kOutputManifest).c_str());
   return rmdir(dir.c_str()) == 0;
 }
@@ -152,7 +176,12 @@ std::string CleanStaleStaging(const std::string& parent, const std::string& leaf
     const std::string manifest = ReadText(path + "/" + kOutputManifest);
     const auto at = manifest.find(" on host ");
     if (at != std::string::npos && manifest.compare(at + 9, host.size() + 1, host + "\n") != 0) continue;
-    if (pid == static_cast<long>(getpid()) || ProcessAlive(pid)) continue;
+    // Our own pid: a dead run's folder (pids repeat, in containers from run to run); we have not
+    // made ours yet.
+    if (pid != static_cast<long>(getpid()) && ProcessAlive(pid)) continue;
+    struct stat st;
+    // An earlier output moved aside a moment ago may be another host's commit in progress.
+    if (previous && lstat(path.c_str(), &st) == 0 && std::time(nullptr) - st.st_ctime < 600) continue;
     if (previous && !FileExists(finalDir) && std::rename(path.c_str(), finalDir.c_str()) == 0) {
       report += "output: put back " + finalDir + ", an earlier output that run " + rest + " had moved aside when it was killed\n";
     } else if (previous) {
@@ -194,8 +223,11 @@ std::vector<std::string> OutputFolderFiles(const std::string& dir, bool& recogni
   }
   if (RegularFileExists(dir + "/summary.json")) {
     names = SummaryFiles(ReadText(dir + "/summary.json"), recognised);
-    if (recognised)
-      for (const char* p : kLegacyPlots) names.emplace_back(p);
+    if (recognised) {
+      const std::set<std::string> data(names.begin(), names.end());
+      for (const auto& [plot, from] : kLegacyPlots)
+        if (data.count(from)) names.emplace_back(plot);
+    }
   }
   return names;
 }
@@ -213,9 +245,15 @@ std::string OutputFolderRefusal(const std::string& dir, const std::string& sourc
       return "-output_dir " + dir + " is " + (real == path ? std::string("") : "a folder that contains ") + what + " (" +
              path + "): a run replaces its output folder whole, so it needs a folder of its own, e.g. -output_dir " +
              "output/<case>";
-  struct stat st;
+  struct stat st, parent;
+  if (lstat(dir.c_str(), &st) == 0 && S_ISLNK(st.st_mode) && stat(dir.c_str(), &st) != 0)
+    return "-output_dir " + dir + " is a link to a folder that does not exist";
   if (stat(dir.c_str(), &st) != 0) return "";
   if (!S_ISDIR(st.st_mode)) return "-output_dir " + dir + " exists and is not a folder";
+  // The output folder is replaced by a rename beside it, which a mount point does not allow.
+  if (stat((real + "/..").c_str(), &parent) == 0 && parent.st_dev != st.st_dev)
+    return "-output_dir " + dir + " is a mount point: a run replaces its output folder whole, so give a folder inside "
+           "it, e.g. -output_dir " + dir + "/run1";
   const auto entries = ListFolder(dir);
   if (entries.empty()) return "";
   bool recognised = false;
@@ -226,8 +264,14 @@ std::string OutputFolderRefusal(const std::string& dir, const std::string& sourc
            "/run1) or move those files away";
   std::vector<std::string> foreign;
   const std::set<std::string> mine(listed.begin(), listed.end());
-  for (const auto& e : entries)
-    if (e != kOutputManifest && !mine.count(e)) foreign.push_back(e);
+  for (const auto& e : entries) {
+    // A plot script's temporary file (".NAME.tmp") of a listed figure, left by an interrupted save.
+    const bool tmp = e.size() > 5 && e[0] == '.' && e.compare(e.size() - 4, 4, ".tmp") == 0 &&
+                     mine.count(e.substr(1, e.size() - 5));
+    struct stat es;
+    const bool folder = lstat((dir + "/" + e).c_str(), &es) == 0 && S_ISDIR(es.st_mode);
+    if (e != kOutputManifest && ((!mine.count(e) && !tmp) || folder)) foreign.push_back(e);
+  }
   if (!foreign.empty())
     return "-output_dir " + dir + " is an earlier breakout output but also holds files breakout did not write (" +
            NameList(foreign) + "), which a run would delete: move them away or give another -output_dir";
@@ -237,8 +281,7 @@ std::string OutputFolderRefusal(const std::string& dir, const std::string& sourc
 PetscErrorCode OutputStage::open(MPI_Comm comm, const std::string& finalDir) {
   PetscFunctionBeginUser;
   comm_ = comm;
-  final_ = finalDir;
-  while (final_.size() > 1 && final_.back() == '/') final_.pop_back();
+  final_ = LexicallyNormal(finalDir);  // "out/." and "a/../out" name the folder they mean
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   long pid = rank == 0 ? static_cast<long>(getpid()) : 0;

@@ -6,6 +6,7 @@
 // boundary nodes on the circles, so that refinement studies converge at full order.
 #include <gmsh.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -45,9 +46,12 @@ std::string GmshErrors() {
   return errors;
 }
 
-// Runs `job` (gmsh on a file of the user's) in a child process: a damaged file that crashes the
-// reader ends in a clear message instead of a signal in breakout (found by tests/fuzz). The child
-// makes no MPI call; it returns the job's error text through a pipe and leaves with _exit.
+// Runs `job` (gmsh on a file of the user's, or a scene) in a child process: a damaged file that
+// crashes the reader ends in a clear message instead of a signal in breakout (found by
+// tests/fuzz). The child makes no MPI call (rank 0 only runs gmsh); it returns the job's error text
+// through a pipe, leaves with _exit, and dies with its parent. fork() beside MPI is safe here as
+// long as the MPI transport does not pin memory (InfiniBand's verbs do; this machine's shared
+// memory and TCP transports do not).
 // `what`: the input, for the message ("-mesh_file X" or "the scene 'disc'").
 std::string Isolated(const std::string& what, const std::function<std::string()>& job) {
   int fd[2];
@@ -61,7 +65,13 @@ std::string Isolated(const std::string& what, const std::function<std::string()>
   if (pid == 0) {
     close(fd[0]);
     // The parent's handlers (MPI's, PETSc's) would print their own reports of a crash here.
-    for (int sig : {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL}) signal(sig, SIG_DFL);
+    for (int sig : {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL, SIGTERM, SIGINT, SIGHUP, SIGUSR1, SIGUSR2, SIGPIPE})
+      signal(sig, SIG_DFL);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // the child does not outlive a killed breakout
+    if (getppid() == 1) _exit(1);
+    // gmsh reports through its logger (the job's return value); what a crash prints (the C++
+    // runtime's "terminate called ...") would only stand beside the parent's own message.
+    if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), 2), std::fclose(null);
     std::string error;
     try {
       error = job();
@@ -79,11 +89,17 @@ std::string Isolated(const std::string& what, const std::function<std::string()>
   close(fd[1]);
   std::string error;
   char buf[4096];
-  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) error.append(buf, static_cast<size_t>(n));
+  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;
+    error.append(buf, static_cast<size_t>(n));
+  }
   close(fd[0]);
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  pid_t waited;
+  while ((waited = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
   }
+  if (waited != pid) return what + ": lost track of gmsh's process (" + std::strerror(errno) + ")";
   if (WIFSIGNALED(status))
     return what + ": gmsh stopped on signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) +
            (what.rfind("-mesh_file", 0) == 0 ? "): the file is damaged or not a mesh gmsh can read"

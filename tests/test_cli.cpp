@@ -131,13 +131,6 @@ TEST(CliBadInput, RequiredLabelMissing) {
                 "no physical group 'well'.*borehole.*-mesh_label_well");
 }
 
-TEST(CliBadInput, ALabelNamedByALoadIsNotOfferedAsAMeshLabelOption) {
-  // 'anchor' is the user's own name, given to -load_rollers: there is no -mesh_label_anchor.
-  ExpectFailure("missing-roller-label", "-options_file " + Source("cases/lame/lame.yaml") + " -load_rollers anchor:x",
-                "no physical group 'anchor', needed for a mechanical load or constraint.*Name one of them in the option "
-                "that asked for it");
-}
-
 // Found by tests/fuzz: a damaged .msh crashed PETSc's reader, and extreme sizes aborted gmsh.
 TEST(CliBadInput, DamagedMeshFileAndExtremeSizesEndInACleanError) {
   const std::string good = TempDir() + "/cli-damaged-source";
@@ -154,6 +147,15 @@ TEST(CliBadInput, DamagedMeshFileAndExtremeSizesEndInACleanError) {
   ExpectFailure("h-tiny", "-mesh_h_well 1e-300", "-mesh_h_well 1e-300: the scene's mesh could have up to inf triangles");
   ExpectFailure("h-inf", "-mesh_h_outer inf", "-mesh_h_outer must be a finite length, got inf");
   ExpectFailure("h-huge", "-mesh_h_well 1e300", "the scene 'disc': gmsh stopped on signal 6 \\(Aborted\\)");
+}
+
+TEST(CliBadInput, AValueThatIsNotANumberNamesItsOption) {
+  ExpectFailure("nan-word", "-mesh_h_well abc", "^breakout: error: -mesh_h_well abc: Input string abc has no numeric value");
+  ExpectFailure("int-real", "-mesh_refine 1.5", "breakout: error: -mesh_refine 1.5: Input string 1.5 has no integer value");
+  ExpectFailure("array-word", "-mech fdem -load_schedule 1,abc", "breakout: error: -load_schedule 1,abc: Input string abc");
+  ExpectFailure("bool-word", "-output_fields maybe", "breakout: error: -output_fields maybe: Unknown logical value: maybe");
+  const RunResult r = Breakout(kBase + "-mesh_h_well abc -output_dir " + TempDir() + "/cli-nan-word-2");
+  EXPECT_EQ(r.output.find("PETSC ERROR"), std::string::npos) << "one clear line, no traceback:\n" << r.output;
 }
 
 TEST(CliBadInput, GeoWithoutAPhysicalSurface) {
@@ -270,7 +272,9 @@ TEST(CliBadInput, UnstableRunNamesStepAndElement) {
 }
 
 TEST(CliBadInput, LoadOnAMissingLabel) {
-  ExpectFailure("missing-roller", kFdem + "-load_rollers foo:x", "no physical group 'foo'.*-mesh_label_foo");
+  // 'foo' is the user's own name, given to -load_rollers: there is no -mesh_label_foo to offer.
+  ExpectFailure("missing-roller", kFdem + "-load_rollers foo:x",
+                "no physical group 'foo'.*Name one of them in the option that asked for it");
   ExpectFailure("bad-roller", kFdem + "-load_rollers bottom:z", "-load_rollers: 'bottom:z' is not label:x or label:y");
   ExpectFailure("bad-velocity", kFdem + "-load_velocity top:y:abc", "-load_velocity: 'top:y:abc'");
 }

@@ -77,10 +77,13 @@ TEST(CliOutputFolder, AnOlderVersionsOutputIsRecognisedByItsSummary) {
   const std::string dir = TempDir() + "/safety-legacy";
   ASSERT_EQ(Breakout(ThiemRun(dir)).exitCode, 0);
   ASSERT_EQ(unlink((dir + "/" + kOutputManifest).c_str()), 0);  // as an older version left it
-  WriteText(dir + "/solids.png", "png");                        // and its plot script
+  WriteText(dir + "/profile.png", "png");                       // and its plot script, beside its data
   EXPECT_EQ(OutputFolderRefusal(dir, ""), "");
+  WriteText(dir + "/solids.png", "png");  // a figure without its data (solids.csv) is not taken for breakout's
+  EXPECT_NE(OutputFolderRefusal(dir, "").find("also holds files breakout did not write (solids.png)"), std::string::npos);
+  ASSERT_EQ(unlink((dir + "/solids.png").c_str()), 0);
   EXPECT_EQ(Breakout(ThiemRun(dir)).exitCode, 0);
-  EXPECT_FALSE(FileExists(dir + "/solids.png"));
+  EXPECT_FALSE(FileExists(dir + "/profile.png"));
 }
 
 TEST(CliOutputFolder, TheRootTheWorkingFolderTheHomeAndTheSourceTreeAreRefused) {
@@ -115,7 +118,8 @@ TEST(CliOutputFolder, TheRootTheWorkingFolderTheHomeAndTheSourceTreeAreRefused) 
     while (fgets(buf.data(), buf.size(), p)) out += buf.data();
     const int status = pclose(p);
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << dir << ":\n" << out;
-    EXPECT_NE(out.find("breakout: error: -output_dir " + dir + " " + (expected[0] == 'c' ? "is a folder that " : "") +
+    const std::string named = dir == work + "/.." ? TempDir() : dir;  // the message names the folder meant
+    EXPECT_NE(out.find("breakout: error: -output_dir " + named + " " + (expected[0] == 'c' ? "is a folder that " : "") +
                        expected),
               std::string::npos)
         << out;
@@ -179,11 +183,28 @@ TEST(CliOptions, ATypoStopsTheRunBeforeMeshingAndNamesTheClosestOption) {
 
 TEST(CliOptions, ThePetscObjectsOptionsAreCheckedOnceTheObjectHasReadThem) {
   // The Darcy solver's KSP reads darcy_ksp_* at its set-up: a typo there is named then.
-  ExpectFailure("late-ksp", "-darcy_ksp_typ cg", "-darcy_ksp_typ cg: no such option \\(read by the Darcy solver's "
-                "set-up\\), did you mean -darcy_ksp_type\\?");
+  ExpectFailure("late-ksp", "-darcy_ksp_typ cg", "-darcy_ksp_typ cg: not read by this run \\(such options are read at "
+                "the Darcy solver's set-up, if the run has one\\), did you mean -darcy_ksp_type\\?");
   // The FDEM's TS reads fdem_ts_* before the first step.
   ExpectFailure("late-ts", "-options_file " + Source("cases/kirsch/kirsch.yaml") + " -fdem_ts_monitr",
-                "-fdem_ts_monitr: no such option .*did you mean -fdem_ts_monitor\\?");
+                "-fdem_ts_monitr: not read by this run .*did you mean -fdem_ts_monitor\\?");
+  // An object the run does not create has no reader: its options stop the run at once, before the
+  // FDEM runs (the UCS case makes no static FE solver).
+  const RunResult none = Breakout("-options_file " + Source("cases/ucs/ucs.yaml") + " -mech_ksp_rtol 1e-8 -output_dir " +
+                                  TempDir() + "/safety-no-fe");
+  EXPECT_NE(none.exitCode, 0);
+  EXPECT_NE(none.output.find("-mech_ksp_rtol 1e-8: not read by this run"), std::string::npos) << none.output;
+  EXPECT_NE(none.output.find("checked after breakout's options were read"), std::string::npos) << none.output;
+  // Options the solvers read only when they solve are not refused when the solver is set up.
+  const std::string solved = TempDir() + "/safety-read-at-solve";
+  for (const char* o : {"-darcy_ksp_converged_reason", "-darcy_snes_view", "-darcy_mat_mumps_icntl_4 1", "-citations"}) {
+    const RunResult r = Breakout(ThiemRun(solved) + " " + o);
+    EXPECT_EQ(r.exitCode, 0) << o << ":\n" << r.output;
+  }
+  const RunResult view = Breakout("-options_file " + Source("cases/kirsch/kirsch.yaml") + " -fdem_ts_view -output_dir " +
+                                  TempDir() + "/safety-ts-view");
+  EXPECT_EQ(view.exitCode, 0) << view.output;
+  EXPECT_NE(view.output.find("TS Object: (fdem_)"), std::string::npos) << view.output;
   // A real solver option is accepted.
   const std::string dir = TempDir() + "/safety-gamg";
   const RunResult r = Breakout(ThiemRun(dir) + " -darcy_ksp_type cg -darcy_pc_type gamg -darcy_ksp_rtol 1e-10");
@@ -303,7 +324,9 @@ TEST(CliProgress, TheStagedTwcRunPrintsANumericEtaFromItsFirstStageOn) {
   for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), line); it != std::sregex_iterator(); ++it) {
     ++lines;
     EXPECT_LE(std::stol((*it)[3]), std::stol((*it)[4])) << "the bounds in order: " << (*it)[0];
-    if (lines == 1) EXPECT_EQ((*it)[1], "1") << "from the first stage on";
+    if (lines == 1) {
+      EXPECT_EQ((*it)[1], "1") << "from the first stage on";
+    }
   }
   std::istringstream out(r.output);
   int monitorLines = 0;
@@ -313,4 +336,44 @@ TEST(CliProgress, TheStagedTwcRunPrintsANumericEtaFromItsFirstStageOn) {
   const RunResult quiet = Breakout(run + "-quiet -output_dir " + TempDir() + "/safety-quiet");
   ASSERT_EQ(quiet.exitCode, 0) << quiet.output;
   EXPECT_EQ(quiet.output.find("fdem: step"), std::string::npos) << "-quiet:\n" << quiet.output;
+}
+
+TEST(CliOutputFolder, PathsLinksFoldersAndARepeatedPidAreHandledBeforeAnyWork) {
+  const std::string base = TempDir() + "/safety-paths";
+  MakeDirs(base + "/b");
+  WriteText(base + "/b/mine.txt", "1");
+  // "missing/../b" is b, which holds a user's file: refused at once, and "missing" is not created.
+  const RunResult dots = Breakout(ThiemRun(base + "/missing/../b"));
+  EXPECT_NE(dots.exitCode, 0);
+  EXPECT_NE(dots.output.find("-output_dir " + base + "/b holds files that breakout did not write (mine.txt)"),
+            std::string::npos)
+      << dots.output;
+  EXPECT_EQ(dots.output.find("mesh:"), std::string::npos) << "before any work:\n" << dots.output;
+  EXPECT_FALSE(FileExists(base + "/missing"));
+  // "out/." is out.
+  ASSERT_EQ(Breakout(ThiemRun(base + "/out/.")).exitCode, 0);
+  EXPECT_TRUE(FileExists(base + "/out/summary.json"));
+  ASSERT_EQ(Breakout(ThiemRun(base + "/out/")).exitCode, 0) << "and is replaced as out";
+  // A link to nothing.
+  ASSERT_EQ(symlink((base + "/nowhere").c_str(), (base + "/dangling").c_str()), 0);
+  const RunResult link = Breakout(ThiemRun(base + "/dangling"));
+  EXPECT_NE(link.output.find("-output_dir " + base + "/dangling is a link to a folder that does not exist"),
+            std::string::npos)
+      << link.output;
+  // A manifest (written by hand) that lists a folder: the folder is not breakout's, refused.
+  MakeDirs(base + "/out/notes");
+  WriteText(base + "/out/notes/user.txt", "1");
+  std::ofstream(base + "/out/" + kOutputManifest, std::ios::app) << "notes\n";
+  const RunResult folder = Breakout(ThiemRun(base + "/out"));
+  EXPECT_NE(folder.exitCode, 0);
+  EXPECT_NE(folder.output.find("also holds files breakout did not write (notes)"), std::string::npos) << folder.output;
+  EXPECT_EQ(ReadFile(base + "/out/notes/user.txt"), "1");
+  // A dead run's staging folder that carries this run's own pid (pids repeat in containers).
+  const std::string exe = Env("BREAKOUT_EXE", BREAKOUT_EXE_PATH);
+  const std::string cmd = "cd " + base + " && bash -c 'mkdir .again.partial-$$ && echo x > .again.partial-$$/old.csv && "
+                          "exec " + exe + " -options_file " + Source("cases/thiem/thiem.yaml") + " " + kBase +
+                          "-output_dir again' > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(FileExists(base + "/again/summary.json"));
+  EXPECT_FALSE(FileExists(base + "/again/old.csv")) << "the dead run's file is not taken over";
 }

@@ -11,6 +11,14 @@ using namespace breakout::test;
 
 namespace {
 
+// breakout runs gmsh in a child process (src/scene.cpp): these checks read the .msh with a gmsh of
+// their own.
+void GmshReady() {
+  static bool ready = false;
+  if (!ready) gmsh::initialize(0, nullptr, false), ready = true;
+  gmsh::option::setNumber("General.Terminal", 0);
+}
+
 PetscInt StratumSize(const Mesh& mesh, const char* name, PetscInt depth) {
   DMLabel label;
   DMGetLabel(mesh.dm, name, &label);
@@ -71,6 +79,7 @@ TEST(GmshRoundTrip, SceneLabelsMatchGmshPhysicalGroups) {
   MeshOptions o = Annulus(0.3, 1);
   auto mesh = MakeMesh(PETSC_COMM_SELF, o, "annulus-groups");
   ASSERT_TRUE(mesh);
+  GmshReady();
   gmsh::open(mesh->mshPath);
   std::vector<std::pair<int, int>> groups;
   gmsh::model::getPhysicalGroups(groups, 1);
@@ -187,6 +196,7 @@ double EdgeLength(const Mesh& m, const std::array<PetscInt, 2>& e) {
 
 // gmsh's own node count of a physical group of curves (the DMPlex label must hold the same).
 size_t GmshNodes(const std::string& msh, const std::string& group) {
+  GmshReady();
   gmsh::open(msh);
   std::vector<std::pair<int, int>> groups;
   gmsh::model::getPhysicalGroups(groups, 1);

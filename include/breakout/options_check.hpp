@@ -23,7 +23,9 @@ namespace breakout {
 // finish() (or its destruction).
 class OptionsCapture {
  public:
-  OptionsCapture();
+  // `typeLists`: also capture stdout, where PETSc prints the choices of its objects' type options
+  // (around a PETSc object's SetFromOptions; breakout's own readers print only help lines).
+  explicit OptionsCapture(bool typeLists = false);
   ~OptionsCapture();
   OptionsCapture(const OptionsCapture&) = delete;
   OptionsCapture& operator=(const OptionsCapture&) = delete;
@@ -48,9 +50,17 @@ struct LateOptionPrefix {
 };
 const std::vector<LateOptionPrefix>& LateOptionPrefixes();
 
+// Options a PETSc object of the run has still to read: under `prefix` (without the dash), all of
+// them (its set-up is to come) or, `all` false, those it reads only when it solves (viewers, the
+// converged-reason report, the factorisation package's options).
+struct PendingOptions {
+  std::string prefix;
+  bool all = true;
+};
+
 // Stops the run (or warns, -unused_options warn) for every option nothing has read, except those
-// under `stillToRead` (prefixes without the dash). `when` names the moment, for the message.
-PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<std::string>& stillToRead, const char* when);
+// still to be read (`stillToRead`). `when` names the moment, for the message.
+PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<PendingOptions>& stillToRead, const char* when);
 
 // The registered name closest to `name` by edit distance (Levenshtein), or "" if none is close.
 std::string ClosestOption(const std::string& name, const std::vector<std::string>& candidates);
