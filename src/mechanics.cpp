@@ -554,6 +554,8 @@ struct FdemRunContext {
   double stageTarget = 0, rampRate = 0, phaseStart = 0, lastRemoval = -INFINITY, lastCheckTime = 0;
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN, onsetLoadFactor = NAN;
+  double firstDamageLoadFactor = NAN, firstDamageTime = NAN;  // the first joint end past its peak
+  double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;  // damage at the zone's edge
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
@@ -750,6 +752,25 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   const double P = m.problem.confinement, dtCheck = t - c.lastCheckTime;
   c.lastCheckTime = t;
   bool changed = false;
+  if (std::isnan(c.firstDamageTime) && sys.jointState().onsets > 0) {
+    c.firstDamageTime = t, c.firstDamageLoadFactor = c.loadFactor(t);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: first joint past its peak at t = %.4e s, load factor %.4g\n", t,
+                          c.firstDamageLoadFactor));
+  }
+  // Damage at the fracture zone's edge: the fixed zone, not the rock, may bound the failure from
+  // here on (issue 18). Said once, and kept in summary.json.
+  if (std::isnan(c.zoneEdgeTime) && sys.jointState().onsets > 0 && !sys.zoneEdgeJoints().empty()) {
+    double radius = 0;
+    if (sys.damagedZoneEdgeJoint(radius) >= 0) {
+      c.zoneEdgeTime = t, c.zoneEdgeLoadFactor = c.loadFactor(t), c.zoneEdgeRadius = radius;
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "fdem: warning: damage reached the fracture zone's edge (a joint at r = %.4g m) at t = %.4e s, "
+                            "load factor %.4g (confinement %.4g MPa): beyond it the rock cannot break, so the zone may "
+                            "bound the failure from here on; a larger -fdem_fracture_radius (or -1, the whole mesh) "
+                            "removes that bound\n",
+                            radius, t, c.zoneEdgeLoadFactor, c.zoneEdgeLoadFactor * m.problem.confinement / 1e6));
+    }
+  }
   if (std::isnan(c.firstBreakTime) && sys.fracture().brokenEnds > 0) {
     c.firstBreakTime = t, c.firstBreakLoadFactor = c.loadFactor(t);
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: first joint broken at t = %.4e s, load factor %.4g\n", t,
@@ -1054,6 +1075,8 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.reason = TSConvergedReasons[reason];
   run.onsetConfinement = ctx.onsetConfinement, run.onsetTime = ctx.onsetTime;
   run.firstBreakLoadFactor = ctx.firstBreakLoadFactor, run.firstBreakTime = ctx.firstBreakTime;
+  run.firstDamageLoadFactor = ctx.firstDamageLoadFactor, run.firstDamageTime = ctx.firstDamageTime;
+  run.zoneEdgeLoadFactor = ctx.zoneEdgeLoadFactor, run.zoneEdgeTime = ctx.zoneEdgeTime, run.zoneEdgeRadius = ctx.zoneEdgeRadius;
   run.onsetLoadFactor = ctx.onsetLoadFactor;
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
   run.stagesDone = ctx.stagesDone, run.stage = ctx.stage, run.stoppedAtOnset = ctx.stoppedAtOnset;
@@ -1400,6 +1423,13 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);
     if (!std::isnan(run.firstBreakTime))
       fr.set("first_break_time_s", run.firstBreakTime).set("first_break_load_factor", run.firstBreakLoadFactor);
+    if (!std::isnan(run.firstDamageTime))
+      fr.set("first_damage_time_s", run.firstDamageTime).set("first_damage_load_factor", run.firstDamageLoadFactor);
+    fr.set("zone_edge_joints", static_cast<long>(sys.zoneEdgeJoints().size()));
+    if (!std::isnan(run.zoneEdgeTime))
+      fr.set("zone_edge_damage_time_s", run.zoneEdgeTime)
+          .set("zone_edge_damage_load_factor", run.zoneEdgeLoadFactor)
+          .set("zone_edge_damage_radius_m", run.zoneEdgeRadius);
     if (mesh.geometry.R_w > 0 && !IsSolidSpecimen(mesh.geometry.kind)) {
       const Breakout b = MeasureBreakout(sys, fm, mesh.geometry.R_w);
       if (b.elements > 0) {

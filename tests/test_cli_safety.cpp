@@ -377,3 +377,32 @@ TEST(CliOutputFolder, PathsLinksFoldersAndARepeatedPidAreHandledBeforeAnyWork) {
   EXPECT_TRUE(FileExists(base + "/again/summary.json"));
   EXPECT_FALSE(FileExists(base + "/again/old.csv")) << "the dead run's file is not taken over";
 }
+
+// Issue 18: a fixed fracture zone must not bound the failure unseen. The run says when damage
+// first reaches the zone's edge (and summary.json keeps it); a whole-mesh zone has no edge.
+TEST(CliFractureZone, DamageAtTheZonesEdgeIsReportedOnce) {
+  const std::string run = "-options_file " + Source("cases/twc/twc.yaml") +
+                          " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0 -quiet ";
+  const std::string narrow = TempDir() + "/safety-zone-narrow";
+  const RunResult r = Breakout(run + "-fdem_fracture_radius 17e-3 -mesh_h_radius 19e-3 -output_dir " + narrow);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(narrow + "/summary.json");
+  EXPECT_GT(std::stol(JsonValue(summary, "zone_edge_joints")), 0);
+  ASSERT_FALSE(JsonValue(summary, "zone_edge_damage_load_factor").empty()) << r.output;
+  const double edgeRadius = std::stod(JsonValue(summary, "zone_edge_damage_radius_m"));
+  EXPECT_GT(edgeRadius, 9.5e-3);
+  EXPECT_LT(edgeRadius, 17e-3 + 4e-3) << "a joint of the zone's last element layer";
+  const double firstDamage = std::stod(JsonValue(summary, "first_damage_load_factor"));
+  EXPECT_LE(firstDamage, std::stod(JsonValue(summary, "zone_edge_damage_load_factor"))) << "damage starts at the wall";
+  size_t warnings = 0;
+  for (size_t at = r.output.find("damage reached the fracture zone's edge"); at != std::string::npos;
+       at = r.output.find("damage reached the fracture zone's edge", at + 1))
+    ++warnings;
+  EXPECT_EQ(warnings, 1u) << r.output;
+  // The whole mesh jointed: no edge, no warning.
+  const std::string whole = TempDir() + "/safety-zone-whole";
+  const RunResult w = Breakout(run + "-fdem_fracture_radius -1 -fdem_max_time 2e-3 -output_dir " + whole);
+  ASSERT_EQ(w.exitCode, 0) << w.output;
+  EXPECT_EQ(JsonValue(ReadFile(whole + "/summary.json"), "zone_edge_joints"), "0");
+  EXPECT_EQ(w.output.find("fracture zone's edge"), std::string::npos);
+}

@@ -130,6 +130,10 @@ struct FdemTsRun {
   // reached, whether the staged loading reached its last level.
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN;  // the first fully broken joint end
+  double firstDamageLoadFactor = NAN, firstDamageTime = NAN;  // the first joint end past its peak
+  // The first damage at the fracture zone's edge (FdemSystem::zoneEdgeJoints): load factor, time,
+  // radius of the joint; NaN if the damage never got there.
+  double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;
   double onsetLoadFactor = NAN;                              // the load factor at the first removal
   bool collapsed = false, stagesDone = false, stoppedAtOnset = false;
   int stage = 0;

@@ -53,6 +53,19 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   jointElements_ = mesh.jointElements;
   zone_ = mesh.fractureZone;
   zone_.resize(ne, 0);
+  {  // the zone's edge: its elements with an interface joint, and every joint of theirs
+    std::vector<std::uint8_t> edge(ne, 0);
+    const std::size_t nj = jointElements_.size() / 2;
+    for (std::size_t j = 0; j < nj; ++j) {
+      const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
+      if (e1 >= 0 && e2 >= 0 && zone_[e1] != zone_[e2]) edge[zone_[e1] ? e1 : e2] = 1;
+    }
+    zoneEdgeJoints_.clear();
+    for (std::size_t j = 0; j < nj; ++j) {
+      const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
+      if ((e1 >= 0 && edge[e1]) || (e2 >= 0 && edge[e2])) zoneEdgeJoints_.push_back(static_cast<std::int32_t>(j));
+    }
+  }
   removed_.assign(ne, 0);
   counters_ = FractureCounters();
   energy_ = EnergyLedger();
@@ -561,6 +574,18 @@ double FdemSystem::criticalTimeStep(int iterations, double* omegaMax) {
   // term adds a |f| and the mode sees a stiffness (1 + a) times larger.
   if (par_.damping == Damping::Local) dt /= std::sqrt(1.0 + par_.localDamping);
   return dt;
+}
+
+long FdemSystem::damagedZoneEdgeJoint(double& radius) const {
+  for (const auto j : zoneEdgeJoints_) {
+    if (jointState_.damage[2 * j] <= 0 && jointState_.damage[2 * j + 1] <= 0) continue;
+    const Joint& J = joints_[j];
+    const double mx = 0.25 * (x0_[2 * J.a1] + x0_[2 * J.b1] + x0_[2 * J.a2] + x0_[2 * J.b2]);
+    const double my = 0.25 * (x0_[2 * J.a1 + 1] + x0_[2 * J.b1 + 1] + x0_[2 * J.a2 + 1] + x0_[2 * J.b2 + 1]);
+    radius = std::hypot(mx, my);
+    return j;
+  }
+  return -1;
 }
 
 }  // namespace breakout::fdem

@@ -140,6 +140,12 @@ class FdemSystem {
   // Elements that take part in contact: the fracture zone and the continuum elements touching it.
   bool contactRegion(std::size_t e) const { return contactRegion_[e] != 0; }
   const std::vector<std::int32_t>& jointElements() const { return jointElements_; }  // 2 per joint
+  // The fracture zone's edge: the joints of the zone's elements that touch the bonded continuum
+  // (through an interface joint); none when the zone is the whole mesh or empty. Damage there
+  // (a joint end past its peak) means the fixed zone, not the rock, may bound the failure.
+  const std::vector<std::int32_t>& zoneEdgeJoints() const { return zoneEdgeJoints_; }
+  // The first damaged joint of the zone's edge, or -1; `radius`: its distance from the origin [m].
+  long damagedZoneEdgeJoint(double& radius) const;
   // Per element, for the output: the largest damage of its joints' ends, 1 if one of its joints
   // is broken, the failure mode of its joints (largest code: 1 I, 2 II, 3 mixed), removed or not.
   void elementFractureFields(std::vector<double>& damage, std::vector<double>& broken, std::vector<double>& mode,
@@ -186,6 +192,7 @@ class FdemSystem {
   bool elasticLaw_ = true;
   JointState jointState_, scratchState_;
   std::vector<std::int32_t> jointElements_;      // 2 per joint
+  std::vector<std::int32_t> zoneEdgeJoints_;     // see zoneEdgeJoints()
   std::vector<std::uint8_t> zone_, removed_;     // per element
   std::vector<std::uint8_t> contactRegion_;      // per element: may touch (zone, and the continuum ring)
   // Elements still carrying forces: the CST loop runs over these copies (rebuilt on removal).
