@@ -164,15 +164,20 @@ const std::vector<LateOptionPrefix>& LateOptionPrefixes() {
   return prefixes;
 }
 
-std::string ClosestOption(const std::string& name, const std::vector<std::string>& candidates) {
+std::string NearestOption(const std::string& name, const std::vector<std::string>& candidates) {
   std::string best;
   size_t bestDistance = std::string::npos;
   for (const auto& c : candidates) {
     const size_t d = EditDistance(name, c);
     if (d < bestDistance) bestDistance = d, best = c;
   }
+  return best;
+}
+
+std::string ClosestOption(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string best = NearestOption(name, candidates);
   // Close enough to be a typo of it: at most a third of the name's letters differ.
-  return bestDistance <= std::max<size_t>(2, name.size() / 3) ? best : "";
+  return !best.empty() && EditDistance(name, best) <= std::max<size_t>(2, name.size() / 3) ? best : "";
 }
 
 PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<PendingOptions>& stillToRead, const char* when) {
@@ -194,12 +199,15 @@ PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<PendingOpti
   std::string message;
   for (const auto& [name, value] : unused) {
     const std::string closest = ClosestOption("-" + name, RegisteredOptionNames());
+    const std::string nearest = closest.empty() ? NearestOption("-" + name, RegisteredOptionNames()) : "";
     std::string what = ": no such option";
     for (const auto& p : LateOptionPrefixes())
       if (StartsWith(name, p.prefix))
         what = std::string(": not read by this run (such options are read at ") + p.readAt + ", if the run has one)";
     message += (message.empty() ? "" : "; ") + ("-" + name) + (value.empty() ? "" : " " + value) + what +
-               (closest.empty() ? " (breakout -help lists them)" : ", did you mean " + closest + "?");
+               (!closest.empty() ? ", did you mean " + closest + "?"
+                : !nearest.empty() ? " (the nearest registered option is " + nearest + "; breakout -help lists them all)"
+                                   : " (breakout -help lists them)");
     reported.insert(name);
   }
   if (warnOnly) {

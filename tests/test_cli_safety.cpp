@@ -161,7 +161,7 @@ TEST(CliOutputFolder, AKilledRunsStagingFolderIsCleanedByTheNextRun) {
 
 TEST(CliOptions, ATypoStopsTheRunBeforeMeshingAndNamesTheClosestOption) {
   const std::string dir = TempDir() + "/safety-typo";
-  for (const auto& [typo, expected] : {std::pair<std::string, std::string>{"-load_bogus 3", "-load_bogus 3: no such option"},
+  for (const auto& [typo, expected] : {std::pair<std::string, std::string>{"-load_bogus 3", "-load_bogus 3: no such option (the nearest registered option is -load_"},
                                        {"-load_p_outer 1e6", "-load_p_outer 1e6: no such option, did you mean -load_outer?"}}) {
     const auto t0 = std::chrono::steady_clock::now();
     const RunResult r = Breakout(ThiemRun(dir) + " " + typo);
@@ -243,7 +243,8 @@ TEST(CliOptions, ClosestOptionIsTheNearestByEditDistance) {
   EXPECT_EQ(ClosestOption("-load_p_outer", names), "-load_outer");
   EXPECT_EQ(ClosestOption("-mesh_h_wel", names), "-mesh_h_well");
   EXPECT_EQ(ClosestOption("-load_confinment", names), "-load_confinement");
-  EXPECT_EQ(ClosestOption("-completely_different", names), "") << "no suggestion when nothing is close";
+  EXPECT_EQ(ClosestOption("-completely_different", names), "") << "no typo of any";
+  EXPECT_EQ(NearestOption("-load_bogus", names), "-load_outer") << "but a nearest one";
 }
 
 namespace {

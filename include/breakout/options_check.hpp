@@ -62,7 +62,9 @@ struct PendingOptions {
 // still to be read (`stillToRead`). `when` names the moment, for the message.
 PetscErrorCode CheckOptionsConsumed(MPI_Comm comm, const std::vector<PendingOptions>& stillToRead, const char* when);
 
-// The registered name closest to `name` by edit distance (Levenshtein), or "" if none is close.
+// The registered name nearest to `name` by edit distance (Levenshtein; "" if there is none), and
+// the same only when it is close enough to be a typo (at most a third of the letters differ).
+std::string NearestOption(const std::string& name, const std::vector<std::string>& candidates);
 std::string ClosestOption(const std::string& name, const std::vector<std::string>& candidates);
 
 }  // namespace breakout
