@@ -556,6 +556,7 @@ struct FdemRunContext {
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN, onsetLoadFactor = NAN;
   double firstDamageLoadFactor = NAN, firstDamageTime = NAN;  // the first joint end past its peak
   double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;  // damage at the zone's edge
+  bool zoneEdgeInterface = false;  // ... first on a joint between the zone and the continuum
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
@@ -761,14 +762,17 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   // here on (issue 18). Said once, and kept in summary.json.
   if (std::isnan(c.zoneEdgeTime) && sys.jointState().onsets > 0 && !sys.zoneEdgeJoints().empty()) {
     double radius = 0;
-    if (sys.damagedZoneEdgeJoint(radius) >= 0) {
+    bool interface = false;
+    if (sys.damagedZoneEdgeJoint(radius, interface) >= 0) {
       c.zoneEdgeTime = t, c.zoneEdgeLoadFactor = c.loadFactor(t), c.zoneEdgeRadius = radius;
       PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                            "fdem: warning: damage reached the fracture zone's edge (a joint at r = %.4g m) at t = %.4e s, "
+                            "fdem: warning: damage reached the fracture zone's edge (%s at r = %.4g m) at t = %.4e s, "
                             "load factor %.4g (confinement %.4g MPa): beyond it the rock cannot break, so the zone may "
                             "bound the failure from here on; a larger -fdem_fracture_radius (or -1, the whole mesh) "
                             "removes that bound\n",
+                            interface ? "an interface joint to the continuum" : "a joint of the zone's last layer",
                             radius, t, c.zoneEdgeLoadFactor, c.zoneEdgeLoadFactor * m.problem.confinement / 1e6));
+      c.zoneEdgeInterface = interface;
     }
   }
   if (std::isnan(c.firstBreakTime) && sys.fracture().brokenEnds > 0) {
@@ -1077,6 +1081,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.firstBreakLoadFactor = ctx.firstBreakLoadFactor, run.firstBreakTime = ctx.firstBreakTime;
   run.firstDamageLoadFactor = ctx.firstDamageLoadFactor, run.firstDamageTime = ctx.firstDamageTime;
   run.zoneEdgeLoadFactor = ctx.zoneEdgeLoadFactor, run.zoneEdgeTime = ctx.zoneEdgeTime, run.zoneEdgeRadius = ctx.zoneEdgeRadius;
+  run.zoneEdgeInterface = ctx.zoneEdgeInterface;
   run.onsetLoadFactor = ctx.onsetLoadFactor;
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
   run.stagesDone = ctx.stagesDone, run.stage = ctx.stage, run.stoppedAtOnset = ctx.stoppedAtOnset;
@@ -1429,7 +1434,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     if (!std::isnan(run.zoneEdgeTime))
       fr.set("zone_edge_damage_time_s", run.zoneEdgeTime)
           .set("zone_edge_damage_load_factor", run.zoneEdgeLoadFactor)
-          .set("zone_edge_damage_radius_m", run.zoneEdgeRadius);
+          .set("zone_edge_damage_radius_m", run.zoneEdgeRadius)
+          .set("zone_edge_damage_on_interface", run.zoneEdgeInterface);
     if (mesh.geometry.R_w > 0 && !IsSolidSpecimen(mesh.geometry.kind)) {
       const Breakout b = MeasureBreakout(sys, fm, mesh.geometry.R_w);
       if (b.elements > 0) {

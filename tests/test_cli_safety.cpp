@@ -393,6 +393,7 @@ TEST(CliFractureZone, DamageAtTheZonesEdgeIsReportedOnce) {
   const double edgeRadius = std::stod(JsonValue(summary, "zone_edge_damage_radius_m"));
   EXPECT_GT(edgeRadius, 9.5e-3);
   EXPECT_LT(edgeRadius, 17e-3 + 4e-3) << "a joint of the zone's last element layer";
+  EXPECT_FALSE(JsonValue(summary, "zone_edge_damage_on_interface").empty());
   const double firstDamage = std::stod(JsonValue(summary, "first_damage_load_factor"));
   EXPECT_LE(firstDamage, std::stod(JsonValue(summary, "zone_edge_damage_load_factor"))) << "damage starts at the wall";
   size_t warnings = 0;

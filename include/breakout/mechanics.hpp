@@ -134,6 +134,7 @@ struct FdemTsRun {
   // The first damage at the fracture zone's edge (FdemSystem::zoneEdgeJoints): load factor, time,
   // radius of the joint; NaN if the damage never got there.
   double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;
+  bool zoneEdgeInterface = false;  // that first damaged edge joint joins the zone to the continuum
   double onsetLoadFactor = NAN;                              // the load factor at the first removal
   bool collapsed = false, stagesDone = false, stoppedAtOnset = false;
   int stage = 0;

@@ -576,13 +576,15 @@ double FdemSystem::criticalTimeStep(int iterations, double* omegaMax) {
   return dt;
 }
 
-long FdemSystem::damagedZoneEdgeJoint(double& radius) const {
+long FdemSystem::damagedZoneEdgeJoint(double& radius, bool& interface) const {
   for (const auto j : zoneEdgeJoints_) {
     if (jointState_.damage[2 * j] <= 0 && jointState_.damage[2 * j + 1] <= 0) continue;
     const Joint& J = joints_[j];
     const double mx = 0.25 * (x0_[2 * J.a1] + x0_[2 * J.b1] + x0_[2 * J.a2] + x0_[2 * J.b2]);
     const double my = 0.25 * (x0_[2 * J.a1 + 1] + x0_[2 * J.b1 + 1] + x0_[2 * J.a2 + 1] + x0_[2 * J.b2 + 1]);
     radius = std::hypot(mx, my);
+    const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
+    interface = e1 >= 0 && e2 >= 0 && zone_[e1] != zone_[e2];
     return j;
   }
   return -1;

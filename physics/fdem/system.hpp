@@ -144,8 +144,9 @@ class FdemSystem {
   // (through an interface joint); none when the zone is the whole mesh or empty. Damage there
   // (a joint end past its peak) means the fixed zone, not the rock, may bound the failure.
   const std::vector<std::int32_t>& zoneEdgeJoints() const { return zoneEdgeJoints_; }
-  // The first damaged joint of the zone's edge, or -1; `radius`: its distance from the origin [m].
-  long damagedZoneEdgeJoint(double& radius) const;
+  // The first damaged joint of the zone's edge, or -1; `radius`: its distance from the origin [m],
+  // `interface`: it joins the zone to the continuum (else it lies inside the zone's last layer).
+  long damagedZoneEdgeJoint(double& radius, bool& interface) const;
   // Per element, for the output: the largest damage of its joints' ends, 1 if one of its joints
   // is broken, the failure mode of its joints (largest code: 1 I, 2 II, 3 mixed), removed or not.
   void elementFractureFields(std::vector<double>& damage, std::vector<double>& broken, std::vector<double>& mode,
