@@ -1110,6 +1110,41 @@ struct Breakout {
   std::size_t elements = 0;
   double azimuthDeg = NAN, spreadDeg = NAN, depth = NAN;
 };
+// The fraction of broken elements (an element with a fully broken joint, or removed) in the ring
+// at the hole's wall (fracture-zone elements with a vertex on r = R_w) and in the ring at the
+// fracture zone's edge (zone elements with a joint to the continuum). Where the edge's ring breaks
+// more than the wall's, the fixed zone, not the rock, shapes the failure (docs/prediction.md).
+struct RingFractions {
+  double wall = NAN, edge = NAN;
+  std::size_t wallElements = 0, edgeElements = 0;
+};
+RingFractions WallAndZoneEdgeRings(const fdem::FdemSystem& sys, const fdem::FdemMesh& fm, double holeRadius) {
+  RingFractions out;
+  const std::size_t ne = fm.elements();
+  std::vector<std::uint8_t> edge(ne, 0);
+  for (std::size_t j = 0; 2 * j + 1 < fm.jointElements.size(); ++j) {
+    const auto e1 = fm.jointElements[2 * j], e2 = fm.jointElements[2 * j + 1];
+    if (fm.fractureZone[e1] != fm.fractureZone[e2]) edge[fm.fractureZone[e1] ? e1 : e2] = 1;
+  }
+  std::vector<double> damage, broken, mode, removed;
+  sys.elementFractureFields(damage, broken, mode, removed);
+  std::size_t wallBroken = 0, edgeBroken = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (!fm.fractureZone[e]) continue;
+    bool atWall = false;
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t n = fm.triangles[3 * e + k];
+      atWall |= std::hypot(fm.x0[2 * n], fm.x0[2 * n + 1]) <= holeRadius * (1 + 1e-6);
+    }
+    const bool isBroken = broken[e] > 0 || removed[e] > 0;
+    if (atWall) ++out.wallElements, wallBroken += isBroken;
+    if (edge[e]) ++out.edgeElements, edgeBroken += isBroken;
+  }
+  if (out.wallElements) out.wall = static_cast<double>(wallBroken) / out.wallElements;
+  if (out.edgeElements) out.edge = static_cast<double>(edgeBroken) / out.edgeElements;
+  return out;
+}
+
 Breakout MeasureBreakout(const fdem::FdemSystem& sys, const fdem::FdemMesh& fm, double holeRadius) {
   std::vector<double> damage, broken, mode, removed;
   sys.elementFractureFields(damage, broken, mode, removed);
@@ -1437,6 +1472,15 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
           .set("zone_edge_damage_radius_m", run.zoneEdgeRadius)
           .set("zone_edge_damage_on_interface", run.zoneEdgeInterface);
     if (mesh.geometry.R_w > 0 && !IsSolidSpecimen(mesh.geometry.kind)) {
+      const RingFractions rings = WallAndZoneEdgeRings(sys, fm, mesh.geometry.R_w);
+      if (rings.wallElements) fr.set("wall_ring_broken_fraction", rings.wall);
+      if (rings.edgeElements) fr.set("zone_edge_ring_broken_fraction", rings.edge);
+      if (rings.wallElements && rings.edgeElements && rings.edge > rings.wall)
+        PetscCall(PetscPrintf(comm,
+                              "fdem: warning: the ring at the fracture zone's edge broke more (%.3g %% of %zu elements) "
+                              "than the ring at the hole's wall (%.3g %% of %zu): the fixed zone, not the rock, shapes "
+                              "the failure (docs/prediction.md); compare with -fdem_fracture_radius -1\n",
+                              100 * rings.edge, rings.edgeElements, 100 * rings.wall, rings.wallElements));
       const Breakout b = MeasureBreakout(sys, fm, mesh.geometry.R_w);
       if (b.elements > 0) {
         fr.set("breakout_elements", static_cast<long>(b.elements))

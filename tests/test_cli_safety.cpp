@@ -394,6 +394,16 @@ TEST(CliFractureZone, DamageAtTheZonesEdgeIsReportedOnce) {
   EXPECT_GT(edgeRadius, 9.5e-3);
   EXPECT_LT(edgeRadius, 17e-3 + 4e-3) << "a joint of the zone's last element layer";
   EXPECT_FALSE(JsonValue(summary, "zone_edge_damage_on_interface").empty());
+  // The broken fractions of the rings at the wall and at the zone's edge, and the warning when the
+  // edge's is the larger.
+  const double wallRing = std::stod(JsonValue(summary, "wall_ring_broken_fraction"));
+  const double edgeRing = std::stod(JsonValue(summary, "zone_edge_ring_broken_fraction"));
+  EXPECT_GE(wallRing, 0.0);
+  EXPECT_LE(wallRing, 1.0);
+  EXPECT_GE(edgeRing, 0.0);
+  EXPECT_LE(edgeRing, 1.0);
+  EXPECT_EQ(r.output.find("the ring at the fracture zone's edge broke more") != std::string::npos, edgeRing > wallRing)
+      << r.output;
   const double firstDamage = std::stod(JsonValue(summary, "first_damage_load_factor"));
   EXPECT_LE(firstDamage, std::stod(JsonValue(summary, "zone_edge_damage_load_factor"))) << "damage starts at the wall";
   size_t warnings = 0;
