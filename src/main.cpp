@@ -20,7 +20,7 @@ static const char help[] =
 // hold that value, so that the message can.
 static std::string OptionsHolding(const char* mess) {
   std::string value, m = mess ? mess : "";
-  for (const char* lead : {"Input string ", "Unknown logical value: "})
+  for (const char* lead : {"Input string ", "Unknown logical value: ", "Could not locate solver type "})
     if (m.rfind(lead, 0) == 0) {
       value = m.substr(std::strlen(lead));
       value = value.substr(0, value.find(' '));
@@ -50,7 +50,7 @@ static PetscErrorCode ErrorHandler(MPI_Comm comm, int line, const char* fun, con
   const bool inputError = n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ ||
                           n == PETSC_ERR_FILE_UNEXPECTED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_NOT_CONVERGED ||
                           n == PETSC_ERR_ARG_UNKNOWN_TYPE || n == PETSC_ERR_USER || n == PETSC_ERR_ARG_WRONG ||
-                          n == PETSC_ERR_SUP || badValue;
+                          n == PETSC_ERR_SUP || n == PETSC_ERR_MISSING_FACTOR || badValue;
   if (!inputError) return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
   if (p == PETSC_ERROR_INITIAL) {
     int rank = 0;

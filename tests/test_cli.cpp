@@ -154,6 +154,8 @@ TEST(CliBadInput, AValueThatIsNotANumberNamesItsOption) {
   ExpectFailure("int-real", "-mesh_refine 1.5", "breakout: error: -mesh_refine 1.5: Input string 1.5 has no integer value");
   ExpectFailure("array-word", "-mech fdem -load_schedule 1,abc", "breakout: error: -load_schedule 1,abc: Input string abc");
   ExpectFailure("bool-word", "-output_fields maybe", "breakout: error: -output_fields maybe: Unknown logical value: maybe");
+  ExpectFailure("factor-package", "-darcy_pc_factor_mat_solver_type petscx",
+                "breakout: error: -darcy_pc_factor_mat_solver_type petscx: Could not locate solver type petscx");
   const RunResult r = Breakout(kBase + "-mesh_h_well abc -output_dir " + TempDir() + "/cli-nan-word-2");
   EXPECT_EQ(r.output.find("PETSC ERROR"), std::string::npos) << "one clear line, no traceback:\n" << r.output;
 }
