@@ -21,6 +21,7 @@
 #include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/perturb.hpp"
+#include "physics/fdem/rigid_motion.hpp"
 #include "physics/fdem/system.hpp"
 
 namespace breakout {
@@ -557,6 +558,7 @@ struct FdemRunContext {
   double firstDamageLoadFactor = NAN, firstDamageTime = NAN;  // the first joint end past its peak
   double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;  // damage at the zone's edge
   bool zoneEdgeInterface = false;  // ... first on a joint between the zone and the continuum
+  bool unconstrained = false, rotationWarned = false;  // no roller, fixed point or driven label
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
@@ -767,11 +769,13 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
       c.zoneEdgeTime = t, c.zoneEdgeLoadFactor = c.loadFactor(t), c.zoneEdgeRadius = radius;
       PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                             "fdem: warning: damage reached the fracture zone's edge (%s at r = %.4g m) at t = %.4e s, "
-                            "load factor %.4g (confinement %.4g MPa): beyond it the rock cannot break, so the zone may "
-                            "bound the failure from here on; a larger -fdem_fracture_radius (or -1, the whole mesh) "
-                            "removes that bound\n",
+                            "load factor %.4g%s: beyond it the rock cannot break, so the zone may bound the failure "
+                            "from here on; a larger -fdem_fracture_radius (or -1, the whole mesh) removes that bound\n",
                             interface ? "an interface joint to the continuum" : "a joint of the zone's last layer",
-                            radius, t, c.zoneEdgeLoadFactor, c.zoneEdgeLoadFactor * m.problem.confinement / 1e6));
+                            radius, t, c.zoneEdgeLoadFactor,
+                            m.problem.confinement > 0
+                                ? (" (confinement " + FormatMpa(c.zoneEdgeLoadFactor * m.problem.confinement) + ")").c_str()
+                                : ""));
       c.zoneEdgeInterface = interface;
     }
   }
@@ -879,6 +883,19 @@ PetscErrorCode PostStep(TS ts) {
   const FdemOptions& o = *c->opts;
   if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
   if (step % o.checkEvery == 0) PlatenRow(*c, step, t);
+  // A body held by nothing but tractions: say so once it has turned by more than 0.01 rad (ten
+  // times the rock's strains at failure), before it turns over.
+  if (c->unconstrained && !c->rotationWarned && step % (50 * o.checkEvery) == 0) {
+    const double rotation = std::asin(std::clamp(fdem::RigidRotationSine(c->sys->x0().data(), c->sys->x(), c->sys->nodes()), -1.0, 1.0));
+    if (std::fabs(rotation) > 1e-2) {
+      c->rotationWarned = true;
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "fdem: warning: the body has turned by %.3g deg at t = %.4e s: nothing holds its rotation "
+                            "(no -load_rollers, -load_fix_points or -load_velocity), and under compression a rotation "
+                            "grows; constrain it (e.g. rollers on two sides)\n",
+                            rotation * 180 / M_PI, (double)t));
+    }
+  }
   const double now = WallTime();
   const bool monitor = o.monitorSeconds > 0 && now - c->lastMonitor >= o.monitorSeconds;
   if (step % o.checkEvery == 0 && (c->fracture || c->mech->staged())) PetscCall(FractureCheck(ts, *c, step, t));
@@ -1024,6 +1041,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.flow = flow;
   ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;
   ctx.removalRadius = 0.5 * fo.removalDiameter;
+  ctx.unconstrained = o.problem.rollers.empty() && o.problem.fixedPoints.empty() && o.problem.velocities.empty();
   {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
     const auto& x0 = sys.x0();
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};

@@ -418,3 +418,16 @@ TEST(CliFractureZone, DamageAtTheZonesEdgeIsReportedOnce) {
   EXPECT_EQ(JsonValue(ReadFile(whole + "/summary.json"), "zone_edge_joints"), "0");
   EXPECT_EQ(w.output.find("fracture zone's edge"), std::string::npos);
 }
+
+// An FDEM body held by tractions only turns over under compression (the tutorial's block without
+// its rollers); the run says so once it has turned by 0.01 rad, and not when it is held.
+TEST(CliFdemConstraints, ABodyHeldByNothingButTractionsIsReportedWhenItTurns) {
+  const std::string run = "-options_file " + Source("cases/user-mesh/fdem.yaml") + " -mesh_file " +
+                          Source("cases/user-mesh/tunnel.geo") + " -quiet ";
+  const RunResult free = Breakout(run + "-load_rollers \"\" -output_dir " + TempDir() + "/safety-free-block");
+  ASSERT_EQ(free.exitCode, 0) << free.output;
+  EXPECT_NE(free.output.find("fdem: warning: the body has turned by"), std::string::npos) << free.output;
+  const RunResult held = Breakout(run + "-output_dir " + TempDir() + "/safety-held-block");
+  ASSERT_EQ(held.exitCode, 0) << held.output;
+  EXPECT_EQ(held.output.find("the body has turned"), std::string::npos) << held.output;
+}

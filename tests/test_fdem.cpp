@@ -9,6 +9,7 @@
 
 #include "breakout/darcy.hpp"
 #include "breakout/mechanics.hpp"
+#include "physics/fdem/rigid_motion.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/perturb.hpp"
@@ -430,4 +431,24 @@ TEST(FdemEnsemble, PerturbationIsSeededBoundedUniformAndLeavesConstrainedCompone
   EXPECT_NEAR(largest, farthest, 1e-15);
   const double meanR2 = sumR2 / full, se = L * L / std::sqrt(12.0 * full);
   EXPECT_NEAR(meanR2, 0.5 * L * L, 4 * se) << "not uniform in the disc";
+}
+
+// The rigid rotation measure (physics/fdem/rigid_motion.hpp): exact for a rigid rotation about
+// any point, zero for a rigid translation and for a uniform strain of a point-symmetric node set.
+TEST(FdemRigidMotion, RotationSineIsExactForARigidRotationAndBlindToTranslationAndStrain) {
+  std::vector<double> x0;
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -2; j <= 2; ++j) x0.push_back(0.7 + 0.1 * i), x0.push_back(-0.4 + 0.05 * j);
+  const std::size_t n = x0.size() / 2;
+  const double theta = 0.1, c = std::cos(theta), s = std::sin(theta), px = 5.0, py = -2.0;
+  std::vector<double> rotated(x0.size()), moved(x0.size()), strained(x0.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x0[2 * i] - px, dy = x0[2 * i + 1] - py;  // about a point far from the body
+    rotated[2 * i] = px + c * dx - s * dy, rotated[2 * i + 1] = py + s * dx + c * dy;
+    moved[2 * i] = x0[2 * i] + 0.3, moved[2 * i + 1] = x0[2 * i + 1] - 0.2;
+    strained[2 * i] = 0.7 + (x0[2 * i] - 0.7) * 1.01, strained[2 * i + 1] = -0.4 + (x0[2 * i + 1] + 0.4) * 0.98;
+  }
+  EXPECT_NEAR(fdem::RigidRotationSine(x0.data(), rotated.data(), n), s, 1e-12);
+  EXPECT_NEAR(fdem::RigidRotationSine(x0.data(), moved.data(), n), 0.0, 1e-12);
+  EXPECT_NEAR(fdem::RigidRotationSine(x0.data(), strained.data(), n), 0.0, 1e-12);
 }
