@@ -14,8 +14,8 @@
 //   forces  ContactModel::forces (exact box test, narrow phase both ways, friction, scatter) per
 //           candidate pair and per touching pair, with mu = 0 and mu = 0.5. The checksum (sum of
 //           |f| after a fixed sequence of calls on a fresh model) lets two builds be compared.
-// Build: g++ -std=c++17 -O3 -march=native -DNDEBUG -I/usr/include/eigen3 -I/work/main
-//          -I/work/main/include bench/contact_bench.cpp -o /tmp/cb/contact_bench
+// Build: g++ -std=c++17 -O3 -march=native -DNDEBUG -I/usr/include/eigen3 -I.
+//          -Iinclude bench/contact_bench.cpp -o /tmp/cb/contact_bench
 // Usage: contact_bench [max_search_triangles]   (default 1e6)
 #include <algorithm>
 #include <chrono>

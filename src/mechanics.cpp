@@ -559,6 +559,7 @@ struct FdemRunContext {
   double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;  // damage at the zone's edge
   bool zoneEdgeInterface = false;  // ... first on a joint between the zone and the continuum
   bool unconstrained = false, rotationWarned = false;  // no roller, fixed point or driven label
+  std::size_t onsetsAtEdgeLook = 0;                    // damage onsets when the zone's edge was last looked at
   std::string collapseReason;
   PetscInt lastSolidsRow = -1;
   const std::vector<FdemPlaten>* platens = nullptr;
@@ -762,7 +763,8 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   }
   // Damage at the fracture zone's edge: the fixed zone, not the rock, may bound the failure from
   // here on (issue 18). Said once, and kept in summary.json.
-  if (std::isnan(c.zoneEdgeTime) && sys.jointState().onsets > 0 && !sys.zoneEdgeJoints().empty()) {
+  if (std::isnan(c.zoneEdgeTime) && sys.jointState().onsets > c.onsetsAtEdgeLook && !sys.zoneEdgeJoints().empty()) {
+    c.onsetsAtEdgeLook = sys.jointState().onsets;  // the edge is looked at again only after a new onset
     double radius = 0;
     bool interface = false;
     if (sys.damagedZoneEdgeJoint(radius, interface) >= 0) {

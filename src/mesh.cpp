@@ -190,15 +190,6 @@ PetscErrorCode DefaultOption(const char* name, const char* value) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode BroadcastError(MPI_Comm comm, std::string& message) {
-  PetscFunctionBeginUser;
-  int n = static_cast<int>(message.size());
-  PetscCallMPI(MPI_Bcast(&n, 1, MPI_INT, 0, comm));
-  message.resize(n);
-  if (n) PetscCallMPI(MPI_Bcast(message.data(), n, MPI_CHAR, 0, comm));
-  PetscFunctionReturn(0);
-}
-
 std::vector<std::string> PhysicalLabelNames(DM dm) {
   std::vector<std::string> names;
   PetscInt n = 0;
@@ -458,10 +449,10 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
     }
   }
   PetscCall(PetscLogEventEnd(Events().gmsh, 0, 0, 0, 0));
-  PetscCall(BroadcastError(comm, error));
+  PetscCall(BroadcastString(comm, error));
   PetscCheck(error.empty(), comm, PETSC_ERR_USER_INPUT, "%s", error.c_str());
-  PetscCall(BroadcastError(comm, readPath));
-  PetscCall(BroadcastError(comm, mesh.source));
+  PetscCall(BroadcastString(comm, readPath));
+  PetscCall(BroadcastString(comm, mesh.source));
   mesh.mshPath = readPath;
 
   // 2. PETSc reads the .msh on rank 0: one label per physical name (its edges or cells; the
@@ -486,7 +477,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
     std::string joined;
     if (rank == 0)
       for (const auto& n : PhysicalLabelNames(serial)) joined += n + "\n";
-    PetscCall(BroadcastError(comm, joined));
+    PetscCall(BroadcastString(comm, joined));
     mesh.labelNames.clear();
     for (const auto& n : SplitString(joined, '\n'))
       if (!n.empty()) mesh.labelNames.push_back(n);

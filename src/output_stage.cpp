@@ -193,15 +193,6 @@ std::string CleanStaleStaging(const std::string& parent, const std::string& leaf
   return report;
 }
 
-PetscErrorCode BcastString(MPI_Comm comm, std::string& s) {
-  PetscFunctionBeginUser;
-  int n = static_cast<int>(s.size());
-  PetscCallMPI(MPI_Bcast(&n, 1, MPI_INT, 0, comm));
-  s.resize(n);
-  if (n) PetscCallMPI(MPI_Bcast(s.data(), n, MPI_CHAR, 0, comm));
-  PetscFunctionReturn(0);
-}
-
 std::string SplitParent(const std::string& path, std::string& leaf) {
   const auto slash = path.find_last_of('/');
   leaf = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -293,9 +284,9 @@ PetscErrorCode OutputStage::open(MPI_Comm comm, const std::string& finalDir) {
     // An -output_dir that is a link to a folder: the folder is replaced, the link stays.
     if (refusal.empty() && lstat(final_.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) final_ = ResolvedPath(final_);
   }
-  PetscCall(BcastString(comm, refusal));
+  PetscCall(BroadcastString(comm, refusal));
   PetscCheck(refusal.empty(), comm, PETSC_ERR_USER_INPUT, "%s", refusal.c_str());
-  PetscCall(BcastString(comm, final_));
+  PetscCall(BroadcastString(comm, final_));
   // Sibling of the final folder, so that rename() stays on one file system.
   std::string leaf;
   const std::string parent = SplitParent(final_, leaf);
@@ -310,7 +301,7 @@ PetscErrorCode OutputStage::open(MPI_Comm comm, const std::string& finalDir) {
       err = m.good() ? 0 : -1;
     }
   }
-  PetscCall(BcastString(comm, report));
+  PetscCall(BroadcastString(comm, report));
   if (!report.empty()) PetscCall(PetscPrintf(comm, "%s", report.c_str()));
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
   if (err) {
@@ -356,10 +347,10 @@ PetscErrorCode OutputStage::commit() {
     }
     if (err) RemoveTree(staging_);
   }
-  PetscCall(BcastString(comm_, note));
+  PetscCall(BroadcastString(comm_, note));
   if (!note.empty()) PetscCall(PetscPrintf(comm_, "%s", note.c_str()));
   PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm_));
-  PetscCall(BcastString(comm_, failed));
+  PetscCall(BroadcastString(comm_, failed));
   if (err) {
     staging_.clear();
     SETERRQ(comm_, err == EEXIST ? PETSC_ERR_USER_INPUT : PETSC_ERR_FILE_WRITE, "cannot move the output into %s: %s",

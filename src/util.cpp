@@ -208,6 +208,15 @@ PetscErrorCode WriteTextFileAtomic(const std::string& path, const std::string& t
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode BroadcastString(MPI_Comm comm, std::string& text) {
+  PetscFunctionBeginUser;
+  int n = static_cast<int>(text.size());
+  PetscCallMPI(MPI_Bcast(&n, 1, MPI_INT, 0, comm));
+  text.resize(n);
+  if (n) PetscCallMPI(MPI_Bcast(text.data(), n, MPI_CHAR, 0, comm));
+  PetscFunctionReturn(0);
+}
+
 void QuietHwlocGlProbe() { setenv("HWLOC_COMPONENTS", "-gl", 0); }
 
 PetscErrorCode OptionsInForce(std::vector<std::pair<std::string, std::string>>& options) {

@@ -56,6 +56,9 @@ int MakeDirs(const std::string& path);                // mkdir -p; 0 on success
 int RemoveTree(const std::string& path);              // rm -rf; 0 on success
 std::vector<std::string> SplitString(const std::string& s, char sep);
 
+// Rank 0's `text` on every rank (a message, a path decided on rank 0).
+PetscErrorCode BroadcastString(MPI_Comm comm, std::string& text);
+
 // MPI_Init has hwloc discover the machine; its OpenGL component probes X displays at
 // "localhost:N", and where "localhost" is not in /etc/hosts (a fresh minimal Debian, a container)
 // each probe waits for DNS: 5 s per process, measured in a debootstrap chroot (0.36 s without it).
