@@ -256,6 +256,17 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCall(PetscOptionsReal("-fracture_radius",
                              "Cells with centroid within this radius get own nodes and joints (< 0: all, 0: none) [m]", "",
                              o.fractureRadius, &o.fractureRadius, nullptr));
+  PetscCall(PetscOptionsReal("-zone_growth",
+                             "The fracture zone grows: a continuum element joins it when its stress reaches this fraction "
+                             "eta of the joints' Mohr-Coulomb envelope (with tension cut-off f_t), and the continuum "
+                             "neighbours of damage at the zone's edge join (0: the zone is fixed; docs/prediction.md)",
+                             "", o.zoneGrowth, &o.zoneGrowth, nullptr));
+  PetscCall(PetscOptionsInt("-zone_growth_relax_steps",
+                            "Steps over which a joint inserted by the zone's growth relaxes from the continuum's "
+                            "traction to its own law, its reference offsets falling linearly to zero (0: they stay, "
+                            "the default: relaxed joints bring back the penalty-compliance mismatch that damages the "
+                            "zone's edge early, docs/prediction.md)",
+                            "", o.zoneGrowthRelaxSteps, &o.zoneGrowthRelaxSteps, nullptr));
   PetscCall(PetscOptionsEList("-damping", "Damping for quasi-static runs: none, viscous (report, 2 mu_d D) or local "
                               "non-viscous (Cundall)",
                               "", dampings, 3, dampings[damping], &damping, nullptr));
@@ -349,6 +360,19 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCheck(!o.stopAtOnset || o.removalDiameter > 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_stop_at_onset needs a removal circle to define the onset, and -fdem_removal_diameter is %g",
              o.removalDiameter);
+  PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
+             o.zoneGrowth);
+  PetscCheck(o.zoneGrowth == 0 || o.jointLaw != "elastic", comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth %g needs a breaking joint law (-fdem_joint_law munjiza-mixed): the elastic law never "
+             "fails, so there is nothing to grow towards",
+             o.zoneGrowth);
+  PetscCheck(o.zoneGrowth == 0 || o.fractureRadius >= 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth %g needs a fracture zone smaller than the mesh to grow from (-fdem_fracture_radius >= 0), "
+             "got -fdem_fracture_radius %g (the whole mesh)",
+             o.zoneGrowth, o.fractureRadius);
+  PetscCheck(o.zoneGrowthRelaxSteps >= 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth_relax_steps must be >= 0, got %" PetscInt_FMT, o.zoneGrowthRelaxSteps);
   PetscCheck(o.perturbSeed >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_perturb_seed must be >= 0, got %" PetscInt_FMT,
              o.perturbSeed);
   PetscCheck(o.perturbSize > 0 && o.perturbSize < 1e-3, comm, PETSC_ERR_USER_INPUT,
@@ -556,6 +580,7 @@ struct FdemRunContext {
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN, onsetLoadFactor = NAN;
   double firstDamageLoadFactor = NAN, firstDamageTime = NAN;  // the first joint end past its peak
+  double firstDamageRadius = NAN;                               // [m] of the most damaged joint then
   double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;  // damage at the zone's edge
   bool zoneEdgeInterface = false;  // ... first on a joint between the zone and the continuum
   bool unconstrained = false, rotationWarned = false;  // no roller, fixed point or driven label
@@ -642,7 +667,8 @@ EnergyBalance Balance(const fdem::FdemSystem& sys) {
   e.fracture = sys.fractureDissipated(), e.friction = sys.fracture().frictionDissipated;
   e.removed = sys.fracture().removedEnergy;
   const double stored = e.kinetic + e.strain + e.fracture + e.friction + e.removed;
-  const double initial = sys.energy().initial;  // a run started loaded (-fdem_initial_state static_fe)
+  // A run started loaded (-fdem_initial_state static_fe), and the joints inserted as the zone grew.
+  const double initial = sys.energy().initial + sys.energy().inserted;
   e.error = std::fabs(initial + e.external - e.damping - stored) /
             std::max(std::fabs(e.external) + std::fabs(initial), 1e-300);
   return e;
@@ -758,8 +784,22 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   bool changed = false;
   if (std::isnan(c.firstDamageTime) && sys.jointState().onsets > 0) {
     c.firstDamageTime = t, c.firstDamageLoadFactor = c.loadFactor(t);
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: first joint past its peak at t = %.4e s, load factor %.4g\n", t,
-                          c.firstDamageLoadFactor));
+    bool inserted = false;
+    c.firstDamageRadius = NAN;
+    sys.mostDamagedJoint(c.firstDamageRadius, inserted);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: first joint past its peak at t = %.4e s, load factor %.4g, r = %.4g m%s\n",
+                          t, c.firstDamageLoadFactor, c.firstDamageRadius,
+                          inserted ? " (a joint the zone's growth inserted)" : ""));
+  }
+  // The zone's growth (zone_growth.hpp), before its edge is looked at: damage there makes the
+  // continuum beyond it join.
+  if (sys.zoneGrowth().threshold > 0) {
+    const std::size_t joined = sys.growZone();
+    if (joined && sys.zoneGrowth().events == 1)
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "fdem: the fracture zone starts to grow at t = %.4e s, load factor %.4g: %zu continuum "
+                            "elements joined (eta >= %g)\n",
+                            t, c.loadFactor(t), joined, sys.zoneGrowth().threshold));
   }
   // Damage at the fracture zone's edge: the fixed zone, not the rock, may bound the failure from
   // here on (issue 18). Said once, and kept in summary.json.
@@ -960,8 +1000,11 @@ PetscErrorCode PostStep(TS ts) {
     char fracture[160] = "";
     if (c->fracture) {
       const fdem::FractureCounters& f = c->sys->fracture();
-      std::snprintf(fracture, sizeof fracture, "  broken joints %zu, removed %zu (solids %.3g %%)", f.brokenJoints,
-                    f.removedElements, 100.0 * f.removedArea / f.intactArea);
+      std::snprintf(fracture, sizeof fracture, "  broken joints %zu, removed %zu (solids %.3g %%)%s", f.brokenJoints,
+                    f.removedElements, 100.0 * f.removedArea / f.intactArea,
+                    c->sys->zoneGrowth().threshold > 0
+                        ? (", zone " + std::to_string(c->sys->zoneElements()) + " elements").c_str()
+                        : "");
     }
     char stage[160] = "";
     if (c->mech->staged()) {
@@ -1100,6 +1143,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   run.onsetConfinement = ctx.onsetConfinement, run.onsetTime = ctx.onsetTime;
   run.firstBreakLoadFactor = ctx.firstBreakLoadFactor, run.firstBreakTime = ctx.firstBreakTime;
   run.firstDamageLoadFactor = ctx.firstDamageLoadFactor, run.firstDamageTime = ctx.firstDamageTime;
+  run.firstDamageRadius = ctx.firstDamageRadius;
   run.zoneEdgeLoadFactor = ctx.zoneEdgeLoadFactor, run.zoneEdgeTime = ctx.zoneEdgeTime, run.zoneEdgeRadius = ctx.zoneEdgeRadius;
   run.zoneEdgeInterface = ctx.zoneEdgeInterface;
   run.onsetLoadFactor = ctx.onsetLoadFactor;
@@ -1142,15 +1186,16 @@ RingFractions WallAndZoneEdgeRings(const fdem::FdemSystem& sys, const fdem::Fdem
   RingFractions out;
   const std::size_t ne = fm.elements();
   std::vector<std::uint8_t> edge(ne, 0);
-  for (std::size_t j = 0; 2 * j + 1 < fm.jointElements.size(); ++j) {
-    const auto e1 = fm.jointElements[2 * j], e2 = fm.jointElements[2 * j + 1];
-    if (fm.fractureZone[e1] != fm.fractureZone[e2]) edge[fm.fractureZone[e1] ? e1 : e2] = 1;
+  const auto& je = sys.jointElements();  // the zone as it is now (it may have grown)
+  for (std::size_t j = 0; 2 * j + 1 < je.size(); ++j) {
+    const auto e1 = je[2 * j], e2 = je[2 * j + 1];
+    if (sys.inZone(e1) != sys.inZone(e2)) edge[sys.inZone(e1) ? e1 : e2] = 1;
   }
   std::vector<double> damage, broken, mode, removed;
   sys.elementFractureFields(damage, broken, mode, removed);
   std::size_t wallBroken = 0, edgeBroken = 0;
   for (std::size_t e = 0; e < ne; ++e) {
-    if (!fm.fractureZone[e]) continue;
+    if (!sys.inZone(e)) continue;
     bool atWall = false;
     for (int k = 0; k < 3; ++k) {
       const std::int32_t n = fm.triangles[3 * e + k];
@@ -1236,7 +1281,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   PetscFunctionBeginUser;
   const double tSetup = WallTime();
   fdem::FdemMesh fm;
-  PetscCall(fdem::BuildFdemMesh(mesh, fo.fractureRadius, o.problem.labels(), fm));
+  // A growing zone runs on the whole mesh's topology, the continuum's copies tied (system.hpp).
+  PetscCall(fdem::BuildFdemMesh(mesh, fo.fractureRadius, o.problem.labels(), fm, fo.zoneGrowth > 0));
   fdem::FdemParameters par;
   par.cst.G = o.problem.material.G();
   par.cst.lambda = o.problem.material.lambda();
@@ -1275,12 +1321,14 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
              "no hole): the wall elements would be removed at once",
              fo.removalDiameter, mesh.geometry.hasHole() ? 2 * mesh.geometry.R_w : 0.0,
              mesh.geometry.hasHole() ? mesh.geometry.R_w : 0.0);
-  PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0, comm, PETSC_ERR_USER_INPUT,
-             "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0",
+  PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0 || fo.zoneGrowth > 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0 "
+             "(with no -fdem_zone_growth)",
              fo.removalDiameter);
   fdem::FdemSystem sys;
   const std::string bad = sys.init(fm, par);
   PetscCheck(bad.empty(), comm, PETSC_ERR_USER_INPUT, "FDEM mesh: %s", bad.c_str());
+  sys.setZoneGrowth(fo.zoneGrowth, static_cast<long>(fo.zoneGrowthRelaxSteps));
   sys.trackEnergy(true);
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
   if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
@@ -1288,7 +1336,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   if (fo.perturbSeed > 0) {
     perturbation = fdem::PerturbNodePositions(sys.x(), sys.nodes(), static_cast<std::uint64_t>(fo.perturbSeed),
                                               fo.perturbSize * mesh.stats.minEdge,  // the mesh's shortest edge
-                                              [&](std::size_t dof) { return sys.constrained(dof); });
+                                              [&](std::size_t dof) { return sys.constrained(dof) || sys.tiedFollower(dof / 2); });
     sys.bookInitialEnergy();  // the perturbation's strain energy (~1e-15 of the loads' work) enters the balance
     PetscCall(PetscPrintf(comm, "fdem: ensemble member %" PetscInt_FMT ": nodes displaced by up to %.3g m (%g of the shortest edge)\n",
                           fo.perturbSeed, perturbation, fo.perturbSize));
@@ -1309,7 +1357,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     // 1/sqrt(1 + a) as the elements (system.cpp).
     double maxEdge = 0, minAltitude = INFINITY, minMass = INFINITY;
     for (size_t e = 0; e < fm.elements(); ++e) {
-      if (!sys.contactRegion(e)) continue;
+      if (!sys.contactRegion(e) && !sys.growable()) continue;  // a growing zone: wherever it may reach
       const std::int32_t* t = &fm.triangles[3 * e];
       double longest = 0;
       for (int k = 0; k < 3; ++k)
@@ -1484,8 +1532,18 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     if (!std::isnan(run.firstBreakTime))
       fr.set("first_break_time_s", run.firstBreakTime).set("first_break_load_factor", run.firstBreakLoadFactor);
     if (!std::isnan(run.firstDamageTime))
-      fr.set("first_damage_time_s", run.firstDamageTime).set("first_damage_load_factor", run.firstDamageLoadFactor);
+      fr.set("first_damage_time_s", run.firstDamageTime)
+          .set("first_damage_load_factor", run.firstDamageLoadFactor)
+          .set("first_damage_radius_m", run.firstDamageRadius);
     fr.set("zone_edge_joints", static_cast<long>(sys.zoneEdgeJoints().size()));
+    if (fo.zoneGrowth > 0)
+      fr.set("zone_growth_threshold", fo.zoneGrowth)
+          .set("zone_growth_relax_steps", static_cast<long>(fo.zoneGrowthRelaxSteps))
+          .set("zone_elements_final", static_cast<long>(sys.zoneElements()))
+          .set("zone_elements_joined", static_cast<long>(sys.zoneGrowth().converted))
+          .set("zone_growth_events", static_cast<long>(sys.zoneGrowth().events))
+          .set("zone_growth_clipped_ends", static_cast<long>(sys.zoneGrowth().clippedEnds))
+          .set("inserted_energy_J_per_m", sys.energy().inserted);
     if (!std::isnan(run.zoneEdgeTime))
       fr.set("zone_edge_damage_time_s", run.zoneEdgeTime)
           .set("zone_edge_damage_load_factor", run.zoneEdgeLoadFactor)

@@ -252,6 +252,14 @@ TEST(CliBadInput, FractureAndStagedLoading) {
   ExpectFailure("onset-without-removal", kFdem + "-fdem_stop_at_onset",
                 "-fdem_stop_at_onset needs a removal circle to define the onset, and -fdem_removal_diameter is 0");
   ExpectFailure("bad-seed", kFdem + "-fdem_perturb_seed -3", "-fdem_perturb_seed must be >= 0, got -3");
+  ExpectFailure("bad-growth", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 1.5",
+                "-fdem_zone_growth must lie in \\[0, 1\\) .*got 1.5");
+  ExpectFailure("growth-elastic", kFdem + "-fdem_fracture_radius 0 -fdem_zone_growth 0.3",
+                "-fdem_zone_growth 0.3 needs a breaking joint law \\(-fdem_joint_law munjiza-mixed\\)");
+  ExpectFailure("growth-whole", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius -1 -fdem_zone_growth 0.3",
+                "-fdem_zone_growth 0.3 needs a fracture zone smaller than the mesh .*got -fdem_fracture_radius -1");
+  ExpectFailure("growth-relax", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 0.3 "
+                "-fdem_zone_growth_relax_steps -2", "-fdem_zone_growth_relax_steps must be >= 0, got -2");
   ExpectFailure("bad-perturb-size", kFdem + "-fdem_perturb_seed 1 -fdem_perturb_size 0.01",
                 "-fdem_perturb_size must lie in \\(0, 1e-3\\) .*got 0.01");
 }

@@ -93,7 +93,7 @@ PetscErrorCode FlowCoupling::evaluatePermeability(std::vector<double>& tensor) {
   FractureKInput in;
   in.law = opts_.kLaw, in.kMax = opts_.kMax, in.damageBeta = opts_.damageBeta;
   in.joints = sys.joints();
-  in.joint = fm_->joints.data();
+  in.joint = sys.jointList().data();
   in.jointElements = sys.jointElements().data();
   in.damage = sys.jointState().damage.data();
   in.broken = sys.jointState().broken.data();
@@ -155,7 +155,7 @@ PetscErrorCode FlowCoupling::growCavity() {
     for (std::size_t j = 0; j < sys_->joints(); ++j) {
       const bool r1 = inCavity_[E[2 * j]], r2 = inCavity_[E[2 * j + 1]];
       if (r1 == r2) continue;
-      const fdem::Joint& J = fm_->joints[j];
+      const fdem::Joint& J = sys_->jointList()[j];
       // The edge counter-clockwise in the element in place: a1 -> b1 in element 1, b2 -> a2 in 2.
       faces.push_back(r2 ? fdem::BoundarySegment{J.a1, J.b1, E[2 * j]} : fdem::BoundarySegment{J.b2, J.a2, E[2 * j + 1]});
     }
@@ -273,7 +273,7 @@ void FlowCoupling::findLooseInHole() {
     if (sys_->removed(e)) continue;  // its joints are broken: a group of its own, in the cavity already
     const std::int32_t* t = &sys_->triangles()[3 * e];
     const double cx = (x[2 * t[0]] + x[2 * t[1]] + x[2 * t[2]]) / 3, cy = (x[2 * t[0] + 1] + x[2 * t[1] + 1] + x[2 * t[2] + 1]) / 3;
-    if (!fm_->fractureZone[e] || cx * cx + cy * cy >= R2) inside_[root(static_cast<std::int32_t>(e))] = 0;
+    if (!sys_->inZone(e) || cx * cx + cy * cy >= R2) inside_[root(static_cast<std::int32_t>(e))] = 0;
   }
   for (std::size_t e = 0; e < ne; ++e) loose_[e] = !sys_->removed(e) && inside_[root(static_cast<std::int32_t>(e))];
 }

@@ -361,7 +361,15 @@ struct JointState {
   std::vector<double> dissipated;     // per joint: fracture energy dissipated [J/m of thickness]
   std::vector<SliderState> slider;    // 2 per joint: the slider of a damaged end (offset NaN while intact)
   std::size_t onsets = 0;             // ends whose damage has become positive (a running count)
+  // Reference offsets of the joints [offsetBegin, size()): 4 per joint, (delta_0, s_0) of end 0
+  // then end 1, added to the measured opening and slip. A joint inserted into a loaded continuum
+  // (the zone's growth, system.hpp) starts with the offsets whose tractions are the continuum's, so
+  // its force does not jump; the offsets then relax to zero. Joints before offsetBegin have none
+  // (the hot loop does not read them).
+  std::vector<double> offset;
+  std::size_t offsetBegin = static_cast<std::size_t>(-1);
   void resize(std::size_t joints) {
+    offset.resize(4 * joints, 0.0);
     damage.resize(2 * joints, 0.0);
     slider.resize(2 * joints);
     broken.resize(joints, 0);
@@ -378,10 +386,12 @@ struct JointState {
 // delta = (x_two - x_one).n, s = (x_two - x_one).u at each end, trapezoidal weight L/2. Updates the
 // damage, broken bits, failure mode and time, and the dissipated energy of state (sized with
 // state.resize(number of joints)); returns the number of ends that broke in this call.
-inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const Joint* joints,
-                                       const FractureMaterial& material, JointState& state, const double* x, double* f,
-                                       double time) {
+template <bool Offsets>
+inline std::size_t JointForcesFractureRange(std::size_t begin, std::size_t end, const Joint* joints,
+                                            const FractureMaterial& material, JointState& state, const double* x,
+                                            double* f, double time) {
   const FractureMaterial m = material;  // a local copy: f cannot alias it
+  const double* offset = state.offset.data();
   std::size_t brokeNow = 0;
   double* damage = state.damage.data();
   SliderState* slider = state.slider.data();
@@ -399,7 +409,8 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
     for (int k = 0; k < 2; ++k) {
       if (broken[j] >> k & 1) continue;
       const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
-      const double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
+      double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
+      if (Offsets) delta += offset[4 * j + 2 * k], slip += offset[4 * j + 2 * k + 1];
       double sigma, tau;
       // Intact ends inline (nearly all, nearly always); the damaged law out of the hot path.
       if (!JointEndIntactTraction(m, invH, delta, slip, damage[2 * j + k], sigma, tau)) {
@@ -425,13 +436,27 @@ inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const
   return brokeNow;
 }
 
-// Stored energy of joints [begin, end) in their current state (same trapezoidal rule).
+// The joints [begin, end): those before state.offsetBegin without offsets (the hot loop), the
+// others with theirs.
+inline std::size_t JointForcesFracture(std::size_t begin, std::size_t end, const Joint* joints,
+                                       const FractureMaterial& material, JointState& state, const double* x, double* f,
+                                       double time) {
+  const std::size_t split = std::clamp(state.offsetBegin, begin, end);
+  std::size_t broke = JointForcesFractureRange<false>(begin, split, joints, material, state, x, f, time);
+  if (split < end) broke += JointForcesFractureRange<true>(split, end, joints, material, state, x, f, time);
+  return broke;
+}
+
+// Stored energy of joints [begin, end) in their current state (same trapezoidal rule, offsets
+// included).
 inline double JointStrainEnergyFracture(std::size_t begin, std::size_t end, const Joint* joints,
                                         const FractureMaterial& m, const JointState& state, const double* x) {
   double W = 0;
   for (std::size_t j = begin; j < end; ++j) {
     if (state.broken[j] == 3) continue;
+    const bool off = j >= state.offsetBegin;
     W += JointEnergy(joints[j], x, [&](int k, double delta, double slip) {
+      if (off) delta += state.offset[4 * j + 2 * k], slip += state.offset[4 * j + 2 * k + 1];
       return JointEndStoredEnergy(m, joints[j].h, delta, slip, state.damage[2 * j + k], state.slider[2 * j + k].offset);
     });
   }

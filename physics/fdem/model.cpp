@@ -25,7 +25,7 @@ const std::vector<std::int32_t>& FdemMesh::nodesOf(const std::string& label) con
 }
 
 PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std::vector<std::string>& labels,
-                             FdemMesh& out) {
+                             FdemMesh& out, bool splitEverywhere) {
   DM dm = mesh.dm;
   MPI_Comm comm = PetscObjectComm((PetscObject)dm);
   PetscMPIInt size;
@@ -47,6 +47,7 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
 
   // Zones, and each element's vertices counter-clockwise.
   out = FdemMesh{};
+  out.splitEverywhere = splitEverywhere;
   out.fractureZone.resize(nc);
   std::vector<PetscInt> ccw(3 * nc);
   for (PetscInt c = 0; c < nc; ++c) {
@@ -71,7 +72,7 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
   for (PetscInt c = 0; c < nc; ++c)
     for (int k = 0; k < 3; ++k) {
       const PetscInt v = ccw[3 * c + k];
-      if (out.fractureZone[c]) {
+      if (out.fractureZone[c] || splitEverywhere) {
         elementNode[3 * c + k] = newNode(v);
       } else {
         if (shared[v] < 0) shared[v] = newNode(v);
@@ -99,7 +100,7 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
     PetscCall(DMPlexGetSupport(dm, e, &support));
     PetscCall(DMPlexGetCone(dm, e, &cone));
     const PetscInt c1 = support[0] - cStart, c2 = support[1] - cStart;
-    if (!out.fractureZone[c1] && !out.fractureZone[c2]) continue;
+    if (!out.fractureZone[c1] && !out.fractureZone[c2] && !splitEverywhere) continue;
     PetscInt va = cone[0] - vStart, vb = cone[1] - vStart;
     int ka = localIndex(c1, va), kb = localIndex(c1, vb);
     if ((ka + 1) % 3 != kb) std::swap(va, vb), std::swap(ka, kb);  // a -> b counter-clockwise in c1

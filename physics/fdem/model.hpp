@@ -38,6 +38,9 @@ struct FdemMesh {
   std::vector<std::int32_t> triangles;    // 3 nodes per element, counter-clockwise
   std::vector<std::int32_t> nodeVertex;   // node -> local DMPlex vertex (v - vStart)
   std::vector<std::uint8_t> fractureZone; // per element: 1 in the fracture zone
+  // Every element has its own nodes and every interior edge a joint, whatever the zone (the
+  // zone's growth: the continuum's copies are tied, FdemSystem).
+  bool splitEverywhere = false;
   std::vector<Joint> joints;
   std::vector<std::int32_t> jointElements;  // 2 per joint: the elements on either side
   // Per label asked for: the boundary segments (edges on one element) and every node on it.
@@ -52,7 +55,9 @@ struct FdemMesh {
 // fractureRadius < 0: every cell in the fracture zone; 0: none (a bonded continuum); > 0: the
 // cells with centroid radius below it. `labels`: the boundary labels whose segments and nodes the
 // loads need (each must exist on the mesh). Serial: the FDEM runs on one rank in this version.
+// splitEverywhere: the whole mesh's topology (own nodes, a joint on every interior edge) with the
+// zone still given by fractureRadius (the zone's growth).
 PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std::vector<std::string>& labels,
-                             FdemMesh& out);
+                             FdemMesh& out, bool splitEverywhere = false);
 
 }  // namespace breakout::fdem

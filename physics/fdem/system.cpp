@@ -1,5 +1,7 @@
 #include "physics/fdem/system.hpp"
 
+#include "physics/fdem/zone_growth.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -47,25 +49,40 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   }
   par_.fracture.pn = par_.joint.pn, par_.fracture.pt = par_.joint.pt, par_.fracture.ft = par_.joint.ft;
   elasticLaw_ = par_.jointLaw == "elastic";  // decided once, not per step
+  // The joints that act: all of the mesh's, or on a mesh split everywhere with a zone smaller
+  // than the mesh, those touching the zone (the others wait for the zone's growth).
+  zone_ = mesh.fractureZone;
+  zone_.resize(ne, 0);
+  allJoints_.clear(), allJointElements_.clear(), activeJointOf_.clear(), elementJoints_.clear();
+  if (mesh.splitEverywhere && std::find(zone_.begin(), zone_.end(), 0) != zone_.end()) {
+    allJoints_ = mesh.joints;
+    allJointElements_ = mesh.jointElements;
+    activeJointOf_.assign(allJoints_.size(), -1);
+    elementJoints_.assign(3 * ne, -1);
+    joints_.clear(), jointElements_.clear();
+    for (std::size_t k = 0; k < allJoints_.size(); ++k) {
+      const std::int32_t e1 = allJointElements_[2 * k], e2 = allJointElements_[2 * k + 1];
+      for (std::int32_t e : {e1, e2})
+        for (int i = 0; i < 3; ++i)
+          if (elementJoints_[3 * e + i] < 0) {
+            elementJoints_[3 * e + i] = static_cast<std::int32_t>(k);
+            break;
+          }
+      if (!zone_[e1] && !zone_[e2]) continue;
+      activeJointOf_[k] = static_cast<std::int32_t>(joints_.size());
+      joints_.push_back(allJoints_[k]);
+      jointElements_.push_back(e1), jointElements_.push_back(e2);
+    }
+  } else {
+    jointElements_ = mesh.jointElements;
+  }
   jointState_ = JointState();
   onsetsSeen_ = 0;
   jointState_.resize(joints_.size());
-  jointElements_ = mesh.jointElements;
-  zone_ = mesh.fractureZone;
-  zone_.resize(ne, 0);
-  {  // the zone's edge: its elements with an interface joint, and every joint of theirs
-    std::vector<std::uint8_t> edge(ne, 0);
-    const std::size_t nj = jointElements_.size() / 2;
-    for (std::size_t j = 0; j < nj; ++j) {
-      const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
-      if (e1 >= 0 && e2 >= 0 && zone_[e1] != zone_[e2]) edge[zone_[e1] ? e1 : e2] = 1;
-    }
-    zoneEdgeJoints_.clear();
-    for (std::size_t j = 0; j < nj; ++j) {
-      const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
-      if ((e1 >= 0 && edge[e1]) || (e2 >= 0 && edge[e2])) zoneEdgeJoints_.push_back(static_cast<std::int32_t>(j));
-    }
-  }
+  offset0_.assign(4 * joints_.size(), 0.0);
+  insertStep_.assign(joints_.size(), 0);
+  stepCount_ = 0;
+  growth_.converted = growth_.events = growth_.clippedEnds = 0;
   removed_.assign(ne, 0);
   counters_ = FractureCounters();
   energy_ = EnergyLedger();
@@ -86,29 +103,9 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   elementVertex_.resize(conn_.size());
   for (std::size_t k = 0; k < conn_.size(); ++k) elementVertex_[k] = nodeVertex_[conn_[k]];
   vertexDamaged_.assign(nodeVertex_.empty() ? 0 : *std::max_element(nodeVertex_.begin(), nodeVertex_.end()) + 1, 0);
-  // Contact region: the fracture zone and the ring of continuum elements with a vertex on it.
-  // An element of the zone's edge whose joint with the continuum breaks meets those elements
-  // first; without them it would move into the continuum unopposed.
-  {
-    std::vector<std::uint8_t> zoneVertex(vertexDamaged_.size(), 0);
-    for (std::size_t e = 0; e < ne; ++e)
-      if (zone_[e])
-        for (int k = 0; k < 3; ++k) zoneVertex[elementVertex_[3 * e + k]] = 1;
-    contactRegion_.assign(ne, 0);
-    for (std::size_t e = 0; e < ne; ++e)
-      for (int k = 0; k < 3; ++k) contactRegion_[e] |= zoneVertex[elementVertex_[3 * e + k]];
-  }
   jointDamagedSeen_.assign(joints_.size(), 0);
-  // The joints at each mesh vertex (CSR), for heldAround.
-  fanStart_.assign(vertexDamaged_.size() + 1, 0);
-  for (const Joint& J : joints_) ++fanStart_[nodeVertex_[J.a1] + 1], ++fanStart_[nodeVertex_[J.b1] + 1];
-  for (std::size_t v = 0; v + 1 < fanStart_.size(); ++v) fanStart_[v + 1] += fanStart_[v];
-  fanJoints_.resize(fanStart_.back());
-  {
-    std::vector<std::int32_t> fill(fanStart_.begin(), fanStart_.end() - 1);
-    for (std::size_t j = 0; j < joints_.size(); ++j)
-      for (std::int32_t n : {joints_[j].a1, joints_[j].b1}) fanJoints_[fill[nodeVertex_[n]]++] = static_cast<std::int32_t>(j);
-  }
+  rebuildZoneMaps();
+  rebuildTies();
   contactDirty_ = par_.contact;  // the candidates are built before the first step
   nodeDamping_.clear();
   if (par_.damping == Damping::Local && par_.dampBondedOnly) refreshNodeDamping();
@@ -125,6 +122,226 @@ void FdemSystem::rebuildActive() {
     activeRef_.push_back(ref_[e]);
     for (int k = 0; k < 3; ++k) activeConn_.push_back(conn_[3 * e + k]);
   }
+}
+
+// What follows from the zone: its edge (zoneEdgeJoints), the contact region, the joints at each
+// mesh vertex (heldAround). Rebuilt when the zone grows.
+void FdemSystem::rebuildZoneMaps() {
+  const std::size_t ne = ref_.size(), nj = jointElements_.size() / 2;
+  {  // the zone's edge: its elements with an interface joint, and every joint of theirs
+    std::vector<std::uint8_t> edge(ne, 0);
+    for (std::size_t j = 0; j < nj; ++j) {
+      const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
+      if (e1 >= 0 && e2 >= 0 && zone_[e1] != zone_[e2]) edge[zone_[e1] ? e1 : e2] = 1;
+    }
+    zoneEdgeJoints_.clear();
+    for (std::size_t j = 0; j < nj; ++j) {
+      const auto e1 = jointElements_[2 * j], e2 = jointElements_[2 * j + 1];
+      if ((e1 >= 0 && edge[e1]) || (e2 >= 0 && edge[e2])) zoneEdgeJoints_.push_back(static_cast<std::int32_t>(j));
+    }
+  }
+  // Contact region: the fracture zone and the ring of continuum elements with a vertex on it.
+  // An element of the zone's edge whose joint with the continuum breaks meets those elements
+  // first; without them it would move into the continuum unopposed.
+  {
+    std::vector<std::uint8_t> zoneVertex(vertexDamaged_.size(), 0);
+    for (std::size_t e = 0; e < ne; ++e)
+      if (zone_[e])
+        for (int k = 0; k < 3; ++k) zoneVertex[elementVertex_[3 * e + k]] = 1;
+    contactRegion_.assign(ne, 0);
+    for (std::size_t e = 0; e < ne; ++e)
+      for (int k = 0; k < 3; ++k) contactRegion_[e] |= zoneVertex[elementVertex_[3 * e + k]];
+  }
+  // The joints at each mesh vertex (CSR), for heldAround.
+  fanStart_.assign(vertexDamaged_.size() + 1, 0);
+  for (const Joint& J : joints_) ++fanStart_[nodeVertex_[J.a1] + 1], ++fanStart_[nodeVertex_[J.b1] + 1];
+  for (std::size_t v = 0; v + 1 < fanStart_.size(); ++v) fanStart_[v + 1] += fanStart_[v];
+  fanJoints_.resize(fanStart_.back());
+  {
+    std::vector<std::int32_t> fill(fanStart_.begin(), fanStart_.end() - 1);
+    for (std::size_t j = 0; j < joints_.size(); ++j)
+      for (std::int32_t n : {joints_[j].a1, joints_[j].b1}) fanJoints_[fill[nodeVertex_[n]]++] = static_cast<std::int32_t>(j);
+  }
+}
+
+// The continuum's copies at each mesh vertex form a group that moves as one node (tieGather,
+// tieSync): a group's first copy leads, the others follow. A vertex with one continuum element
+// has no group (its copy is that element's node alone, as a shared node would be).
+void FdemSystem::rebuildTies() {
+  tieStart_.clear(), tieNodes_.clear(), tieShare_.clear(), tieMaster_.clear();
+  if (!growable()) return;
+  const std::size_t nv = vertexDamaged_.size(), ne = ref_.size();
+  std::vector<std::int32_t> first(nv + 1, 0), list;
+  for (std::size_t e = 0; e < ne; ++e)
+    if (!zone_[e])
+      for (int k = 0; k < 3; ++k) ++first[elementVertex_[3 * e + k] + 1];
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  list.resize(first.back());
+  {
+    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t e = 0; e < ne; ++e)
+      if (!zone_[e])
+        for (int k = 0; k < 3; ++k) list[fill[elementVertex_[3 * e + k]]++] = conn_[3 * e + k];
+  }
+  tieMaster_.resize(nodes());
+  for (std::size_t n = 0; n < nodes(); ++n) tieMaster_[n] = static_cast<std::int32_t>(n);
+  tieStart_.push_back(0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (first[v + 1] - first[v] < 2) continue;
+    for (std::int32_t i = first[v]; i < first[v + 1]; ++i) {
+      tieNodes_.push_back(list[i]);
+      tieMaster_[list[i]] = list[first[v]];
+    }
+    tieStart_.push_back(static_cast<std::int32_t>(tieNodes_.size()));
+  }
+  refreshTieShares();
+  tiesSynced_ = false;
+}
+
+void FdemSystem::refreshTieShares() {
+  tieShare_.resize(tieNodes_.size());
+  for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
+    double M = 0;
+    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i) M += mass_[tieNodes_[i]];
+    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i) tieShare_[i] = mass_[tieNodes_[i]] / M;
+  }
+}
+
+// The group's total force F = sum_i (f_i + lambda fext_i) shared in proportion to the masses,
+// f_i <- F m_i/M - lambda fext_i: every copy then takes the acceleration F/M of the shared node
+// (the update adds lambda fext_i back), local damping included (a |F m_i/M| sign v per copy sums
+// to a |F| sign v).
+void FdemSystem::tieGather(double* f, double lambda) const {
+  const double* fe = fext_.data();
+  for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
+    double F[2] = {0, 0};
+    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i)
+      for (int c = 0; c < 2; ++c) F[c] += f[2 * tieNodes_[i] + c] + lambda * fe[2 * tieNodes_[i] + c];
+    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i)
+      for (int c = 0; c < 2; ++c) f[2 * tieNodes_[i] + c] = F[c] * tieShare_[i] - lambda * fe[2 * tieNodes_[i] + c];
+  }
+}
+
+// Round-off may part the copies' updates in the last bit: the followers take the leader's state.
+void FdemSystem::tieSync() {
+  double* X = x();
+  double* V = v();
+  for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
+    const std::int32_t lead = tieNodes_[tieStart_[g]];
+    for (std::int32_t i = tieStart_[g] + 1; i < tieStart_[g + 1]; ++i)
+      for (int c = 0; c < 2; ++c) X[2 * tieNodes_[i] + c] = X[2 * lead + c], V[2 * tieNodes_[i] + c] = V[2 * lead + c];
+  }
+}
+
+std::array<double, 3> FdemSystem::elementStress(std::size_t e) const {
+  CstMaterial elastic = par_.cst;
+  elastic.damping = 0;
+  const std::int32_t* t = &conn_[3 * e];
+  const double* X = x();
+  const double* V = v();
+  const Mat2 T = CstStress(elastic, ref_[e], &X[2 * t[0]], &X[2 * t[1]], &X[2 * t[2]], &V[2 * t[0]], &V[2 * t[1]],
+                           &V[2 * t[2]], nullptr);
+  return {T(0, 0), T(1, 1), T(0, 1)};
+}
+
+double FdemSystem::utilisation(std::size_t e) const {
+  const auto s = elementStress(e);
+  return FailureUtilisation(s[0], s[1], s[2], par_.fracture.cohesion, par_.fracture.tanPhi, par_.fracture.ft);
+}
+
+std::size_t FdemSystem::growZone() {
+  if (!growable() || growth_.threshold <= 0) return 0;
+  const std::size_t ne = ref_.size();
+  std::vector<std::uint8_t> join(ne, 0);
+  for (std::size_t e = 0; e < ne; ++e)
+    if (!zone_[e] && utilisation(e) >= growth_.threshold) join[e] = 1;
+  // Damage at the zone's edge: every continuum neighbour of the damaged joint's elements joins.
+  for (const auto j : zoneEdgeJoints_) {
+    if (jointState_.damage[2 * j] <= 0 && jointState_.damage[2 * j + 1] <= 0 && !jointState_.broken[j]) continue;
+    for (int s = 0; s < 2; ++s) {
+      const std::int32_t e = jointElements_[2 * j + s];
+      for (int i = 0; i < 3; ++i) {
+        const std::int32_t k = elementJoints_[3 * e + i];
+        if (k < 0) continue;
+        const std::int32_t other = allJointElements_[2 * k] == e ? allJointElements_[2 * k + 1] : allJointElements_[2 * k];
+        if (!zone_[other]) join[other] = 1;
+      }
+    }
+  }
+  std::vector<std::int32_t> list;
+  for (std::size_t e = 0; e < ne; ++e)
+    if (join[e]) list.push_back(static_cast<std::int32_t>(e));
+  if (list.empty()) return 0;
+  joinZone(list);
+  growth_.converted += list.size();
+  ++growth_.events;
+  return list.size();
+}
+
+void FdemSystem::joinZone(const std::vector<std::int32_t>& elements) {
+  if (!growable()) return;
+  const double* X = x();
+  const std::size_t first = joints_.size();
+  // The tractions across the new joints' edges: the mean stress of the two elements, taken before
+  // anything changes (the copies still coincide, so the openings are zero).
+  std::vector<std::int32_t> fresh;
+  for (const std::int32_t e : elements)
+    if (!zone_[e]) fresh.push_back(e);
+  for (const std::int32_t e : fresh)
+    for (int i = 0; i < 3; ++i) {
+      const std::int32_t k = elementJoints_[3 * e + i];
+      if (k < 0 || activeJointOf_[k] >= 0) continue;
+      const Joint& J = allJoints_[k];
+      const std::int32_t e1 = allJointElements_[2 * k], e2 = allJointElements_[2 * k + 1];
+      const auto s1 = elementStress(e1), s2 = elementStress(e2);
+      const double T[3] = {0.5 * (s1[0] + s2[0]), 0.5 * (s1[1] + s2[1]), 0.5 * (s1[2] + s2[2])};
+      // The kernel's geometry (joint_law.hpp): mean edge direction u, normal n from 1 to 2.
+      const double tx = 0.5 * (X[2 * J.b1] - X[2 * J.a1] + X[2 * J.b2] - X[2 * J.a2]);
+      const double ty = 0.5 * (X[2 * J.b1 + 1] - X[2 * J.a1 + 1] + X[2 * J.b2 + 1] - X[2 * J.a2 + 1]);
+      const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
+      const double tnx = T[0] * nx + T[2] * ny, tny = T[2] * nx + T[1] * ny;  // T n
+      const double sigma = nx * tnx + ny * tny, tau = ux * tnx + uy * tny;
+      double d0 = 0, s0 = 0;
+      if (!elasticLaw_ && !IntactEndOffsets(par_.fracture, J.h, sigma, tau, d0, s0)) growth_.clippedEnds += 2;
+      activeJointOf_[k] = static_cast<std::int32_t>(joints_.size());
+      joints_.push_back(J);
+      jointElements_.push_back(e1), jointElements_.push_back(e2);
+      for (double o : {d0, s0, d0, s0}) offset0_.push_back(o);
+      insertStep_.push_back(stepCount_);
+    }
+  for (const std::int32_t e : fresh) zone_[e] = 1;
+  const std::size_t nj = joints_.size();
+  jointState_.resize(nj);
+  std::copy(offset0_.begin() + 4 * first, offset0_.end(), jointState_.offset.begin() + 4 * first);
+  if (nj > first) jointState_.offsetBegin = std::min(jointState_.offsetBegin, first);
+  jointDamagedSeen_.resize(nj, 0);
+  if (!elasticLaw_) energy_.inserted += JointStrainEnergyFracture(first, nj, joints_.data(), par_.fracture, jointState_, X);
+  rebuildZoneMaps();
+  rebuildTies();
+  contactDirty_ = par_.contact;
+  if (!nodeDamping_.empty()) refreshNodeDamping();
+}
+
+// The inserted joints' offsets fall linearly to zero over relaxSteps steps; the change of their
+// stored energy at fixed positions is the relaxation's work (EnergyLedger::inserted). Joints are
+// inserted in time order, so those still relaxing are the last ones: offsetBegin moves on as the
+// oldest finish.
+void FdemSystem::relaxOffsets() {
+  const std::size_t nj = joints_.size(), ob = jointState_.offsetBegin;
+  const double* X = x();
+  const double W0 = trackEnergy_ ? JointStrainEnergyFracture(ob, nj, joints_.data(), par_.fracture, jointState_, X) : 0.0;
+  std::size_t done = ob;
+  for (std::size_t j = ob; j < nj; ++j) {
+    const std::size_t age = stepCount_ - insertStep_[j];
+    const double s = age >= static_cast<std::size_t>(growth_.relaxSteps)
+                         ? 0.0
+                         : 1.0 - static_cast<double>(age) / static_cast<double>(growth_.relaxSteps);
+    for (int q = 0; q < 4; ++q) jointState_.offset[4 * j + q] = offset0_[4 * j + q] * s;
+    if (s == 0 && done == j) done = j + 1;
+  }
+  if (trackEnergy_)
+    energy_.inserted += JointStrainEnergyFracture(ob, nj, joints_.data(), par_.fracture, jointState_, X) - W0;
+  jointState_.offsetBegin = done >= nj ? static_cast<std::size_t>(-1) : done;
 }
 
 namespace {
@@ -157,7 +374,9 @@ bool FdemSystem::heldTogether(std::int32_t a, std::int32_t b) const {
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k)
       if (va[i] == vb[k]) ++shared, vertex = va[i];
-  if (shared >= 2) return std::binary_search(bondedPairs_.begin(), bondedPairs_.end(), PairKey(a, b));
+  if (shared >= 2)  // face neighbours: held by their joint, or tied as continuum elements
+    return (!zone_[a] && !zone_[b] && growable()) ||
+           std::binary_search(bondedPairs_.begin(), bondedPairs_.end(), PairKey(a, b));
   if (shared == 1) return heldAround(vertex, a, b);
   return false;
 }
@@ -185,9 +404,11 @@ bool FdemSystem::heldAround(std::int32_t v, std::int32_t a, std::int32_t b) cons
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
+  // Tied continuum copies are one node (their group's leader).
+  auto lead = [&](std::int32_t n) { return tieMaster_.empty() ? n : tieMaster_[n]; };
   auto nodeAt = [&](std::int32_t e) {
     for (int k = 0; k < 3; ++k)
-      if (elementVertex_[3 * e + k] == v) return conn_[3 * e + k];
+      if (elementVertex_[3 * e + k] == v) return lead(conn_[3 * e + k]);
     return std::int32_t{-1};
   };
   const double* D = jointState_.damage.data();
@@ -196,7 +417,7 @@ bool FdemSystem::heldAround(std::int32_t v, std::int32_t a, std::int32_t b) cons
     if (D[2 * j] > 0 || D[2 * j + 1] > 0 || jointState_.broken[j]) continue;
     const Joint& J = joints_[j];
     const bool atA = nodeVertex_[J.a1] == v;
-    const int i0 = index(atA ? J.a1 : J.b1), i1 = index(atA ? J.a2 : J.b2);
+    const int i0 = index(lead(atA ? J.a1 : J.b1)), i1 = index(lead(atA ? J.a2 : J.b2));
     if (i0 < 0 || i1 < 0) return false;  // an unusually large fan: let contact decide
     parent[root(i0)] = root(i1);
   }
@@ -373,6 +594,9 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
 bool FdemSystem::acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad) {
   std::copy(fconst_.begin(), fconst_.end(), f_.begin());
   if (!addForces(x, v, f_.data(), bad, true, par_.cst)) return false;
+  // Tied copies take their group's acceleration (they part by round-off under an external
+  // integrator; the fused step resynchronises them every step).
+  if (tieStart_.size() > 1) tieGather(f_.data(), lambda);
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
@@ -443,8 +667,13 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   double* V = v();
   *nonFinite = false;
   dt_ = dt;
+  const bool tied = tieStart_.size() > 1;
+  if (tied && !tiesSynced_) tieSync(), tiesSynced_ = true;  // (after the zone grew, or a perturbation)
+  if (growth_.relaxSteps > 0 && jointState_.offsetBegin < joints_.size()) relaxOffsets();  // 0: the offsets stay
+  ++stepCount_;
   std::copy(fconst_.begin(), fconst_.end(), f_.begin());  // the forces start from the constant ones
   if (!addForces(X, V, f_.data(), bad, true, par_.cst)) return false;
+  if (tied) tieGather(f_.data(), lambda);
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   const double a = local ? al : 0.0;  // branch-free: the loop vectorises
@@ -475,6 +704,7 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
     X[i] += dt * (prescribed_[i] - V[i]);
     V[i] = prescribed_[i];
   }
+  if (tied) tieSync();
   if (nonFiniteSeen) {
     *nonFinite = true;
     for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i)
@@ -515,6 +745,27 @@ void FdemSystem::balance(double lambda, double& residual, double& external) {
   std::copy(fconst_.begin(), fconst_.end(), f_.begin());
   addForces(x(), v(), f_.data(), nullptr, false, elastic);
   double r2 = 0, e2 = 0;
+  if (tieStart_.size() > 1) {
+    // A group is one node: its summed force counts once (on the leader, zero on the followers).
+    scratchForce_.resize(2 * nodes());
+    for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) scratchForce_[i] = lambda * fext_[i] + fconst_[i];
+    for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g)
+      for (int c = 0; c < 2; ++c) {
+        const std::int32_t lead = tieNodes_[tieStart_[g]];
+        for (std::int32_t i = tieStart_[g] + 1; i < tieStart_[g + 1]; ++i) {
+          const std::int32_t d = 2 * tieNodes_[i] + c;
+          f_[2 * lead + c] += f_[d] + lambda * fext_[d], f_[d] = -lambda * fext_[d];
+          scratchForce_[2 * lead + c] += scratchForce_[d], scratchForce_[d] = 0;
+        }
+      }
+    for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
+      if (constrained_[i]) continue;
+      const double F = f_[i] + lambda * fext_[i];
+      r2 += F * F, e2 += scratchForce_[i] * scratchForce_[i];
+    }
+    residual = std::sqrt(r2), external = std::sqrt(e2);
+    return;
+  }
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
     if (constrained_[i]) continue;
     const double F = f_[i] + lambda * fext_[i];
@@ -542,7 +793,8 @@ double FdemSystem::criticalTimeStep(int iterations, double* omegaMax) {
     std::fill(f, f + n, 0.0);
     std::size_t bad;
     CstForces(0, ref_.size(), conn_.data(), ref_.data(), elastic, X, zero.data(), f, &bad);
-    JointForces(0, joints_.size(), joints_.data(), par_.joint, X, f);
+    const std::vector<Joint>& J = growable() ? allJoints_ : joints_;  // split everywhere: every joint, untied
+    JointForces(0, J.size(), J.data(), par_.joint, X, f);
   };
   double scale = 0;  // perturbations of 1e-7 of the element size: the linear regime
   for (const auto& r : ref_) scale = std::max(scale, std::sqrt(r.area0));
@@ -590,4 +842,20 @@ long FdemSystem::damagedZoneEdgeJoint(double& radius, bool& interface) const {
   return -1;
 }
 
+}  // namespace breakout::fdem
+
+namespace breakout::fdem {
+long FdemSystem::mostDamagedJoint(double& radius, bool& inserted) const {
+  long best = -1;
+  double most = 0;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const double D = std::max(jointState_.damage[2 * j], jointState_.damage[2 * j + 1]);
+    if (D > most) most = D, best = static_cast<long>(j);
+  }
+  if (best < 0) return -1;
+  const Joint& J = joints_[best];
+  radius = std::hypot(0.5 * (x0_[2 * J.a1] + x0_[2 * J.b1]), 0.5 * (x0_[2 * J.a1 + 1] + x0_[2 * J.b1 + 1]));
+  inserted = insertStep_[best] > 0 || std::fabs(offset0_[4 * best]) + std::fabs(offset0_[4 * best + 1]) > 0;
+  return best;
+}
 }  // namespace breakout::fdem

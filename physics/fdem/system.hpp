@@ -12,6 +12,8 @@
 //            after a few transits of the slowest wave whatever the mesh.
 // The state is one contiguous buffer [x (2n) | v (2n)] that a PETSc Vec wraps without a copy.
 #pragma once
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -58,6 +60,19 @@ struct FdemParameters {
 struct EnergyLedger {
   double external = 0, damping = 0;
   double initial = 0;  // stored at the start (a run started from a loaded equilibrium)
+  // Put in by joints that started to act in a loaded rock (the zone's growth): their stored
+  // energy at insertion, and the work of their offsets' relaxation (zone_growth.hpp). It enters
+  // the balance as the initial energy does.
+  double inserted = 0;
+};
+
+// The zone's growth (zone_growth.hpp): the rule's threshold and the offsets' relaxation.
+struct ZoneGrowth {
+  double threshold = 0;        // eta at which a continuum element joins the zone (0: the zone is fixed)
+  long relaxSteps = 0;         // > 0: steps over which an inserted joint's offsets fall to zero (0: they stay)
+  std::size_t converted = 0;   // elements that joined so far
+  std::size_t events = 0;      // checks that converted some
+  std::size_t clippedEnds = 0; // inserted ends whose continuum traction was at their peak (held below)
 };
 
 // What the fracture has done so far (counters and energies per metre of thickness).
@@ -73,12 +88,16 @@ struct FractureCounters {
 class FdemSystem {
  public:
   // Builds the reference data and the lumped masses. Returns a message naming the first inverted
-  // element and its coordinates, or empty.
+  // element and its coordinates, or empty. A mesh split everywhere (FdemMesh::splitEverywhere)
+  // with a zone smaller than the mesh runs its continuum through tied node copies, and the zone
+  // can grow (growZone).
   std::string init(const FdemMesh& mesh, const FdemParameters& p);
 
   std::size_t nodes() const { return mass_.size(); }
   std::size_t elements() const { return ref_.size(); }
   std::size_t joints() const { return joints_.size(); }
+  // The joints that act (the mesh's, or those the zone holds so far: jointState() is indexed by them).
+  const std::vector<Joint>& jointList() const { return joints_; }
   double* state() { return state_.data(); }  // [x | v]
   double* x() { return state_.data(); }
   double* v() { return state_.data() + 2 * nodes(); }
@@ -90,6 +109,7 @@ class FdemSystem {
   std::vector<double>& masses() { return mass_; }
   void refreshMasses() {  // after a change of masses() (mass scaling)
     for (std::size_t n = 0; n < mass_.size(); ++n) invMass_[n] = 1.0 / mass_[n];
+    refreshTieShares();
   }
   const FdemParameters& parameters() const { return par_; }
   const std::vector<CstReference>& references() const { return ref_; }
@@ -147,6 +167,9 @@ class FdemSystem {
   // The first damaged joint of the zone's edge, or -1; `radius`: its distance from the origin [m],
   // `interface`: it joins the zone to the continuum (else it lies inside the zone's last layer).
   long damagedZoneEdgeJoint(double& radius, bool& interface) const;
+  // The most damaged joint (largest D_max of its ends; -1 if none), its distance from the origin
+  // [m], and whether the zone's growth inserted it.
+  long mostDamagedJoint(double& radius, bool& inserted) const;
   // Per element, for the output: the largest damage of its joints' ends, 1 if one of its joints
   // is broken, the failure mode of its joints (largest code: 1 I, 2 II, 3 mixed), removed or not.
   void elementFractureFields(std::vector<double>& damage, std::vector<double>& broken, std::vector<double>& mode,
@@ -171,7 +194,33 @@ class FdemSystem {
   // dt_crit = 2/omega_max (power iteration on the linearised elements and joints about the
   // reference state), reduced for viscous damping by (sqrt(1 + xi^2) - xi), xi = mu_d omega/(2G),
   // and for local damping a by 1/sqrt(1 + a) (see the .cpp).
+  // A mesh split everywhere is bounded as if every joint acted (the whole-disc step): valid
+  // whatever the zone grows to.
   double criticalTimeStep(int iterations = 400, double* omegaMax = nullptr);
+
+  // ---- The zone's growth (zone_growth.hpp) ----
+  // Continuum elements run as tied copies: each mesh vertex's copies of continuum elements move
+  // as one node (their forces summed, their masses added; tieGather / tieSync), which is the
+  // shared node of the fixed-zone model, to round-off.
+  bool growable() const { return !allJoints_.empty(); }
+  bool inZone(std::size_t e) const { return zone_[e] != 0; }
+  std::size_t zoneElements() const { return static_cast<std::size_t>(std::count(zone_.begin(), zone_.end(), 1)); }
+  // A node that follows another (a tied copy that is not its group's first): the perturbation of
+  // an ensemble member leaves it alone.
+  bool tiedFollower(std::size_t node) const { return !tieMaster_.empty() && tieMaster_[node] != static_cast<std::int32_t>(node); }
+  void setZoneGrowth(double threshold, long relaxSteps) { growth_.threshold = threshold, growth_.relaxSteps = relaxSteps; }
+  const ZoneGrowth& zoneGrowth() const { return growth_; }
+  // The growth rule at the current state: the continuum elements with eta >= threshold and the
+  // continuum neighbours of zone-edge elements with a damaged joint join the zone. Returns how
+  // many joined.
+  std::size_t growZone();
+  // Makes these continuum elements zone elements: their copies untied, joints on their edges to
+  // continuum elements inserted with the continuum's tractions (offsets relaxing to zero).
+  void joinZone(const std::vector<std::int32_t>& elements);
+  // Per element, eta of its current stress (zone_growth.hpp); for the output and tests.
+  double utilisation(std::size_t e) const;
+  // Cauchy stress (xx, yy, xy) of element e at the current state, without viscous damping.
+  std::array<double, 3> elementStress(std::size_t e) const;
   // The element holding node n (for messages).
   std::size_t elementOfNode(std::size_t n) const;
 
@@ -180,6 +229,24 @@ class FdemSystem {
   void rebuildActive();
   void refreshContactCandidates();
   bool noteDamageOnset();
+  void rebuildZoneMaps();   // zone edge, contact region, vertex fans: after the zone changes
+  void rebuildTies();
+  void refreshTieShares();
+  void tieGather(double* f, double lambda) const;  // f_i <- F_group m_i/M - lambda fext_i
+  void tieSync();                                   // followers take their group's first x, v
+  void relaxOffsets();
+  std::size_t stepCount_ = 0;
+  ZoneGrowth growth_;
+  // The mesh's joints (split everywhere), which of them act (index into joints_, or -1), and the
+  // three mesh joints of each element (-1 on the boundary).
+  std::vector<Joint> allJoints_;
+  std::vector<std::int32_t> allJointElements_, activeJointOf_, elementJoints_;
+  std::vector<std::int32_t> tieStart_, tieNodes_, tieMaster_;  // groups (CSR), first = leader
+  std::vector<double> tieShare_;                               // m_i / M per group member
+  bool tiesSynced_ = true;
+  std::vector<double> offset0_;            // 4 per joint: the inserted offsets at insertion
+  std::vector<std::size_t> insertStep_;    // per joint: the step of insertion
+  std::vector<double> scratchForce_;
   FdemParameters par_;
   double time_ = 0, dt_ = 0;
   std::vector<double> x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_;

@@ -1,0 +1,86 @@
+// The fracture zone that grows with the failure (issue 18, docs/prediction.md "The zone grows"):
+// the pointwise rules, as plain functions.
+//
+// A scene starts with joints only where it asks for them (-fdem_fracture_radius); the rest is a
+// bonded continuum. A fixed zone bounds the failure and its edge gathers damage: an interface
+// joint between the penalty-compliant zone and the stiffer continuum carries about twice the
+// shear demand of a zone joint at the same radius (measured, docs/prediction.md). So a continuum
+// element joins the zone before its stress nears the failure envelope, with joints that start
+// from the rock's current state (below), so that no compliance step forms at the new edge:
+//
+//   utilisation  eta = max( R / (c cos(phi) + p sin(phi)),  sigma_1 / f_t )
+//
+// of the element's in-plane stress (tension positive, principal sigma_1 >= sigma_2, centre
+// s = (sigma_1 + sigma_2)/2, radius R = (sigma_1 - sigma_2)/2, mean compression p = -s): the
+// Mohr circle's radius over its distance to the joints' Coulomb envelope tau = c + sigma_n tan(phi)
+// (eta = 1 when the circle touches it: a joint in the worst orientation is at its shear peak), and
+// the tensile cut-off of the joints' f_t. An element joins when eta >= the threshold (0.3 in the
+// cases: well before the envelope, so an element has joined long before any of its joints can
+// reach its peak), and every continuum neighbour of the elements of a damaged joint of the zone's
+// last layer joins too, so that damage never reaches the edge.
+//
+// Joining splits nothing geometrically: the run's mesh holds every element's own nodes from the
+// start (the whole-disc topology), and a continuum element's copies are tied to one point
+// (system.hpp). A joint that starts to act in a loaded rock would carry no force at zero opening;
+// it starts instead with the reference offsets whose intact tractions are the continuum's
+// traction across its edge, (sigma, tau) = (n.T.n, u.T.n) with T the mean stress of the two
+// elements (for a uniform stress the out-of-balance force stays at round-off, tested). The
+// offsets stay (-fdem_zone_growth_relax_steps 0, the default): the joint then adds the penalty
+// compliance E/p_n only to the load that comes after its insertion. Relaxing them to zero would
+// make the grown zone as compliant as a whole-disc jointed one at once, and the compliance step
+// at the zone's edge would damage the edge as the fixed zone's does (measured: the 3 mm TWC's
+// first damage at 2.2 MPa with relaxation, 5.51 MPa without, 5.49 MPa whole disc). The cost is at
+// breakage under compression: the offset's share of the normal traction, sigma h/p_n of
+// closure (2e-7 m at 18 MPa on the 3 mm mesh), is not handed to contact, which closes that gap
+// dynamically. The energy the insertion puts in (and a relaxation's work) is booked
+// (EnergyLedger::inserted).
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "physics/fdem/joint_law.hpp"
+
+namespace breakout::fdem {
+
+// eta of the in-plane stress (sxx, syy, sxy), tension positive; infinity where the envelope is
+// behind the circle's centre (c cos phi + p sin phi <= 0: tension beyond the apex).
+inline double FailureUtilisation(double sxx, double syy, double sxy, double cohesion, double tanPhi, double ft) {
+  const double s = 0.5 * (sxx + syy), R = std::hypot(0.5 * (sxx - syy), sxy);
+  const double cosPhi = 1.0 / std::sqrt(1.0 + tanPhi * tanPhi), sinPhi = tanPhi * cosPhi;
+  const double reach = cohesion * cosPhi - s * sinPhi;
+  const double shear = reach > 0 ? R / reach : std::numeric_limits<double>::infinity();
+  const double tension = ft > 0 ? (s + R) / ft : 0.0;
+  return std::max(shear, tension);
+}
+
+// The reference offsets (delta_0, s_0) of an intact end of length scale h whose intact law
+// (JointEndIntactTraction) gives the tractions (sigma, tau): the law's inverse.
+//   closed (sigma < 0): sigma = p_n delta/h                        -> delta_0 = sigma h / p_n
+//   open:               sigma = f_t (2q - q^2), q = p_n delta/(2 h f_t) -> q = 1 - sqrt(1 - sigma/f_t)
+//   shear:              tau = f_s (2a' - a'^2), a' = p_t |s|/(2 h f_s)  -> a' = 1 - sqrt(1 - |tau|/f_s)
+// with f_s = c + max(0, -sigma) tan(phi). A traction at or beyond the peak is held just below it
+// (the growth rule converts elements well before; the caller counts such ends).
+inline bool IntactEndOffsets(const FractureMaterial& m, double h, double sigma, double tau, double& delta0,
+                             double& s0) {
+  constexpr double kBelowPeak = 0.999;
+  bool clipped = false;
+  if (sigma < 0) {
+    delta0 = sigma * h / m.pn;
+  } else {
+    double r = sigma / m.ft;
+    if (r > kBelowPeak) r = kBelowPeak, clipped = true;
+    delta0 = (1.0 - std::sqrt(1.0 - r)) * 2.0 * h * m.ft / m.pn;
+  }
+  const double fs = m.cohesion + std::max(0.0, -sigma) * m.tanPhi;
+  if (fs <= 0) {
+    s0 = 0;
+    return !clipped && tau == 0;
+  }
+  double r = std::fabs(tau) / fs;
+  if (r > kBelowPeak) r = kBelowPeak, clipped = true;
+  s0 = std::copysign((1.0 - std::sqrt(1.0 - r)) * 2.0 * h * fs / m.pt, tau);
+  return !clipped;
+}
+
+}  // namespace breakout::fdem
