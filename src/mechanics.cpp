@@ -262,10 +262,9 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                              "neighbours of damage at the zone's edge join (0: the zone is fixed; docs/prediction.md)",
                              "", o.zoneGrowth, &o.zoneGrowth, nullptr));
   PetscCall(PetscOptionsInt("-zone_growth_relax_steps",
-                            "Steps over which a joint inserted by the zone's growth relaxes from the continuum's "
-                            "traction to its own law, its reference offsets falling linearly to zero (0: they stay, "
-                            "the default: relaxed joints bring back the penalty-compliance mismatch that damages the "
-                            "zone's edge early, docs/prediction.md)",
+                            "A joint inserted by the zone's growth starts with the rock's traction as offsets; from its "
+                            "damage onset they fall linearly to zero over this many steps, so that contact takes over "
+                            "a geometric closure when it breaks (0: they stay; docs/prediction.md)",
                             "", o.zoneGrowthRelaxSteps, &o.zoneGrowthRelaxSteps, nullptr));
   PetscCall(PetscOptionsEList("-damping", "Damping for quasi-static runs: none, viscous (report, 2 mu_d D) or local "
                               "non-viscous (Cundall)",

@@ -248,6 +248,66 @@ TEST(ZoneGrowth, ElementJoinsUnderLoadWithoutAForceJump) {
   EXPECT_LT(std::fabs(stored - supplied), 1e-9 * W0);
 }
 
+// From its damage onset an inserted joint's offsets relax to zero over relaxSteps steps (so that
+// contact takes over a geometric closure at breakage): the block of the test above, one element
+// joined under compression with shear, then sheared further by its held boundary until a joint of
+// the element passes its peak. relaxSteps later that joint's offsets are zero, the intact ones
+// keep theirs, and the energy balance (with the relaxation's work booked) holds.
+TEST(ZoneGrowth, DamagedInsertedJointRelaxesItsOffsetsAndKeepsTheBalance) {
+  std::vector<std::int32_t> boundary;
+  const int n = 6;
+  const double L = 0.012;
+  const fdem::FdemMesh m = SplitBlock(n, L, boundary);
+  const long relax = 100;
+  const std::size_t e = 2 * (n * (n / 2) + n / 2);
+  // The same shear on the block with the element joined and on the plain continuum: the CST's
+  // energy is read at small strain (cst.hpp), an O(strain) error of the balance that both share;
+  // the joined block's balance must match the continuum's to well below it.
+  auto shear = [&](bool join, long& onset, std::size_t& first, std::vector<double>& offsets) {
+    fdem::FdemSystem sys;
+    EXPECT_EQ(sys.init(m, Rock(true)), "");
+    sys.setZoneGrowth(0.99, relax);
+    for (std::size_t k = 0; k < sys.nodes(); ++k) {
+      const double X = m.x0[2 * k], Y = m.x0[2 * k + 1];
+      sys.x()[2 * k] = X - 1.2e-3 * X + 0.25e-3 * Y, sys.x()[2 * k + 1] = Y + 0.25e-3 * X - 0.4e-3 * Y;
+    }
+    sys.trackEnergy(true);
+    sys.bookInitialEnergy();
+    if (join) sys.joinZone({static_cast<std::int32_t>(e)});
+    const double dt = 2.0e-8;  // below either system's critical step (3e-8 s here)
+    const double rate = 2e-3 / (20000 * dt);  // simple shear, 2e-3 over 20 000 steps: quasi-static
+    for (const auto k : boundary) sys.constrain(k, 0, rate * m.x0[2 * k + 1]), sys.constrain(k, 1, 0.0);
+    auto damaged = [&](std::size_t j) { return sys.jointState().damage[2 * j] > 0 || sys.jointState().damage[2 * j + 1] > 0; };
+    onset = -1;
+    for (long k = 0; k < 40000 && (onset < 0 || k < onset + relax + 2); ++k) {
+      std::size_t bad;
+      bool nonFinite;
+      sys.setTime(k * dt);
+      EXPECT_TRUE(sys.step(dt, 0.0, &bad, &nonFinite));
+      if (onset < 0 && join)
+        for (std::size_t j = 0; j < 3; ++j)
+          if (damaged(j)) onset = k, first = j;
+      if (!join && k == 31000) break;
+    }
+    offsets = sys.jointState().offset;
+    for (std::size_t j = 0; join && j < 3; ++j)
+      if (!damaged(j) && j != first) EXPECT_NE(offsets[4 * j], 0.0) << "an intact joint keeps its offsets";
+    const double stored = sys.kineticEnergy() + sys.strainEnergy() + sys.fractureDissipated() + sys.fracture().frictionDissipated;
+    const double supplied = sys.energy().initial + sys.energy().inserted + sys.energy().external - sys.energy().damping;
+    PetscPrintf(PETSC_COMM_WORLD, "%s: balance %.4e of the supplied %.4e J/m (inserted %.3e), onset at step %ld\n",
+                join ? "joined" : "continuum", stored - supplied, supplied, sys.energy().inserted, onset);
+    return (stored - supplied) / supplied;
+  };
+  long onset = -1, none = -1;
+  std::size_t first = 0, unused = 0;
+  std::vector<double> off, unusedOff;
+  const double joined = shear(true, onset, first, off), continuum = shear(false, none, unused, unusedOff);
+  ASSERT_GE(onset, 0) << "the shear must damage a joint of the element";
+  EXPECT_EQ(off[4 * first] + off[4 * first + 1] + off[4 * first + 2] + off[4 * first + 3], 0.0) << "relaxed";
+  EXPECT_LT(std::fabs(continuum), 5e-3) << "the CST's small-strain reading: O(strain)";
+  EXPECT_LT(std::fabs(joined - continuum), 1e-4);
+}
+
 // The rule: every continuum element at or above the threshold joins, none below it; the joined
 // elements' neighbours stay tied to each other; damage at the zone's edge makes the continuum
 // beyond it join whatever its stress.

@@ -49,7 +49,7 @@ struct FdemOptions {
   double pn = 2.35e11, pt = 2.35e12, ft = 0.81e6;  // joint penalties [Pa] and tensile strength
   double fractureRadius = -1;  // -fdem_fracture_radius: < 0 all cells, 0 none, > 0 the radius [m]
   double zoneGrowth = 0;       // -fdem_zone_growth: eta at which a continuum element joins the zone (0: fixed)
-  PetscInt zoneGrowthRelaxSteps = 0;  // -fdem_zone_growth_relax_steps (0: the inserted offsets stay)
+  PetscInt zoneGrowthRelaxSteps = 200;  // -fdem_zone_growth_relax_steps (0: the inserted offsets stay)
   std::string damping = "local";  // none | viscous | local
   double localDamping = 0.8;      // Cundall's coefficient
   std::string dampingScope = "all";  // local damping on all nodes, or only on bonded elements

@@ -81,6 +81,9 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   jointState_.resize(joints_.size());
   offset0_.assign(4 * joints_.size(), 0.0);
   insertStep_.assign(joints_.size(), 0);
+  relaxStart_.assign(joints_.size(), kNever);
+  relaxing_.clear();
+  onsetsRelaxSeen_ = 0;
   stepCount_ = 0;
   growth_.converted = growth_.events = growth_.clippedEnds = 0;
   removed_.assign(ne, 0);
@@ -308,6 +311,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements) {
       jointElements_.push_back(e1), jointElements_.push_back(e2);
       for (double o : {d0, s0, d0, s0}) offset0_.push_back(o);
       insertStep_.push_back(stepCount_);
+      relaxStart_.push_back(kNever);
     }
   for (const std::int32_t e : fresh) zone_[e] = 1;
   const std::size_t nj = joints_.size();
@@ -322,26 +326,36 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements) {
   if (!nodeDamping_.empty()) refreshNodeDamping();
 }
 
-// The inserted joints' offsets fall linearly to zero over relaxSteps steps; the change of their
-// stored energy at fixed positions is the relaxation's work (EnergyLedger::inserted). Joints are
-// inserted in time order, so those still relaxing are the last ones: offsetBegin moves on as the
-// oldest finish.
+// An inserted joint keeps its offsets while it is intact. From its damage onset they fall
+// linearly to zero over relaxSteps steps, so that its closure and slip become geometric before it
+// breaks, and contact, which sees only the geometry, takes over the traction as it would from a
+// joint that acted from the start (zone_growth.hpp). The change of their stored energy at fixed
+// positions is the relaxation's work (EnergyLedger::inserted).
+void FdemSystem::noteRelaxStarts() {
+  const double* D = jointState_.damage.data();
+  for (std::size_t j = jointState_.offsetBegin; j < joints_.size(); ++j) {
+    if (relaxStart_[j] != kNever || (D[2 * j] == 0 && D[2 * j + 1] == 0 && !jointState_.broken[j])) continue;
+    if (offset0_[4 * j] == 0 && offset0_[4 * j + 1] == 0) continue;
+    relaxStart_[j] = stepCount_;
+    relaxing_.push_back(static_cast<std::int32_t>(j));
+  }
+}
+
 void FdemSystem::relaxOffsets() {
-  const std::size_t nj = joints_.size(), ob = jointState_.offsetBegin;
   const double* X = x();
-  const double W0 = trackEnergy_ ? JointStrainEnergyFracture(ob, nj, joints_.data(), par_.fracture, jointState_, X) : 0.0;
-  std::size_t done = ob;
-  for (std::size_t j = ob; j < nj; ++j) {
-    const std::size_t age = stepCount_ - insertStep_[j];
+  std::size_t keep = 0;
+  for (const std::int32_t j : relaxing_) {
+    const double W0 = trackEnergy_ ? JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X) : 0.0;
+    const std::size_t age = stepCount_ - relaxStart_[j];
     const double s = age >= static_cast<std::size_t>(growth_.relaxSteps)
                          ? 0.0
                          : 1.0 - static_cast<double>(age) / static_cast<double>(growth_.relaxSteps);
     for (int q = 0; q < 4; ++q) jointState_.offset[4 * j + q] = offset0_[4 * j + q] * s;
-    if (s == 0 && done == j) done = j + 1;
+    if (trackEnergy_)
+      energy_.inserted += JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X) - W0;
+    if (s > 0) relaxing_[keep++] = j;
   }
-  if (trackEnergy_)
-    energy_.inserted += JointStrainEnergyFracture(ob, nj, joints_.data(), par_.fracture, jointState_, X) - W0;
-  jointState_.offsetBegin = done >= nj ? static_cast<std::size_t>(-1) : done;
+  relaxing_.resize(keep);
 }
 
 namespace {
@@ -560,6 +574,10 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
   const void* material = elasticLaw_ ? static_cast<const void*>(&par_.joint) : static_cast<const void*>(&par_.fracture);
   if (advance) {
     const std::size_t broke = law_(0, joints_.size(), joints_.data(), material, jointState_, x, f, time_);
+    if (jointState_.onsets != onsetsRelaxSeen_) {  // an inserted joint's damage onset starts its relaxation
+      onsetsRelaxSeen_ = jointState_.onsets;
+      if (growth_.relaxSteps > 0 && jointState_.offsetBegin < joints_.size()) noteRelaxStarts();
+    }
     if (broke) {
       counters_.brokenEnds += broke, contactDirty_ = true;
       if (!nodeDamping_.empty()) refreshNodeDamping();
@@ -669,7 +687,7 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   dt_ = dt;
   const bool tied = tieStart_.size() > 1;
   if (tied && !tiesSynced_) tieSync(), tiesSynced_ = true;  // (after the zone grew, or a perturbation)
-  if (growth_.relaxSteps > 0 && jointState_.offsetBegin < joints_.size()) relaxOffsets();  // 0: the offsets stay
+  if (!relaxing_.empty()) relaxOffsets();
   ++stepCount_;
   std::copy(fconst_.begin(), fconst_.end(), f_.begin());  // the forces start from the constant ones
   if (!addForces(X, V, f_.data(), bad, true, par_.cst)) return false;

@@ -69,7 +69,7 @@ struct EnergyLedger {
 // The zone's growth (zone_growth.hpp): the rule's threshold and the offsets' relaxation.
 struct ZoneGrowth {
   double threshold = 0;        // eta at which a continuum element joins the zone (0: the zone is fixed)
-  long relaxSteps = 0;         // > 0: steps over which an inserted joint's offsets fall to zero (0: they stay)
+  long relaxSteps = 200;       // steps over which a damaged inserted joint's offsets fall to zero (0: never)
   std::size_t converted = 0;   // elements that joined so far
   std::size_t events = 0;      // checks that converted some
   std::size_t clippedEnds = 0; // inserted ends whose continuum traction was at their peak (held below)
@@ -235,6 +235,11 @@ class FdemSystem {
   void tieGather(double* f, double lambda) const;  // f_i <- F_group m_i/M - lambda fext_i
   void tieSync();                                   // followers take their group's first x, v
   void relaxOffsets();
+  void noteRelaxStarts();
+  static constexpr std::size_t kNever = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> relaxStart_;    // per joint: the step its offsets started to relax (kNever)
+  std::vector<std::int32_t> relaxing_;     // joints whose offsets are relaxing
+  std::size_t onsetsRelaxSeen_ = 0;
   std::size_t stepCount_ = 0;
   ZoneGrowth growth_;
   // The mesh's joints (split everywhere), which of them act (index into joints_, or -1), and the
