@@ -793,7 +793,7 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   // The zone's growth (zone_growth.hpp), before its edge is looked at: damage there makes the
   // continuum beyond it join.
   if (sys.zoneGrowth().threshold > 0) {
-    const std::size_t joined = sys.growZone();
+    const std::size_t joined = sys.growZone(c.loadFactor(t));
     if (joined && sys.zoneGrowth().events == 1)
       PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                             "fdem: the fracture zone starts to grow at t = %.4e s, load factor %.4g: %zu continuum "
@@ -1542,6 +1542,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
           .set("zone_elements_joined", static_cast<long>(sys.zoneGrowth().converted))
           .set("zone_growth_events", static_cast<long>(sys.zoneGrowth().events))
           .set("zone_growth_clipped_ends", static_cast<long>(sys.zoneGrowth().clippedEnds))
+          .set("zone_growth_inserted_ends", static_cast<long>(sys.zoneGrowth().insertedEnds))
+          .set("zone_growth_near_peak_ends", static_cast<long>(sys.zoneGrowth().nearPeakEnds))
           .set("inserted_energy_J_per_m", sys.energy().inserted);
     if (!std::isnan(run.zoneEdgeTime))
       fr.set("zone_edge_damage_time_s", run.zoneEdgeTime)

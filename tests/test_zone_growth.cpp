@@ -185,6 +185,70 @@ TEST(ZoneGrowth, TiedContinuumMovesAsTheSharedNodeContinuum) {
   EXPECT_LT(RelativeGap(ra, rb), 1e-6) << "the out-of-balance force (a difference of large terms)";
 }
 
+// No force jump in a non-uniform stress field: the TWC disc (3 mm, tied outside a 12 mm zone),
+// loaded as above, run twice to the same state; in one of the two a ring of continuum elements
+// (centroids at 13..17 mm: fans with joined and tied copies, and fans closed by joined ones)
+// joins. Every node's force was kept, so in the next step they part by round-off only, against
+// dt^2 F/m for a jump of one node's force F (the mean stress's tractions alone left jumps of
+// 25-50 % of it); afterwards the joints' compliance, which the continuum lacks, parts them.
+TEST(ZoneGrowth, RingJoinsInTheLoadedTwcWithoutAForceJump) {
+  MeshOptions mo;
+  mo.kind = SceneKind::Disc;
+  mo.R_w = 9.5e-3, mo.R_o = 47.5e-3, mo.h_well = 3e-3, mo.h_outer = 6e-3;
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, mo, "zone-ring");
+  ASSERT_TRUE(mesh);
+  ElasticityProblem p;
+  p.flow.R_w = 9.5e-3, p.flow.R_o = 47.5e-3, p.flow.P_w = 0, p.flow.P_o = 0.12e6;
+  p.confinement = 5e6;
+  p.convention = analytic::TractionConvention::Effective;
+  fdem::FdemMesh split;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 12e-3, p.labels(), split, true));
+  fdem::FdemSystem a, b;
+  for (fdem::FdemSystem* s : {&a, &b}) {
+    ASSERT_EQ(s->init(split, Rock(true)), "");
+    ASSERT_PETSC(fdem::ApplyLoads(*mesh, split, p, *s));
+  }
+  double omega;
+  const double dt = 0.5 * a.criticalTimeStep(200, &omega);
+  auto advance = [&](fdem::FdemSystem& s, int from, int to) {
+    for (int n = from; n < to; ++n) {
+      std::size_t bad;
+      bool nonFinite;
+      s.setTime(n * dt);
+      ASSERT_TRUE(s.step(dt, std::min(1.0, n / 2000.0), &bad, &nonFinite));
+    }
+  };
+  advance(a, 0, 3000), advance(b, 0, 3000);
+  std::vector<std::int32_t> ring;
+  for (std::size_t e = 0; e < b.elements(); ++e) {
+    const std::int32_t* t = &b.triangles()[3 * e];
+    const double r = std::hypot((b.x0()[2 * t[0]] + b.x0()[2 * t[1]] + b.x0()[2 * t[2]]) / 3,
+                                (b.x0()[2 * t[0] + 1] + b.x0()[2 * t[1] + 1] + b.x0()[2 * t[2] + 1]) / 3);
+    if (r > 13e-3 && r < 17e-3) ring.push_back(static_cast<std::int32_t>(e));
+  }
+  ASSERT_GT(ring.size(), 20u);
+  const std::size_t before = b.joints();
+  b.joinZone(ring, 1.0);
+  ASSERT_GT(b.joints(), before);
+  EXPECT_EQ(b.zoneGrowth().clippedEnds, 0u);
+  auto gapOf = [&] {
+    double g = 0;
+    for (std::size_t i = 0; i < 2 * a.nodes(); ++i) g = std::max(g, std::fabs(a.x()[i] - b.x()[i]));
+    return g;
+  };
+  advance(a, 3000, 3001), advance(b, 3000, 3001);
+  const double gap = gapOf();  // the step right after the join: the accelerations alone
+  advance(a, 3001, 3020), advance(b, 3001, 3020);
+  const double later = gapOf();  // then the joints' compliance, which the continuum lacks, shows
+  double force = 0, mass = INFINITY;
+  for (std::size_t n = 0; n < a.nodes(); ++n) mass = std::min(mass, a.masses()[n]);
+  for (std::size_t i = 0; i < 2 * a.nodes(); ++i) force = std::max(force, std::fabs(a.externalForce()[i]));
+  const double jump = dt * dt * force / mass;  // one step's motion under a node's (boundary) force
+  PetscPrintf(PETSC_COMM_WORLD, "ring of %zu elements joined (%zu joints): nodes part by %.3e m in the next step (%.3e m "
+              "in 20); a force jump would move them by %.3e m per step\n", ring.size(), b.joints() - before, gap, later, jump);
+  EXPECT_LT(gap, 1e-6 * jump);
+}
+
 // A joint that starts to act in a loaded rock carries the rock's traction: a block under a uniform
 // strain (the continuum in equilibrium, boundary held), one interior element joins the zone. With
 // the offsets the out-of-balance force stays at round-off (without them it would be the element's
@@ -266,7 +330,7 @@ TEST(ZoneGrowth, DamagedInsertedJointRelaxesItsOffsetsAndKeepsTheBalance) {
   auto shear = [&](bool join, long& onset, std::size_t& first, std::vector<double>& offsets) {
     fdem::FdemSystem sys;
     EXPECT_EQ(sys.init(m, Rock(true)), "");
-    sys.setZoneGrowth(0.99, relax);
+    sys.setZoneGrowth(0, relax);  // no growth rule (it would join the neighbours at the damage): the element alone
     for (std::size_t k = 0; k < sys.nodes(); ++k) {
       const double X = m.x0[2 * k], Y = m.x0[2 * k + 1];
       sys.x()[2 * k] = X - 1.2e-3 * X + 0.25e-3 * Y, sys.x()[2 * k + 1] = Y + 0.25e-3 * X - 0.4e-3 * Y;
@@ -291,7 +355,9 @@ TEST(ZoneGrowth, DamagedInsertedJointRelaxesItsOffsetsAndKeepsTheBalance) {
     }
     offsets = sys.jointState().offset;
     for (std::size_t j = 0; join && j < 3; ++j)
-      if (!damaged(j) && j != first) EXPECT_NE(offsets[4 * j], 0.0) << "an intact joint keeps its offsets";
+      if (!damaged(j) && j != first) {
+        EXPECT_NE(offsets[4 * j], 0.0) << "an intact joint keeps its offsets";
+      }
     const double stored = sys.kineticEnergy() + sys.strainEnergy() + sys.fractureDissipated() + sys.fracture().frictionDissipated;
     const double supplied = sys.energy().initial + sys.energy().inserted + sys.energy().external - sys.energy().damping;
     PetscPrintf(PETSC_COMM_WORLD, "%s: balance %.4e of the supplied %.4e J/m (inserted %.3e), onset at step %ld\n",

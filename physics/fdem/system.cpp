@@ -83,7 +83,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   insertStep_.assign(joints_.size(), 0);
   relaxStart_.assign(joints_.size(), kNever);
   relaxing_.clear();
-  onsetsRelaxSeen_ = 0;
+  onsetsRelaxSeen_ = onsetsGrowSeen_ = 0;
   stepCount_ = 0;
   growth_.converted = growth_.events = growth_.clippedEnds = 0;
   removed_.assign(ne, 0);
@@ -107,6 +107,16 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   for (std::size_t k = 0; k < conn_.size(); ++k) elementVertex_[k] = nodeVertex_[conn_[k]];
   vertexDamaged_.assign(nodeVertex_.empty() ? 0 : *std::max_element(nodeVertex_.begin(), nodeVertex_.end()) + 1, 0);
   jointDamagedSeen_.assign(joints_.size(), 0);
+  {  // the elements at each mesh vertex (CSR), for the zone's growth
+    vertexElementStart_.assign(vertexDamaged_.size() + 1, 0);
+    for (const std::int32_t v : elementVertex_) ++vertexElementStart_[v + 1];
+    for (std::size_t v = 0; v + 1 < vertexElementStart_.size(); ++v) vertexElementStart_[v + 1] += vertexElementStart_[v];
+    vertexElements_.resize(elementVertex_.size());
+    nodeElement_.assign(nn, 0);
+    for (std::size_t k = 0; k < conn_.size(); ++k) nodeElement_[conn_[k]] = static_cast<std::int32_t>(k / 3);
+    std::vector<std::int32_t> fill(vertexElementStart_.begin(), vertexElementStart_.end() - 1);
+    for (std::size_t k = 0; k < elementVertex_.size(); ++k) vertexElements_[fill[elementVertex_[k]]++] = static_cast<std::int32_t>(k / 3);
+  }
   rebuildZoneMaps();
   rebuildTies();
   contactDirty_ = par_.contact;  // the candidates are built before the first step
@@ -252,12 +262,17 @@ double FdemSystem::utilisation(std::size_t e) const {
   return FailureUtilisation(s[0], s[1], s[2], par_.fracture.cohesion, par_.fracture.tanPhi, par_.fracture.ft);
 }
 
-std::size_t FdemSystem::growZone() {
+std::size_t FdemSystem::growZone(double lambda) { return growZone(true, lambda); }
+
+// stress: the stress rule too (else only the damage at the edge, which step() applies at once).
+std::size_t FdemSystem::growZone(bool stress, double lambda) {
   if (!growable() || growth_.threshold <= 0) return 0;
   const std::size_t ne = ref_.size();
-  std::vector<std::uint8_t> join(ne, 0);
-  for (std::size_t e = 0; e < ne; ++e)
-    if (!zone_[e] && utilisation(e) >= growth_.threshold) join[e] = 1;
+  std::vector<std::uint8_t>& join = joinMark_;
+  join.assign(ne, 0);
+  bool any = false;
+  for (std::size_t e = 0; stress && e < ne; ++e)
+    if (!zone_[e] && utilisation(e) >= growth_.threshold) join[e] = 1, any = true;
   // Damage at the zone's edge: every continuum neighbour of the damaged joint's elements joins.
   for (const auto j : zoneEdgeJoints_) {
     if (jointState_.damage[2 * j] <= 0 && jointState_.damage[2 * j + 1] <= 0 && !jointState_.broken[j]) continue;
@@ -267,29 +282,56 @@ std::size_t FdemSystem::growZone() {
         const std::int32_t k = elementJoints_[3 * e + i];
         if (k < 0) continue;
         const std::int32_t other = allJointElements_[2 * k] == e ? allJointElements_[2 * k + 1] : allJointElements_[2 * k];
-        if (!zone_[other]) join[other] = 1;
+        if (!zone_[other]) join[other] = 1, any = true;
       }
     }
   }
+  if (!any) return 0;
   std::vector<std::int32_t> list;
   for (std::size_t e = 0; e < ne; ++e)
     if (join[e]) list.push_back(static_cast<std::int32_t>(e));
   if (list.empty()) return 0;
-  joinZone(list);
+  joinZone(list, lambda);
   growth_.converted += list.size();
   ++growth_.events;
   return list.size();
 }
 
-void FdemSystem::joinZone(const std::vector<std::int32_t>& elements) {
+// The new joints' end forces are chosen so that no node's force jumps. Before the join, the
+// continuum's copies at a vertex move as one node under the group's force F_G; after it, each
+// copy of a joining element (and the rest of the group, if any stays tied) is a node of its own.
+// At each vertex the new joints' end forces g solve, for every node k there,
+//     f_k + sum_j s_kj g_j = (m_k / M_G) F_G        (s_kj = +1 on a joint's side 1, -1 on side 2)
+// with f_k the node's force without the new joints: every node keeps the acceleration F_G/M_G it
+// had. A fan has one more joint than equations of rank (or its equations are inconsistent where
+// a copy has no new joint): of the least-squares solutions, the one nearest the tractions of the
+// two elements' mean stress (the minimum-norm correction, a complete orthogonal decomposition).
+// The end force g = (L/2)(sigma n + tau u) gives the end's tractions, and IntactEndOffsets its
+// offsets. (The mean-stress tractions alone left jumps of 25-50 % of a node's force on the 3 mm
+// TWC mesh, where neighbouring elements' stresses differ that much.)
+void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lambda) {
   if (!growable()) return;
   const double* X = x();
-  const std::size_t first = joints_.size();
-  // The tractions across the new joints' edges: the mean stress of the two elements, taken before
-  // anything changes (the copies still coincide, so the openings are zero).
+  const std::size_t first = joints_.size(), nn = nodes();
   std::vector<std::int32_t> fresh;
   for (const std::int32_t e : elements)
     if (!zone_[e]) fresh.push_back(e);
+  if (fresh.empty()) return;
+  // Every node's force now (the joints that act, contact read-only, the loads at lambda).
+  std::vector<double>& F = scratchForce_;
+  F.assign(fconst_.begin(), fconst_.end());
+  addForces(X, v(), F.data(), nullptr, false, par_.cst);
+  for (std::size_t i = 0; i < 2 * nn; ++i) F[i] += lambda * fext_[i];
+  std::vector<std::uint8_t>& joining = joinMark_;
+  joining.assign(ref_.size(), 0);
+  for (const std::int32_t e : fresh) joining[e] = 1;
+  // The new joints, their geometry and mean-stress end forces (the regularisation's target).
+  struct NewEnd {
+    std::int32_t joint, end, vertex;
+    double nx, ny, ux, uy, w;
+    double g[2];
+  };
+  std::vector<NewEnd> ends;
   for (const std::int32_t e : fresh)
     for (int i = 0; i < 3; ++i) {
       const std::int32_t k = elementJoints_[3 * e + i];
@@ -303,16 +345,84 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements) {
       const double ty = 0.5 * (X[2 * J.b1 + 1] - X[2 * J.a1 + 1] + X[2 * J.b2 + 1] - X[2 * J.a2 + 1]);
       const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
       const double tnx = T[0] * nx + T[2] * ny, tny = T[2] * nx + T[1] * ny;  // T n
-      const double sigma = nx * tnx + ny * tny, tau = ux * tnx + uy * tny;
-      double d0 = 0, s0 = 0;
-      if (!elasticLaw_ && !IntactEndOffsets(par_.fracture, J.h, sigma, tau, d0, s0)) growth_.clippedEnds += 2;
-      activeJointOf_[k] = static_cast<std::int32_t>(joints_.size());
+      const std::int32_t j = static_cast<std::int32_t>(joints_.size());
+      for (int end = 0; end < 2; ++end)
+        ends.push_back({j, end, nodeVertex_[end == 0 ? J.a1 : J.b1], nx, ny, ux, uy, 0.5 * L, {0.5 * L * tnx, 0.5 * L * tny}});
+      activeJointOf_[k] = j;
       joints_.push_back(J);
       jointElements_.push_back(e1), jointElements_.push_back(e2);
-      for (double o : {d0, s0, d0, s0}) offset0_.push_back(o);
+      for (int q = 0; q < 4; ++q) offset0_.push_back(0.0);
       insertStep_.push_back(stepCount_);
       relaxStart_.push_back(kNever);
     }
+  // Per vertex: its nodes after the join, their targets, the equations.
+  std::sort(ends.begin(), ends.end(), [](const NewEnd& p, const NewEnd& q) { return p.vertex < q.vertex; });
+  std::vector<std::int32_t> copies;  // the continuum's copies at the vertex before the join
+  for (std::size_t lo = 0; lo < ends.size();) {
+    std::size_t hi = lo;
+    while (hi < ends.size() && ends[hi].vertex == ends[lo].vertex) ++hi;
+    const std::int32_t vtx = ends[lo].vertex;
+    copies.clear();
+    for (std::int32_t q = vertexElementStart_[vtx]; q < vertexElementStart_[vtx + 1]; ++q) {
+      const std::int32_t e = vertexElements_[q];
+      if (zone_[e]) continue;  // (zone_ still holds the state before the join)
+      for (int c = 0; c < 3; ++c)
+        if (elementVertex_[3 * e + c] == vtx) copies.push_back(conn_[3 * e + c]);
+    }
+    double FG[2] = {0, 0}, MG = 0;
+    for (const std::int32_t n : copies) FG[0] += F[2 * n], FG[1] += F[2 * n + 1], MG += mass_[n];
+    // Nodes: each joining copy, and the copies that stay tied as one (index 0 if any).
+    auto elementOfCopy = [&](std::int32_t n) { return nodeElement_[n]; };  // split everywhere: one element per node
+    std::vector<std::int32_t> nodeOf;  // copy -> position in `nodes` (parallel to copies)
+    std::vector<double> nodeForce, nodeMass;
+    bool anyTied = false;
+    for (const std::int32_t n : copies) anyTied |= !joining[elementOfCopy(n)];
+    const int tiedNode = anyTied ? 0 : -1;
+    if (anyTied) nodeForce.assign(2, 0.0), nodeMass.assign(1, 0.0);
+    nodeOf.resize(copies.size());
+    for (std::size_t c = 0; c < copies.size(); ++c) {
+      const std::int32_t n = copies[c];
+      if (!joining[elementOfCopy(n)]) {
+        nodeOf[c] = tiedNode;
+        nodeForce[0] += F[2 * n], nodeForce[1] += F[2 * n + 1], nodeMass[0] += mass_[n];
+      } else {
+        nodeOf[c] = static_cast<std::int32_t>(nodeMass.size());
+        nodeForce.push_back(F[2 * n]), nodeForce.push_back(F[2 * n + 1]), nodeMass.push_back(mass_[n]);
+      }
+    }
+    auto nodeIndex = [&](std::int32_t n) {
+      for (std::size_t c = 0; c < copies.size(); ++c)
+        if (copies[c] == n) return nodeOf[c];
+      return std::int32_t{-1};
+    };
+    const int N = static_cast<int>(nodeMass.size()), Jn = static_cast<int>(hi - lo);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * N, 2 * Jn);
+    Eigen::VectorXd rhs(2 * N), g0(2 * Jn);
+    for (int k = 0; k < N; ++k)
+      for (int c = 0; c < 2; ++c) rhs[2 * k + c] = nodeMass[k] / MG * FG[c] - nodeForce[2 * k + c];
+    for (int q = 0; q < Jn; ++q) {
+      const NewEnd& E = ends[lo + q];
+      const Joint& J = joints_[E.joint];
+      const std::int32_t one = nodeIndex(E.end == 0 ? J.a1 : J.b1), two = nodeIndex(E.end == 0 ? J.a2 : J.b2);
+      for (int c = 0; c < 2; ++c) {
+        if (one >= 0) A(2 * one + c, 2 * q + c) += 1.0;
+        if (two >= 0) A(2 * two + c, 2 * q + c) -= 1.0;
+        g0[2 * q + c] = E.g[c];
+      }
+    }
+    const Eigen::VectorXd g = g0 + A.completeOrthogonalDecomposition().solve(rhs - A * g0);
+    for (int q = 0; q < Jn; ++q) {
+      NewEnd& E = ends[lo + q];
+      const Joint& J = joints_[E.joint];
+      const double sigma = (g[2 * q] * E.nx + g[2 * q + 1] * E.ny) / E.w, tau = (g[2 * q] * E.ux + g[2 * q + 1] * E.uy) / E.w;
+      double d0 = 0, s0 = 0;
+      if (!elasticLaw_ && !IntactEndOffsets(par_.fracture, J.h, sigma, tau, d0, s0)) ++growth_.clippedEnds;
+      const double fs = par_.fracture.cohesion + std::max(0.0, -sigma) * par_.fracture.tanPhi;
+      ++growth_.insertedEnds, growth_.nearPeakEnds += std::max(sigma / par_.fracture.ft, std::fabs(tau) / fs) >= 0.9;
+      offset0_[4 * E.joint + 2 * E.end] = d0, offset0_[4 * E.joint + 2 * E.end + 1] = s0;
+    }
+    lo = hi;
+  }
   for (const std::int32_t e : fresh) zone_[e] = 1;
   const std::size_t nj = joints_.size();
   jointState_.resize(nj);
@@ -723,6 +833,13 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
     V[i] = prescribed_[i];
   }
   if (tied) tieSync();
+  // Damage in the zone's last layer makes the continuum beyond it join at once, not at the next
+  // check: a crack running at a fraction of the wave speed would otherwise stall at the edge for
+  // up to a check interval (about an element per 50 steps) and lose its momentum there.
+  if (growth_.threshold > 0 && jointState_.onsets != onsetsGrowSeen_ && !nonFiniteSeen) {
+    onsetsGrowSeen_ = jointState_.onsets;
+    if (growable()) growZone(false, lambda);
+  }
   if (nonFiniteSeen) {
     *nonFinite = true;
     for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i)

@@ -73,6 +73,7 @@ struct ZoneGrowth {
   std::size_t converted = 0;   // elements that joined so far
   std::size_t events = 0;      // checks that converted some
   std::size_t clippedEnds = 0; // inserted ends whose continuum traction was at their peak (held below)
+  std::size_t insertedEnds = 0, nearPeakEnds = 0;  // ends inserted; of them, at >= 0.9 of their peak
 };
 
 // What the fracture has done so far (counters and energies per metre of thickness).
@@ -210,13 +211,15 @@ class FdemSystem {
   bool tiedFollower(std::size_t node) const { return !tieMaster_.empty() && tieMaster_[node] != static_cast<std::int32_t>(node); }
   void setZoneGrowth(double threshold, long relaxSteps) { growth_.threshold = threshold, growth_.relaxSteps = relaxSteps; }
   const ZoneGrowth& zoneGrowth() const { return growth_; }
-  // The growth rule at the current state: the continuum elements with eta >= threshold and the
-  // continuum neighbours of zone-edge elements with a damaged joint join the zone. Returns how
-  // many joined.
-  std::size_t growZone();
+  // The growth rule at the current state (load factor lambda): the continuum elements with
+  // eta >= threshold and the continuum neighbours of zone-edge elements with a damaged joint join
+  // the zone. Returns how many joined. (The fused step applies the second part itself after
+  // every damage onset.)
+  std::size_t growZone(double lambda = 0);
   // Makes these continuum elements zone elements: their copies untied, joints on their edges to
-  // continuum elements inserted with the continuum's tractions (offsets relaxing to zero).
-  void joinZone(const std::vector<std::int32_t>& elements);
+  // continuum elements inserted with offsets that keep every node's force (the loads at the load
+  // factor lambda included): no force jumps. (lambda: the load factor of the state.)
+  void joinZone(const std::vector<std::int32_t>& elements, double lambda = 0);
   // Per element, eta of its current stress (zone_growth.hpp); for the output and tests.
   double utilisation(std::size_t e) const;
   // Cauchy stress (xx, yy, xy) of element e at the current state, without viscous damping.
@@ -239,7 +242,11 @@ class FdemSystem {
   static constexpr std::size_t kNever = static_cast<std::size_t>(-1);
   std::vector<std::size_t> relaxStart_;    // per joint: the step its offsets started to relax (kNever)
   std::vector<std::int32_t> relaxing_;     // joints whose offsets are relaxing
-  std::size_t onsetsRelaxSeen_ = 0;
+  std::size_t onsetsRelaxSeen_ = 0, onsetsGrowSeen_ = 0;
+  std::vector<std::uint8_t> joinMark_;
+  std::size_t growZone(bool stress, double lambda);
+  std::vector<std::int32_t> vertexElementStart_, vertexElements_;  // CSR: the elements at each vertex
+  std::vector<std::int32_t> nodeElement_;                          // per node: its element
   std::size_t stepCount_ = 0;
   ZoneGrowth growth_;
   // The mesh's joints (split everywhere), which of them act (index into joints_, or -1), and the
