@@ -366,10 +366,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
              "-fdem_zone_growth %g needs a breaking joint law (-fdem_joint_law munjiza-mixed): the elastic law never "
              "fails, so there is nothing to grow towards",
              o.zoneGrowth);
-  PetscCheck(o.zoneGrowth == 0 || o.fractureRadius >= 0, comm, PETSC_ERR_USER_INPUT,
-             "-fdem_zone_growth %g needs a fracture zone smaller than the mesh to grow from (-fdem_fracture_radius >= 0), "
-             "got -fdem_fracture_radius %g (the whole mesh)",
-             o.zoneGrowth, o.fractureRadius);
+  if (o.zoneGrowth > 0 && o.fractureRadius < 0)  // said, not ignored: the case may set one, the user the other
+    PetscCall(PetscPrintf(comm, "fdem: -fdem_zone_growth %g has nothing to grow: -fdem_fracture_radius %g joints the "
+                                "whole mesh from the start\n",
+                          o.zoneGrowth, o.fractureRadius));
   PetscCheck(o.zoneGrowthRelaxSteps >= 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth_relax_steps must be >= 0, got %" PetscInt_FMT, o.zoneGrowthRelaxSteps);
   PetscCheck(o.perturbSeed >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_perturb_seed must be >= 0, got %" PetscInt_FMT,
@@ -1281,7 +1281,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   const double tSetup = WallTime();
   fdem::FdemMesh fm;
   // A growing zone runs on the whole mesh's topology, the continuum's copies tied (system.hpp).
-  PetscCall(fdem::BuildFdemMesh(mesh, fo.fractureRadius, o.problem.labels(), fm, fo.zoneGrowth > 0));
+  PetscCall(fdem::BuildFdemMesh(mesh, fo.fractureRadius, o.problem.labels(), fm, fo.zoneGrowth > 0 && fo.fractureRadius >= 0));
   fdem::FdemParameters par;
   par.cst.G = o.problem.material.G();
   par.cst.lambda = o.problem.material.lambda();

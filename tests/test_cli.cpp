@@ -256,8 +256,6 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_zone_growth must lie in \\[0, 1\\) .*got 1.5");
   ExpectFailure("growth-elastic", kFdem + "-fdem_fracture_radius 0 -fdem_zone_growth 0.3",
                 "-fdem_zone_growth 0.3 needs a breaking joint law \\(-fdem_joint_law munjiza-mixed\\)");
-  ExpectFailure("growth-whole", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius -1 -fdem_zone_growth 0.3",
-                "-fdem_zone_growth 0.3 needs a fracture zone smaller than the mesh .*got -fdem_fracture_radius -1");
   ExpectFailure("growth-relax", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 0.3 "
                 "-fdem_zone_growth_relax_steps -2", "-fdem_zone_growth_relax_steps must be >= 0, got -2");
   ExpectFailure("bad-perturb-size", kFdem + "-fdem_perturb_seed 1 -fdem_perturb_size 0.01",
@@ -689,6 +687,11 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   EXPECT_GE(removed, 1);
   EXPECT_LT(rMax, 0.5 * 16e-3) << "an element was removed outside the removal circle";
   EXPECT_LT(balance, 0.02);
+  // The case's zone grows with the failure (docs/prediction.md): it grew, and damage never
+  // reached its edge.
+  EXPECT_GT(std::stol(JsonValue(summary, "zone_elements_joined")), 0);
+  EXPECT_TRUE(JsonValue(summary, "zone_edge_damage_load_factor").empty()) << r.output;
+  EXPECT_EQ(r.output.find("damage reached the fracture zone's edge"), std::string::npos);
   std::istringstream csv(ReadFile(dir + "/solids.csv"));
   std::string line;
   ASSERT_TRUE(std::getline(csv, line));
@@ -750,7 +753,8 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
 TEST(Cli, StagedConfinementRaisesTenPercentPerStageToTheLastLevel) {
   const std::string dir = TempDir() + "/cli-staged";
   const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
-                               " -mesh_h_well 6e-3 -mesh_h_outer 8e-3 -fdem_joint_law elastic -load_stage_first 2e6"
+                               " -mesh_h_well 6e-3 -mesh_h_outer 8e-3 -fdem_joint_law elastic -fdem_zone_growth 0"
+                               " -fdem_fracture_radius 25e-3 -load_stage_first 2e6"
                                " -load_stage_max 2.662e6 -output_series_every 0 -fdem_monitor_seconds 0 -output_dir " +
                                dir);
   ASSERT_EQ(r.exitCode, 0) << r.output;

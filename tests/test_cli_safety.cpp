@@ -383,7 +383,8 @@ TEST(CliOutputFolder, PathsLinksFoldersAndARepeatedPidAreHandledBeforeAnyWork) {
 // first reaches the zone's edge (and summary.json keeps it); a whole-mesh zone has no edge.
 TEST(CliFractureZone, DamageAtTheZonesEdgeIsReportedOnce) {
   const std::string run = "-options_file " + Source("cases/twc/twc.yaml") +
-                          " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0 -quiet ";
+                          " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0 -quiet "
+                          "-fdem_zone_growth 0 ";  // a fixed zone (the case's grows)
   const std::string narrow = TempDir() + "/safety-zone-narrow";
   const RunResult r = Breakout(run + "-fdem_fracture_radius 17e-3 -mesh_h_radius 19e-3 -output_dir " + narrow);
   ASSERT_EQ(r.exitCode, 0) << r.output;
@@ -417,6 +418,13 @@ TEST(CliFractureZone, DamageAtTheZonesEdgeIsReportedOnce) {
   ASSERT_EQ(w.exitCode, 0) << w.output;
   EXPECT_EQ(JsonValue(ReadFile(whole + "/summary.json"), "zone_edge_joints"), "0");
   EXPECT_EQ(w.output.find("fracture zone's edge"), std::string::npos);
+  // A growing zone asked for on a mesh jointed whole: said, not ignored.
+  const RunResult g = Breakout(run + "-fdem_fracture_radius -1 -fdem_zone_growth 0.3 -fdem_max_time 2e-4 -output_dir " +
+                               whole + "-grow");
+  ASSERT_EQ(g.exitCode, 0) << g.output;
+  EXPECT_TRUE(std::regex_search(g.output, std::regex("-fdem_zone_growth 0\\.3 has nothing to grow: -fdem_fracture_radius "
+                                                      "-1\\.? joints the whole mesh")))
+      << g.output;
 }
 
 // An FDEM body held by tractions only turns over under compression (the tutorial's block without

@@ -6,8 +6,11 @@
 #   build/breakout -options_file cases/twc/twc.yaml
 #   python3 scripts/plot_solids.py output/twc
 # Numerical parameters and their rules (docs/fracture.md):
-#   fracture zone radius 25 mm (2.6 hole radii: where the Kirsch hoop stress is within 15 % of the
-#     far field; beyond it the rock stays a bonded continuum, no joints);
+#   the fracture zone grows with the failure (docs/prediction.md, section 3): it starts empty, and a
+#     bonded element becomes jointed when its stress reaches 0.3 of the joints' Mohr-Coulomb
+#     envelope, or when damage reaches the zone's last layer next to it; its joints start from the
+#     rock's current state (no force jump). A fixed zone (the 25 mm of earlier versions:
+#     -fdem_zone_growth 0 -fdem_fracture_radius 25e-3) damages first at its own edge, at 3.7 MPa;
 #   removal circle d_r = D - 2 x 1.5 mm = 16 mm (an element is produced once its centroid is
 #     1.5 mm inside the hole, the case's element size; the report does not state d_r): fixed, not
 #     scaled with a mesh override, so a mesh study compares the same definition of produced;
@@ -15,8 +18,7 @@
 #   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact);
 #   local damping (Cundall, 0.8) on the bonded elements only: an element with a broken joint moves
 #     undamped, so the fragments fall into the hole by their own dynamics (docs/fracture.md);
-#   mesh 1.5 mm out to 27 mm (the fracture zone and one element beyond), graded to 6 mm at the
-#     outer boundary, where the rock stays a bonded continuum.
+#   mesh 1.5 mm out to 27 mm (2.8 hole radii), graded to 6 mm at the outer boundary.
 mesh_geometry: disc
 mesh_R_w: 9.5e-3          # m
 mesh_R_o: 47.5e-3         # m
@@ -39,7 +41,8 @@ fdem_joint_friction: 0.39
 fdem_GII: 30              # J/m^2
 fdem_pn: 2.35e11          # Pa
 fdem_pt: 2.35e12          # Pa
-fdem_fracture_radius: 25e-3     # m
+fdem_fracture_radius: 0         # m: the zone starts empty ...
+fdem_zone_growth: 0.3           # ... and grows (eta, a fraction of the failure envelope)
 fdem_removal_diameter: 16e-3    # m
 fdem_damping: local
 fdem_damping_scope: bonded

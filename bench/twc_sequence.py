@@ -1,0 +1,196 @@
+#!/usr/bin/python3
+"""The TWC's solids prediction on a mesh sequence, with ensembles: onset, first damage, production
+and collapse per mesh size and fracture-zone variant, their means and Student-t 95 % intervals,
+the wall time of each run, and a figure (solids against confinement, every member a line; the
+onset's interval against the element size).
+
+  python3 bench/twc_sequence.py --root /tmp/seq --run --jobs 2 --sizes 3e-3,2e-3,1.5e-3 --seeds 0-2 --variants growth
+  python3 bench/twc_sequence.py --root /tmp/seq --csv docs/twc-sequence.csv --plot docs/img/twc-sequence.png
+
+Run folders are ROOT/<variant>-<h in mm>-<seed> (cases/twc/twc.yaml with -mesh_h_well h); one
+whose summary.json exists is not run again, so an interrupted sequence resumes and seeds can be
+added later. Folders made by hand under the same names are read as well. Variants:
+  growth  -fdem_zone_growth 0.3 -fdem_fracture_radius 0 (the zone grows with the failure)
+  whole   -fdem_fracture_radius -1 (every element jointed from the start)
+  fixed   the case's fixed 25 mm zone
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(REPO, "scripts"))
+
+VARIANTS = {
+    "growth": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0"],
+    "whole": ["-fdem_fracture_radius", "-1"],
+    "fixed": [],
+}
+STAGE_MAX = 11.5e6
+
+
+def seeds_from(text):
+    out = []
+    for part in text.split(","):
+        a, _, b = part.partition("-")
+        out += list(range(int(a), int(b or a) + 1))
+    return out
+
+
+def t975(df):
+    """Student's t 0.975 quantile (table for small df, normal beyond)."""
+    table = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228}
+    return table.get(df, 1.96 + 2.4 / df)
+
+
+def folder(root, variant, h, seed):
+    return os.path.join(root, f"{variant}-{h * 1e3:g}mm-{seed}")
+
+
+def run_one(exe, root, variant, h, seed):
+    out = folder(root, variant, h, seed)
+    if os.path.exists(os.path.join(out, "summary.json")):
+        return out, 0.0
+    cmd = [exe, "-options_file", os.path.join(REPO, "cases", "twc", "twc.yaml"), "-mesh_h_well", str(h),
+           "-output_dir", out, "-output_series_every", "0", "-quiet"] + VARIANTS[variant]
+    if seed > 0:
+        cmd += ["-fdem_perturb_seed", str(seed)]
+    t0 = time.time()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("failed: %s\n%s" % (" ".join(cmd), (r.stdout + r.stderr)[-3000:]))
+    return out, time.time() - t0
+
+
+def read(out):
+    s = json.load(open(os.path.join(out, "summary.json")))
+    f = s.get("mechanics", {}).get("fracture", {})
+    m = s.get("mechanics", {})
+    wall = None
+    wt = s.get("wall_time_s", {})
+    if isinstance(wt, dict):
+        wall = wt.get("total")
+    curve = []
+    path = os.path.join(out, "solids.csv")
+    if os.path.exists(path):
+        with open(path) as fh:
+            for row in csv.DictReader(fh):
+                curve.append((float(row["confinement_Pa"]), float(row["solids_percent"])))
+    return {
+        "onset": f.get("onset_confinement_Pa"),
+        "first_damage": f.get("first_damage_load_factor"),
+        "first_break": f.get("first_break_load_factor"),
+        "solids": f.get("solids_percent"),
+        "collapse": f.get("collapse_confinement_Pa"),
+        "triangles": s.get("mesh", {}).get("cells"),
+        "steps": m.get("steps"),
+        "wall": wall,
+        "curve": curve,
+    }
+
+
+def stats(values):
+    v = [x for x in values if x is not None]
+    if not v:
+        return None, None, None, 0
+    n = len(v)
+    mean = sum(v) / n
+    if n < 2:
+        return mean, None, None, n
+    sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (n - 1))
+    return mean, sd, t975(n - 1) * sd / math.sqrt(n), n
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--exe", default=os.path.join(REPO, "build", "breakout"))
+    ap.add_argument("--sizes", default="3e-3,2e-3,1.5e-3")
+    ap.add_argument("--seeds", default="0")
+    ap.add_argument("--variants", default="growth")
+    ap.add_argument("--run", action="store_true", help="run the members that are missing")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--csv")
+    ap.add_argument("--plot")
+    a = ap.parse_args()
+    sizes = [float(x) for x in a.sizes.split(",")]
+    variants = a.variants.split(",")
+    if a.run:
+        todo = [(v, h, s) for v in variants for h in sizes for s in seeds_from(a.seeds)]
+        with ThreadPoolExecutor(a.jobs) as pool:
+            for out, dt in pool.map(lambda t: run_one(a.exe, a.root, *t), todo):
+                if dt:
+                    print(f"ran {out} in {dt:.0f} s", flush=True)
+    # Every folder under the root with the naming rule.
+    members = {}
+    pattern = re.compile(r"^(growth|whole|fixed)-([0-9.]+)mm-([0-9]+)$")
+    for name in sorted(os.listdir(a.root)) if os.path.isdir(a.root) else []:
+        mt = pattern.match(name)
+        if mt and os.path.exists(os.path.join(a.root, name, "summary.json")):
+            members.setdefault((mt.group(1), float(mt.group(2))), []).append(read(os.path.join(a.root, name)))
+    if not members:
+        sys.exit(f"no runs under {a.root}")
+    rows = []
+    print("| variant | h [mm] | members | first damage [MPa] | onset [MPa] (mean ± 95 %) | solids at the end [%] | "
+          "collapsed | wall time [s] |")
+    print("|---|---|---|---|---|---|---|---|")
+    for (variant, h), ms in sorted(members.items(), key=lambda kv: (kv[0][0], -kv[0][1])):
+        on = stats([m["onset"] for m in ms])
+        fd = stats([m["first_damage"] for m in ms])
+        wall = stats([m["wall"] for m in ms])
+        collapsed = sum(m["collapse"] is not None for m in ms)
+        solids = ", ".join(f"{m['solids']:.2f}" for m in ms if m["solids"] is not None)
+        fmt = lambda s, scale=1e-6: ("–" if s[0] is None else f"{s[0] * scale:.3f}" + (f" ± {s[2] * scale:.3f}" if s[2] else ""))
+        print(f"| {variant} | {h:g} | {len(ms)} | {fmt(fd, 1)} | {fmt(on)} | {solids} | {collapsed}/{len(ms)} | "
+              f"{'–' if wall[0] is None else f'{wall[0]:.0f}'} |")
+        rows.append({"variant": variant, "h_mm": h, "members": len(ms), "first_damage_MPa": fd[0], "onset_MPa_mean":
+                     None if on[0] is None else on[0] / 1e6, "onset_MPa_ci95": None if on[2] is None else on[2] / 1e6,
+                     "solids_end_percent": solids, "collapsed": collapsed, "wall_s_mean": wall[0]})
+    if a.csv:
+        with open(a.csv, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
+        print(f"wrote {a.csv}")
+    if a.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from plotsave import save_png
+        fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
+        colours = {}
+        for (variant, h), ms in sorted(members.items()):
+            key = (variant, h)
+            colour = colours.setdefault(key, f"C{len(colours) % 10}")
+            for i, m in enumerate(ms):
+                if m["curve"]:
+                    x = [c / 1e6 for c, _ in m["curve"]]
+                    y = [s for _, s in m["curve"]]
+                    left.plot(x, y, color=colour, lw=1, alpha=0.8, label=f"{variant} {h:g} mm" if i == 0 else None)
+            on = stats([m["onset"] for m in ms])
+            if on[0] is not None:
+                shift = {"growth": 1.0, "whole": 1.03, "fixed": 0.97}.get(variant, 1.0)  # side by side
+                right.errorbar([h * shift], [on[0] / 1e6], yerr=[[on[2] / 1e6 if on[2] else 0]], fmt="o" if variant == "growth" else "s",
+                               color=colour, capsize=4, label=f"{variant} ({len(ms)} members)")
+        left.set_xlabel("confinement [MPa]")
+        left.set_ylabel("solids produced [% of the area]")
+        left.set_yscale("symlog", linthresh=0.1)
+        left.legend(fontsize=8)
+        left.set_title("solids against confinement (each member a line)")
+        right.set_xlabel("element size at the hole h [mm]")
+        right.set_ylabel("onset of solids [MPa]")
+        right.invert_xaxis()
+        right.legend(fontsize=8)
+        right.set_title("onset: ensemble mean and 95 % interval")
+        save_png(fig, os.path.dirname(os.path.abspath(a.plot)), os.path.basename(a.plot), 120)
+
+
+if __name__ == "__main__":
+    main()
