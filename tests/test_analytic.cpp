@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "physics/analytic/elasticity.hpp"
+#include "physics/analytic/ground_response.hpp"
 
 using namespace breakout::analytic;
 
@@ -137,4 +138,70 @@ TEST(AnalyticThiem, PressureBoundaryValuesGradientAndFlowRate) {
     // The flow through every circle is the same (div v = 0).
     EXPECT_NEAR(2 * M_PI * r * t.k / t.mu * t.dpdr(r), t.flowRate(), 1e-12 * t.flowRate());
   }
+}
+
+// ---- External references of the failure around a hole (physics/analytic/ground_response.hpp) ----
+
+// The TWC rock (Table 3.2.3.1: c 3.5 MPa, tan phi 0.39): UCS 2c cos(phi)/(1 - sin(phi)) = 10.24 MPa;
+// the 19/95 mm cylinder's wall first fails at P = UCS (b^2 - a^2)/(2 b^2) = 4.92 MPa, where Lame's
+// hoop stress at the wall equals the UCS.
+TEST(GroundResponse, TwcWallFailsWhereLamesHoopStressReachesTheUcs) {
+  const MohrCoulomb rock{3.5e6, 0.39};
+  EXPECT_NEAR(rock.ucs(), 10.243e6, 1e3);
+  const double P = CylinderWallFailurePressure(9.5e-3, 47.5e-3, rock);
+  EXPECT_NEAR(P, 4.917e6, 1e3);
+  Lame l;
+  l.a = 9.5e-3, l.b = 47.5e-3, l.P_i = 0, l.P_e = P;
+  EXPECT_NEAR(-l.stress(l.a).tt, rock.ucs(), 1e-9 * rock.ucs()) << "tension-positive Lame: compression is negative";
+  EXPECT_NEAR(l.stress(l.a).rr, 0.0, 1e-9 * rock.ucs());
+}
+
+// The elastic-brittle-plastic ground response (Brown et al. 1983): no failed zone up to
+// p0 = (UCS + (N + 1) p_i)/2; beyond it the failed zone's stresses are in radial equilibrium
+// (d s_rr/dr = (s_tt - s_rr)/r, checked by a centred difference), on the residual envelope, and
+// s_rr is continuous at R where the elastic side sits on the peak envelope; the far field is p0;
+// phi_r -> 0 approaches the logarithmic solution; a cohesionless residual with no support is
+// unbounded.
+TEST(GroundResponse, ElasticBrittlePlasticZoneIsInEquilibriumOnBothEnvelopes) {
+  GroundResponse g;
+  g.a = 9.5e-3, g.pi = 0.5e6;
+  g.peak = {3.5e6, 0.39};
+  g.residual = {0.5e6, 0.39};
+  const double onset = (g.peak.ucs() + (g.peak.N() + 1) * g.pi) / 2;
+  g.p0 = 0.999 * onset;
+  EXPECT_FALSE(g.failed());
+  EXPECT_EQ(g.plasticRadius(), g.a);
+  g.p0 = onset;
+  EXPECT_NEAR(g.plasticRadius(), g.a, 1e-12 * g.a) << "the zone starts at the wall";
+  g.p0 = 9e6;
+  ASSERT_TRUE(g.failed());
+  const double R = g.plasticRadius();
+  EXPECT_GT(R, g.a);
+  for (double r = 1.01 * g.a; r < 0.99 * R; r += 0.1 * (R - g.a)) {
+    double s0, t0, sm, tm, sp, tp;
+    const double h = 1e-7 * r;
+    g.stress(r, s0, t0), g.stress(r - h, sm, tm), g.stress(r + h, sp, tp);
+    EXPECT_NEAR((sp - sm) / (2 * h), (t0 - s0) / r, 1e-5 * std::fabs((t0 - s0) / r)) << "equilibrium at r = " << r;
+    EXPECT_NEAR(t0, g.residual.N() * s0 + g.residual.ucs(), 1e-9 * t0) << "residual envelope";
+  }
+  double si, ti, so, to;
+  g.stress(R * (1 - 1e-12), si, ti), g.stress(R * (1 + 1e-12), so, to);
+  EXPECT_NEAR(si, so, 1e-6 * so) << "s_rr continuous at R";
+  EXPECT_NEAR(to, g.peak.N() * so + g.peak.ucs(), 1e-6 * to) << "the elastic side on the peak envelope";
+  EXPECT_GT(to, ti) << "the brittle drop of the hoop stress";
+  double sf, tf;
+  g.stress(1e4 * R, sf, tf);
+  EXPECT_NEAR(sf, g.p0, 1e-6 * g.p0);
+  EXPECT_NEAR(tf, g.p0, 1e-6 * g.p0);
+  double s, t;
+  g.stress(g.a, s, t);
+  EXPECT_NEAR(s, g.pi, 1e-9 * g.p0) << "the support pressure at the wall";
+  // phi_r -> 0: the power law's limit is the logarithm.
+  GroundResponse small = g, zero = g;
+  small.residual.tanPhi = 1e-7, zero.residual.tanPhi = 0;
+  EXPECT_NEAR(small.plasticRadius(), zero.plasticRadius(), 1e-4 * zero.plasticRadius());
+  // No support, friction only: unbounded.
+  GroundResponse loose = g;
+  loose.pi = 0, loose.residual.c = 0;
+  EXPECT_TRUE(std::isinf(loose.plasticRadius()));
 }
