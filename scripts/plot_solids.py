@@ -2,6 +2,7 @@
 """Cumulative solids production of a TWC run against the confinement, beside the laboratory tests.
 
 Usage: python3 scripts/plot_solids.py OUTPUT_DIR [--lab cases/twc/lab.csv] [--out OUTPUT_DIR/solids.png]
+                                     [--members MEMBER_DIR ...]
 
 Reads OUTPUT_DIR/solids.csv (columns, by name: t_s, confinement_Pa, removed_elements,
 removed_area_m2, solids_percent, broken_joints; more may follow), OUTPUT_DIR/summary.json if it
@@ -78,6 +79,9 @@ def main():
     ap.add_argument("output_dir")
     ap.add_argument("--lab", default=os.path.join(REPO, "cases", "twc", "lab.csv"))
     ap.add_argument("--out", default=None, help="PNG path (default OUTPUT_DIR/solids.png)")
+    ap.add_argument("--members", nargs="*", default=[],
+                    help="output folders of other ensemble members of the same case (-fdem_perturb_seed): drawn as "
+                         "thin lines with the band they span, and the onset's mean and spread")
     a = ap.parse_args()
     out = a.output_dir
     if not os.path.isdir(out):
@@ -166,12 +170,48 @@ def main():
             pts = sorted(cumulative[name])
             ax.plot([c / 1e6 for c, _ in pts], [p for _, p in pts], "o", color=col, ms=5,
                     label="lab sample %s (mass / dry mass)" % name)
+    members_top = 0.0
+    if a.members:
+        # The ensemble: each member's curve, and the band between the least and the most produced at
+        # every confinement (a member's solids at c: the most it had produced up to c).
+        curves = [(conf, solids)]
+        onsets = [onset_csv] if onset_csv is not None else []
+        for m in a.members:
+            mp = os.path.join(m, "solids.csv")
+            mr = read_table(mp, SIM_COLUMNS, "ensemble member")
+            mc = [num(r, "confinement_Pa", mp, i + 1) for i, r in enumerate(mr)]
+            ms = [num(r, "solids_percent", mp, i + 1) for i, r in enumerate(mr)]
+            me = [num(r, "removed_elements", mp, i + 1) for i, r in enumerate(mr)]
+            curves.append((mc, ms))
+            members_top = max([members_top] + [x for x in ms if not math.isnan(x)])
+            k = next((i for i, n in enumerate(me) if n > 0), None)
+            if k is not None:
+                onsets.append(mc[k])
+            ax.plot([c / 1e6 for c in mc], ms, "-", color="0.55", lw=0.8)
+        hi_c = max(max(c) for c, _ in curves)
+        grid = [hi_c * i / 400 for i in range(401)]
+
+        def at(c_list, s_list, c):
+            best = 0.0
+            for ci, si in zip(c_list, s_list):
+                if ci <= c:
+                    best = max(best, si)
+            return best
+        lo = [min(at(c, s_, g) for c, s_ in curves) for g in grid]
+        hi = [max(at(c, s_, g) for c, s_ in curves) for g in grid]
+        ax.fill_between([g / 1e6 for g in grid], lo, hi, color="0.8", alpha=0.6,
+                        label="ensemble of %d members: the band they span" % len(curves))
+        if onsets:
+            mean = sum(onsets) / len(onsets)
+            sd = math.sqrt(sum((x - mean) ** 2 for x in onsets) / (len(onsets) - 1)) if len(onsets) > 1 else 0.0
+            print("  ensemble onset    : %s mean, sd %s (%d of %d members produced)" % (
+                mpa(mean), mpa(sd), len(onsets), len(curves)))
     if onset_csv is not None:
         ax.plot(onset_csv / 1e6, solids[first], "v", color="k", ms=7, label="simulated onset (first removal)")
     if collapse is not None:
         ax.axvline(collapse / 1e6, color="k", ls="-.", lw=1, label="simulated collapse")
     ax.set_ylabel("cumulative solids [%]")
-    top = max([x for x in solids if not math.isnan(x)] + [p for v in cumulative.values() for _, p in v] + [0.0])
+    top = max([x for x in solids if not math.isnan(x)] + [p for v in cumulative.values() for _, p in v] + [members_top])
     ax.set_ylim(0, 1.6 * top if top > 0 else 1.0)  # headroom for the legend
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
