@@ -58,6 +58,9 @@ target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CM
 target_compile_definitions(breakout_core PUBLIC BREAKOUT_VERSION="${PROJECT_VERSION}"
                            BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(breakout_core PUBLIC breakout_deps)
+# GCC 12 reports a false maybe-uninitialized inside its own AVX-512 intrinsics, reached through
+# Eigen's dynamic matrices (the zone growth's small least-squares solves).
+set_source_files_properties(physics/fdem/system.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 add_executable(breakout src/main.cpp)
 target_link_libraries(breakout PRIVATE breakout_core)

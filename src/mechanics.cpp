@@ -383,6 +383,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   o.dampingScope = scopes[scope];
   o.initialState = initialStates[initial];
   o.tsType = tsTypes[ts];
+  PetscCheck(o.zoneGrowth == 0 || o.tsType == "cd", comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth %g runs with breakout's own time stepper (-fdem_ts cd): the tied copies and the "
+             "joints' relaxation are kept by its fused step, not by -fdem_ts %s",
+             o.zoneGrowth, o.tsType.c_str());
   PetscCheck(o.pn > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pn must be > 0, got %g", o.pn);
   PetscCheck(o.pt > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pt must be > 0, got %g", o.pt);
   PetscCheck(o.ft > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_ft must be > 0, got %g", o.ft);

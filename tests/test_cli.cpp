@@ -256,6 +256,8 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_zone_growth must lie in \\[0, 1\\) .*got 1.5");
   ExpectFailure("growth-elastic", kFdem + "-fdem_fracture_radius 0 -fdem_zone_growth 0.3",
                 "-fdem_zone_growth 0.3 needs a breaking joint law \\(-fdem_joint_law munjiza-mixed\\)");
+  ExpectFailure("growth-ts", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 0.3 "
+                "-fdem_ts basicsymplectic", "-fdem_zone_growth 0.3 runs with breakout's own time stepper \\(-fdem_ts cd\\)");
   ExpectFailure("growth-relax", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 0.3 "
                 "-fdem_zone_growth_relax_steps -2", "-fdem_zone_growth_relax_steps must be >= 0, got -2");
   ExpectFailure("bad-perturb-size", kFdem + "-fdem_perturb_seed 1 -fdem_perturb_size 0.01",

@@ -85,7 +85,7 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   relaxing_.clear();
   onsetsRelaxSeen_ = onsetsGrowSeen_ = 0;
   stepCount_ = 0;
-  growth_.converted = growth_.events = growth_.clippedEnds = 0;
+  growth_.converted = growth_.events = growth_.clippedEnds = growth_.insertedEnds = growth_.nearPeakEnds = 0;
   removed_.assign(ne, 0);
   counters_ = FractureCounters();
   energy_ = EnergyLedger();
@@ -320,7 +320,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
   // Every node's force now (the joints that act, contact read-only, the loads at lambda).
   std::vector<double>& F = scratchForce_;
   F.assign(fconst_.begin(), fconst_.end());
-  addForces(X, v(), F.data(), nullptr, false, par_.cst);
+  if (!addForces(X, v(), F.data(), nullptr, false, par_.cst)) return;  // an inverted element: the step reports it
   for (std::size_t i = 0; i < 2 * nn; ++i) F[i] += lambda * fext_[i];
   std::vector<std::uint8_t>& joining = joinMark_;
   joining.assign(ref_.size(), 0);
@@ -445,7 +445,7 @@ void FdemSystem::noteRelaxStarts() {
   const double* D = jointState_.damage.data();
   for (std::size_t j = jointState_.offsetBegin; j < joints_.size(); ++j) {
     if (relaxStart_[j] != kNever || (D[2 * j] == 0 && D[2 * j + 1] == 0 && !jointState_.broken[j])) continue;
-    if (offset0_[4 * j] == 0 && offset0_[4 * j + 1] == 0) continue;
+    if (offset0_[4 * j] == 0 && offset0_[4 * j + 1] == 0 && offset0_[4 * j + 2] == 0 && offset0_[4 * j + 3] == 0) continue;
     relaxStart_[j] = stepCount_;
     relaxing_.push_back(static_cast<std::int32_t>(j));
   }
@@ -614,6 +614,9 @@ void FdemSystem::refreshNodeDamping() {
     if (jointState_.broken[j] != 3) continue;
     for (int s = 0; s < 2; ++s) {
       const std::int32_t e = jointElements_[2 * j + s];
+      // A continuum element of a growing zone is still tied to the rock (its copies share the
+      // group's motion): it stays damped, as every copy of a group must be alike.
+      if (growable() && !zone_[e]) continue;
       for (int k = 0; k < 3; ++k) nodeDamping_[conn_[3 * e + k]] = 0.0;
     }
   }
@@ -990,7 +993,8 @@ long FdemSystem::mostDamagedJoint(double& radius, bool& inserted) const {
   if (best < 0) return -1;
   const Joint& J = joints_[best];
   radius = std::hypot(0.5 * (x0_[2 * J.a1] + x0_[2 * J.b1]), 0.5 * (x0_[2 * J.a1 + 1] + x0_[2 * J.b1 + 1]));
-  inserted = insertStep_[best] > 0 || std::fabs(offset0_[4 * best]) + std::fabs(offset0_[4 * best + 1]) > 0;
+  inserted = insertStep_[best] > 0 || std::fabs(offset0_[4 * best]) + std::fabs(offset0_[4 * best + 1]) +
+                                           std::fabs(offset0_[4 * best + 2]) + std::fabs(offset0_[4 * best + 3]) > 0;
   return best;
 }
 }  // namespace breakout::fdem

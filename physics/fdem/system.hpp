@@ -155,7 +155,10 @@ class FdemSystem {
   const EnergyLedger& energy() const { return energy_; }
   // Books the energy stored in the current state as the initial energy of the balance (after
   // the state was set to a loaded equilibrium).
-  void bookInitialEnergy() { energy_.initial = kineticEnergy() + strainEnergy(); }
+  void bookInitialEnergy() {
+    if (tieStart_.size() > 1) tieSync(), tiesSynced_ = true;  // followers first take their leader's state
+    energy_.initial = kineticEnergy() + strainEnergy();
+  }
   double fractureDissipated() const;
   bool removed(std::size_t e) const { return removed_[e] != 0; }
   // Elements that take part in contact: the fracture zone and the continuum elements touching it.

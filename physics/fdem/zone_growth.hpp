@@ -24,15 +24,16 @@
 // (system.hpp). A joint that starts to act in a loaded rock would carry no force at zero opening;
 // it starts instead with the reference offsets whose intact tractions are the continuum's
 // traction across its edge, (sigma, tau) = (n.T.n, u.T.n) with T the mean stress of the two
-// elements (for a uniform stress the out-of-balance force stays at round-off, tested). The
-// offsets stay (-fdem_zone_growth_relax_steps 0, the default): the joint then adds the penalty
-// compliance E/p_n only to the load that comes after its insertion. Relaxing them to zero would
-// make the grown zone as compliant as a whole-disc jointed one at once, and the compliance step
-// at the zone's edge would damage the edge as the fixed zone's does (measured: the 3 mm TWC's
-// first damage at 2.2 MPa with relaxation, 5.51 MPa without, 5.49 MPa whole disc). The cost is at
-// breakage under compression: the offset's share of the normal traction, sigma h/p_n of
-// closure (2e-7 m at 18 MPa on the 3 mm mesh), is not handed to contact, which closes that gap
-// dynamically. The energy the insertion puts in (and a relaxation's work) is booked
+// elements, corrected so that every node keeps its force (system.cpp, joinZone: no force jump,
+// tested). The offsets stay while the joint is intact: it then adds the penalty compliance E/p_n
+// only to the load that comes after its insertion. Relaxing them to zero at once (or over a few
+// hundred steps after insertion) would make the grown zone as compliant as a whole-disc jointed
+// one, and the compliance step at the zone's edge would damage the edge as the fixed zone's does
+// (measured: the 3 mm TWC's first damage at 2.2 MPa with that relaxation, 5.47 MPa without,
+// 5.49 MPa whole disc). From its damage onset a joint's offsets relax to zero over
+// -fdem_zone_growth_relax_steps (200 by default), so that at its breakage contact, which sees only
+// the geometry, takes over a geometric closure. The energy the insertion puts in, and the
+// relaxation's work, are booked
 // (EnergyLedger::inserted).
 #pragma once
 #include <algorithm>
