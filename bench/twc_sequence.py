@@ -27,6 +27,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "scripts"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from stagger_ensemble import seeds_from, t_quantile_975  # noqa: E402
 
 VARIANTS = {
     "growth": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0"],
@@ -36,18 +38,10 @@ VARIANTS = {
 STAGE_MAX = 11.5e6
 
 
-def seeds_from(text):
-    out = []
-    for part in text.split(","):
-        a, _, b = part.partition("-")
-        out += list(range(int(a), int(b or a) + 1))
-    return out
-
-
 def t975(df):
-    """Student's t 0.975 quantile (table for small df, normal beyond)."""
+    """Student's t 0.975 quantile: the exact values for df <= 10 (the expansion is poor below 3)."""
     table = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228}
-    return table.get(df, 1.96 + 2.4 / df)
+    return table.get(df) or t_quantile_975(df)
 
 
 def folder(root, variant, h, seed):
@@ -178,7 +172,7 @@ def main():
             if on[0] is not None:
                 shift = {"growth": 1.0, "whole": 1.03, "fixed": 0.97}.get(variant, 1.0)  # side by side
                 right.errorbar([h * shift], [on[0] / 1e6], yerr=[[on[2] / 1e6 if on[2] else 0]], fmt="o" if variant == "growth" else "s",
-                               color=colour, capsize=4, label=f"{variant} ({len(ms)} members)")
+                               color=colour, capsize=4, label=f"{variant} {h:g} mm ({len(ms)} members)")
         left.set_xlabel("confinement [MPa]")
         left.set_ylabel("solids produced [% of the area]")
         left.set_yscale("symlog", linthresh=0.1)

@@ -7,6 +7,7 @@
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"
+#include "fdem_support.hpp"
 #include "support.hpp"
 
 using namespace breakout;
@@ -14,32 +15,9 @@ using namespace breakout::test;
 
 namespace {
 
-MeshOptions TwcDisc(double h) {
-  MeshOptions mo;
-  mo.kind = SceneKind::Disc;
-  mo.R_w = 9.5e-3;
-  mo.R_o = 47.5e-3;
-  mo.h_well = h;
-  mo.h_outer = 2 * h;
-  return mo;
-}
+MeshOptions TwcDisc(double h) { return TwcDiscMesh(h); }
 
-// Table 3.2.3.1 rock and joints.
-fdem::FdemParameters TwcRock(fdem::Damping damping) {
-  analytic::Elastic e;  // E 4.7 GPa, nu 0.26
-  fdem::FdemParameters p;
-  p.cst.G = e.G();
-  p.cst.lambda = e.lambda();
-  p.rho = 2580;
-  p.joint = {2.35e11, 2.35e12, 0.81e6};
-  p.jointLaw = "munjiza-mixed";
-  p.fracture.GI = 10, p.fracture.GII = 30, p.fracture.cohesion = 3.5e6, p.fracture.tanPhi = 0.39;
-  p.contact = true;
-  p.contactParameters.penalty = 2.35e11 * 0.87 / 6;  // the rule of RunFdem, p_n a/(6h), for near-equilateral cells
-  p.contactParameters.friction = 0.39;
-  p.damping = damping;
-  return p;
-}
+fdem::FdemParameters TwcRock(fdem::Damping damping) { return TwcRockParameters(damping, true); }
 
 std::array<double, 2> Centroid(const fdem::FdemSystem& sys, std::size_t e) {
   const std::int32_t* t = &sys.triangles()[3 * e];

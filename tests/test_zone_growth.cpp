@@ -10,6 +10,7 @@
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"
 #include "physics/fdem/zone_growth.hpp"
+#include "fdem_support.hpp"
 #include "support.hpp"
 
 using namespace breakout;
@@ -17,22 +18,7 @@ using namespace breakout::test;
 
 namespace {
 
-// Table 3.2.3.1 rock and joints (as tests/test_fracture.cpp).
-fdem::FdemParameters Rock(bool contact) {
-  analytic::Elastic e;  // E 4.7 GPa, nu 0.26
-  fdem::FdemParameters p;
-  p.cst.G = e.G();
-  p.cst.lambda = e.lambda();
-  p.rho = 2580;
-  p.joint = {2.35e11, 2.35e12, 0.81e6};
-  p.jointLaw = "munjiza-mixed";
-  p.fracture.GI = 10, p.fracture.GII = 30, p.fracture.cohesion = 3.5e6, p.fracture.tanPhi = 0.39;
-  p.contact = contact;
-  p.contactParameters.penalty = 2.35e11 * 0.87 / 6;
-  p.contactParameters.friction = 0.39;
-  p.damping = fdem::Damping::Local;
-  return p;
-}
+fdem::FdemParameters Rock(bool contact) { return TwcRockParameters(fdem::Damping::Local, contact); }
 
 // An n x n block of side L, each square cut into two triangles, split everywhere (every element
 // its own nodes, a joint on every interior edge), no element in the zone: the whole block a tied
@@ -129,15 +115,9 @@ TEST(ZoneGrowthRule, InsertionOffsetsInvertTheIntactLaw) {
 // (continuum nodes shared) and once on the mesh split everywhere with the continuum's copies
 // tied. Every element's nodes, the energies and the out-of-balance force agree to round-off.
 TEST(ZoneGrowth, TiedContinuumMovesAsTheSharedNodeContinuum) {
-  MeshOptions mo;
-  mo.kind = SceneKind::Disc;
-  mo.R_w = 9.5e-3, mo.R_o = 47.5e-3, mo.h_well = 3e-3, mo.h_outer = 6e-3;
-  auto mesh = MakeMesh(PETSC_COMM_WORLD, mo, "zone-tied");
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(3e-3), "zone-tied");
   ASSERT_TRUE(mesh);
-  ElasticityProblem p;
-  p.flow.R_w = 9.5e-3, p.flow.R_o = 47.5e-3, p.flow.P_w = 0, p.flow.P_o = 0.12e6;
-  p.confinement = 5e6;
-  p.convention = analytic::TractionConvention::Effective;
+  const ElasticityProblem p = TwcProblem(5e6);
   fdem::FdemMesh shared, split;
   ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, p.labels(), shared));
   ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, p.labels(), split, true));
@@ -192,15 +172,9 @@ TEST(ZoneGrowth, TiedContinuumMovesAsTheSharedNodeContinuum) {
 // dt^2 F/m for a jump of one node's force F (the mean stress's tractions alone left jumps of
 // 25-50 % of it); afterwards the joints' compliance, which the continuum lacks, parts them.
 TEST(ZoneGrowth, RingJoinsInTheLoadedTwcWithoutAForceJump) {
-  MeshOptions mo;
-  mo.kind = SceneKind::Disc;
-  mo.R_w = 9.5e-3, mo.R_o = 47.5e-3, mo.h_well = 3e-3, mo.h_outer = 6e-3;
-  auto mesh = MakeMesh(PETSC_COMM_WORLD, mo, "zone-ring");
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(3e-3), "zone-ring");
   ASSERT_TRUE(mesh);
-  ElasticityProblem p;
-  p.flow.R_w = 9.5e-3, p.flow.R_o = 47.5e-3, p.flow.P_w = 0, p.flow.P_o = 0.12e6;
-  p.confinement = 5e6;
-  p.convention = analytic::TractionConvention::Effective;
+  const ElasticityProblem p = TwcProblem(5e6);
   fdem::FdemMesh split;
   ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 12e-3, p.labels(), split, true));
   fdem::FdemSystem a, b;
@@ -434,18 +408,13 @@ TEST(ZoneGrowth, ElementsJoinAtTheThresholdAndNextToDamageAtTheEdge) {
 // (FdemVerification.IntactJointsApproachTheContinuumAsOneOverPenalty). Measured: +2.0 % here,
 // -1.2 % on the case's 4 mm mesh (5 members each, scatter 0.2 %), +0.35 % on 3 mm.
 TEST(ZoneGrowth, TwcFirstDamageMatchesTheWholeDiscJointedRun) {
-  MeshOptions mo;
-  mo.kind = SceneKind::Disc;
-  mo.R_w = 9.5e-3, mo.R_o = 47.5e-3, mo.h_well = 4e-3, mo.h_outer = 8e-3;
-  auto mesh = MakeMesh(PETSC_COMM_WORLD, mo, "zone-twc");
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(4e-3), "zone-twc");
   ASSERT_TRUE(mesh);
   auto run = [&](double radius, double growth) {
     MechanicsOptions o;
     o.kind = MechKind::Fdem;
-    ElasticityProblem& p = o.problem;
-    p.flow.R_w = 9.5e-3, p.flow.R_o = 47.5e-3, p.flow.P_w = 0, p.flow.P_o = 0.12e6;
-    p.confinement = 8e6;
-    p.convention = analytic::TractionConvention::Effective;
+    o.problem = TwcProblem(8e6);
+    const ElasticityProblem& p = o.problem;
     const double transit = 0.095 / std::sqrt((p.material.lambda() + 2 * p.material.G()) / p.rho);
     o.scheduleTime = {8.0 / 1.15 * 10 * transit};
     o.scheduleFactor = {1.0};
