@@ -249,6 +249,8 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   const char* softenings[] = {"exact", "munjiza"};
   PetscInt soft = o.softening == "exact" ? 0 : 1;
   PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
+  static const char* producedNames[] = {"circle", "transport"};
+  PetscInt produced = o.produced == FdemOptions::Produced::Transport ? 1 : 0;
   PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
   PetscCall(PetscOptionsReal("-pn", "Joint normal penalty p_n [Pa] (stiffness p_n/h)", "", o.pn, &o.pn, nullptr));
   PetscCall(PetscOptionsReal("-pt", "Joint tangential penalty p_t [Pa]", "", o.pt, &o.pt, nullptr));
@@ -325,11 +327,17 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                              "Diameter d_r of the removal circle at the hole centre [m]: elements whose centroid enters "
                              "it are removed, the solids production (report 5.2.4; 0: none)",
                              "", o.removalDiameter, &o.removalDiameter, nullptr));
+  PetscCall(PetscOptionsEList("-produced",
+                              "What counts as produced and is removed: circle (an element whose centroid enters the "
+                              "removal circle, -fdem_removal_diameter; report 5.2.4) or transport (a fragment no longer "
+                              "held by the rock through unbroken joints, once its centre of mass is inside the hole: the "
+                              "seepage force carried it there; no element size enters)",
+                              "", producedNames, 2, producedNames[produced], &produced, nullptr));
   PetscCall(PetscOptionsReal("-collapse_solids", "Solids production [%] at which the run counts the sample as collapsed",
                              "", o.collapseSolids, &o.collapseSolids, nullptr));
   PetscCall(PetscOptionsBool("-stop_at_onset",
                              "End the run at the onset of solids production, the first removal (for ensembles of the "
-                             "onset; needs -fdem_removal_diameter)",
+                             "onset; needs a definition of produced: -fdem_removal_diameter or -fdem_produced transport)",
                              "", stopAtOnset, &stopAtOnset, nullptr));
   PetscCall(PetscOptionsInt("-perturb_seed",
                             "Ensemble member: > 0 displaces every free node at t = 0 by a random vector from this seed, "
@@ -340,6 +348,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscOptionsEnd();
   if (mech.quiet) o.monitorSeconds = 0;
   o.stopAtOnset = stopAtOnset;
+  o.produced = produced == 1 ? FdemOptions::Produced::Transport : FdemOptions::Produced::Circle;
   o.jointLaw = law;
   o.softening = softenings[soft];
   o.contact = contact;
@@ -356,8 +365,16 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
              o.removalDiameter);
   PetscCheck(o.collapseSolids > 0 && o.collapseSolids <= 100, comm, PETSC_ERR_USER_INPUT,
              "-fdem_collapse_solids must lie in (0, 100], got %g", o.collapseSolids);
-  PetscCheck(!o.stopAtOnset || o.removalDiameter > 0, comm, PETSC_ERR_USER_INPUT,
-             "-fdem_stop_at_onset needs a removal circle to define the onset, and -fdem_removal_diameter is %g",
+  PetscCheck(o.produced != FdemOptions::Produced::Transport || o.jointLaw != "elastic", comm, PETSC_ERR_USER_INPUT,
+             "-fdem_produced transport needs joints that break (-fdem_joint_law is elastic: nothing can come loose)");
+  PetscCheck(o.produced != FdemOptions::Produced::Transport || o.removalDiameter == 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_removal_diameter %g is the removal circle, the other definition of produced: -fdem_produced transport "
+             "does not use it (set it to 0, or choose -fdem_produced circle)",
+             o.removalDiameter);
+  PetscCheck(!o.stopAtOnset || o.removalDiameter > 0 || o.produced == FdemOptions::Produced::Transport, comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is %g and "
+             "-fdem_produced is circle (set the circle's diameter, or -fdem_produced transport)",
              o.removalDiameter);
   PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
@@ -576,6 +593,10 @@ struct FdemRunContext {
   // Fracture, removal and the staged confinement (the TWC procedure).
   bool fracture = false;
   double removalRadius = 0, transit = 0;  // removal circle; P-wave transit time of the domain [s]
+  double holeRadius = 0;                  // R_w (the transport definition; 0: no hole)
+  bool transport = false;                 // -fdem_produced transport
+  fdem::FragmentCensus census;            // the fragments at the last check
+  FdemTsRun::Fragments fragments;
   double lambda = 0;                      // the staged load factor (confinement / -load_confinement)
   int stage = 0;
   bool holding = false, stagesDone = false, collapsed = false, stoppedAtOnset = false;
@@ -724,12 +745,16 @@ void SolidsRow(FdemRunContext& c, PetscInt step, double t) {
   const fdem::FractureCounters& f = c.sys->fracture();
   if (c.series->solidsCsv.empty())
     c.series->solidsCsv = "t_s,confinement_Pa,removed_elements,removed_area_m2,solids_percent,broken_joints,step,stage,"
-                          "kinetic_J,strain_J,fracture_J,friction_J\n";
-  char row[512];
-  std::snprintf(row, sizeof row, "%.9g,%.9g,%zu,%.9g,%.9g,%zu,%" PetscInt_FMT ",%d,%.6g,%.6g,%.6g,%.6g\n", t,
+                          "kinetic_J,strain_J,fracture_J,friction_J,loose_fragments,loose_area_m2,in_hole_area_m2,"
+                          "produced_fragments\n";
+  const FdemTsRun::Fragments& g = c.fragments;  // at the last check (fragments.hpp)
+  char row[640];
+  std::snprintf(row, sizeof row,
+                "%.9g,%.9g,%zu,%.9g,%.9g,%zu,%" PetscInt_FMT ",%d,%.6g,%.6g,%.6g,%.6g,%zu,%.9g,%.9g,%zu\n", t,
                 c.loadFactor(t) * c.mech->problem.confinement, f.removedElements, f.removedArea,
                 100.0 * f.removedArea / f.intactArea, f.brokenJoints, step, c.stage, c.sys->kineticEnergy(),
-                c.sys->strainEnergy(), c.sys->fractureDissipated(), f.frictionDissipated);
+                c.sys->strainEnergy(), c.sys->fractureDissipated(), f.frictionDissipated, g.loose, g.looseArea,
+                g.inHoleArea, g.produced);
   c.series->solidsCsv += row;
 }
 
@@ -776,6 +801,40 @@ void StagedTimeLeft(const FdemRunContext& c, double t, double& least, double& mo
   } else {
     most += stagesAbove(std::max(c.lambda, 1e-3 * last)) * 10 * hold;
   }
+}
+
+// The fragments (fragments.hpp) at a check: the census, the first in the hole, and with
+// -fdem_produced transport the removal of those in it (their elements added to `removed`).
+PetscErrorCode FragmentCheck(FdemRunContext& c, double t, std::size_t& removed) {
+  PetscFunctionBeginUser;
+  fdem::FdemSystem& sys = *c.sys;
+  FdemTsRun::Fragments& s = c.fragments;
+  sys.fragments(c.census);
+  const fdem::FragmentCensus& census = c.census;
+  s.loose = s.looseElements = 0, s.looseArea = s.inHoleArea = s.speedMax = 0;
+  for (std::size_t f = 0; f < census.count(); ++f) {
+    const std::size_t elements = census.start[f + 1] - census.start[f];
+    const bool inHole = fdem::FragmentInHole(census, f, 0.0, 0.0, c.holeRadius);
+    if (inHole && std::isnan(s.firstInHoleTime)) {
+      s.firstInHoleTime = t, s.firstInHoleLoadFactor = c.loadFactor(t);
+      if (!c.transport)  // the transport definition's onset, measured beside the circle's
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                              "fdem: a loose fragment (%zu element%s) is inside the hole at t = %.4e s, load factor "
+                              "%.4g: the onset by transport (-fdem_produced transport), not removed here\n",
+                              elements, elements == 1 ? "" : "s", t, s.firstInHoleLoadFactor));
+    }
+    if (inHole && c.transport) {
+      removed += sys.removeElements(&census.elements[census.start[f]], elements);
+      ++s.produced, s.producedElements += elements;
+      s.producedElementsMax = std::max(s.producedElementsMax, elements);
+      s.producedAreaMax = std::max(s.producedAreaMax, census.area[f]);
+      continue;
+    }
+    ++s.loose, s.looseElements += elements, s.looseArea += census.area[f];
+    if (inHole) s.inHoleArea += census.area[f];
+    s.speedMax = std::max(s.speedMax, census.speed(f));
+  }
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) {
@@ -829,22 +888,22 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: first joint broken at t = %.4e s, load factor %.4g\n", t,
                           c.firstBreakLoadFactor));
   }
-  if (c.removalRadius > 0) {
-    const std::size_t removed = sys.removeElementsWithin(0.0, 0.0, c.removalRadius);
-    if (removed) {
-      c.lastRemoval = t, changed = true;
-      if (std::isnan(c.onsetConfinement)) {
-        c.onsetConfinement = c.loadFactor(t) * P, c.onsetTime = t, c.onsetLoadFactor = c.loadFactor(t);
-        PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                              "fdem: onset of solids production at t = %.4e s, confinement %.4g MPa (load factor %.4g)\n",
-                              t, c.onsetConfinement / 1e6, c.onsetLoadFactor));
-        if (c.opts->stopAtOnset) {
-          c.stoppedAtOnset = true;
-          SolidsRow(c, step, t);
-          PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: stopping at the onset (-fdem_stop_at_onset)\n"));
-          PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
-          PetscFunctionReturn(0);
-        }
+  std::size_t removed = 0;
+  if (c.removalRadius > 0) removed = sys.removeElementsWithin(0.0, 0.0, c.removalRadius);
+  if (sys.fracture().brokenJoints > 0 && c.holeRadius > 0) PetscCall(FragmentCheck(c, t, removed));
+  if (removed) {
+    c.lastRemoval = t, changed = true;
+    if (std::isnan(c.onsetConfinement)) {
+      c.onsetConfinement = c.loadFactor(t) * P, c.onsetTime = t, c.onsetLoadFactor = c.loadFactor(t);
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "fdem: onset of solids production at t = %.4e s, confinement %.4g MPa (load factor %.4g)\n",
+                            t, c.onsetConfinement / 1e6, c.onsetLoadFactor));
+      if (c.opts->stopAtOnset) {
+        c.stoppedAtOnset = true;
+        SolidsRow(c, step, t);
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: stopping at the onset (-fdem_stop_at_onset)\n"));
+        PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+        PetscFunctionReturn(0);
       }
     }
   }
@@ -1070,7 +1129,7 @@ void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOpti
 
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, const FdemOptions& fo, double dt,
                              FdemTsRun& run, FdemSeries* series, const std::vector<double>* elementPressure,
-                             const std::vector<FdemPlaten>* platens, coupling::FlowCoupling* flow) {
+                             const std::vector<FdemPlaten>* platens, coupling::FlowCoupling* flow, double holeRadius) {
   PetscFunctionBeginUser;
   // TS on the state vector [x | v] (wraps the system's array, no copy).
   const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
@@ -1087,8 +1146,13 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.elementPressure = elementPressure;
   ctx.platens = platens;
   ctx.flow = flow;
-  ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;
+  ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;  // (transport: a fracture law)
   ctx.removalRadius = 0.5 * fo.removalDiameter;
+  ctx.holeRadius = holeRadius;
+  ctx.transport = fo.produced == FdemOptions::Produced::Transport;
+  PetscCheck(!ctx.transport || holeRadius > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+             "-fdem_produced transport needs a hole (-mesh_R_w of a scene with one): a fragment is produced once its "
+             "centre of mass is inside it");
   ctx.unconstrained = o.problem.rollers.empty() && o.problem.fixedPoints.empty() && o.problem.velocities.empty();
   {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
     const auto& x0 = sys.x0();
@@ -1158,6 +1222,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
       run.peakPlatenStress.emplace_back((*platens)[k].label, ctx.peakPlatenStress[k]),
           run.peakPlatenForce.emplace_back((*platens)[k].label, ctx.peakPlatenForce[k]);
   run.peakMeanPlatenStress = ctx.peakMeanPlatenStress, run.peakMeanPlatenForce = ctx.peakMeanPlatenForce;
+  run.fragments = ctx.fragments;
   if (ctx.fracture) SolidsRow(ctx, run.steps, run.time);
   PetscCall(Snapshot(ctx, run.steps, run.time));  // the final state
   PetscCall(TSDestroy(&ts));
@@ -1324,6 +1389,11 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
              "no hole): the wall elements would be removed at once",
              fo.removalDiameter, mesh.geometry.hasHole() ? 2 * mesh.geometry.R_w : 0.0,
              mesh.geometry.hasHole() ? mesh.geometry.R_w : 0.0);
+  PetscCheck(fo.produced != FdemOptions::Produced::Transport || mesh.geometry.hasHole(),
+             comm, PETSC_ERR_USER_INPUT,
+             "-fdem_produced transport needs a hole (-mesh_geometry %s has none): a fragment is produced once its centre "
+             "of mass is inside it",
+             SceneKindName(mesh.geometry.kind));
   PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0 || fo.zoneGrowth > 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0 "
              "(with no -fdem_zone_growth)",
@@ -1417,7 +1487,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   }
   if (flow) PetscCall(flow->attach(sys, fm, o.problem, &elementPressure));
   FdemTsRun run;
-  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure, &platens, flow));
+  PetscCall(IntegrateFdem(sys, o, fo, dt, run, series, &elementPressure, &platens, flow,
+                          mesh.geometry.hasHole() ? mesh.geometry.R_w : 0.0));
   if (flow) {
     PetscCall(flow->finish());
     const coupling::CouplingStats& cs = flow->stats();
@@ -1505,7 +1576,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         r.hoopError);
   }
   if (par.jointLaw != "elastic" || fo.removalDiameter > 0) {
-    const fdem::FractureCounters& f = sys.fracture();
+    const fdem::FractureCounters& f = sys.fracture();  // (the transport definition needs a fracture law)
     const double solids = 100.0 * f.removedArea / f.intactArea;
     Json fr;
     fr.set("joint_law", par.jointLaw)
@@ -1519,6 +1590,16 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         .set("solids_percent", solids)
         .set("removal_diameter_m", fo.removalDiameter)
         .set("removed_centroid_radius_max_m", f.removedRadiusMax)
+        .set("produced_definition", fo.produced == FdemOptions::Produced::Transport ? "transport" : "circle")
+        .set("fragments_produced", static_cast<long>(run.fragments.produced))
+        .set("fragment_elements_produced", static_cast<long>(run.fragments.producedElements))
+        .set("produced_fragment_elements_max", static_cast<long>(run.fragments.producedElementsMax))
+        .set("produced_fragment_area_max_m2", run.fragments.producedAreaMax)
+        .set("loose_fragments", static_cast<long>(run.fragments.loose))
+        .set("loose_fragment_elements", static_cast<long>(run.fragments.looseElements))
+        .set("loose_area_m2", run.fragments.looseArea)
+        .set("loose_in_hole_area_m2", run.fragments.inHoleArea)
+        .set("loose_speed_max_m_per_s", run.fragments.speedMax)
         .set("fracture_energy_J_per_m", sys.fractureDissipated())
         .set("friction_energy_J_per_m", f.frictionDissipated)
         .set("contact_searches", static_cast<long>(f.contactSearches))
@@ -1529,6 +1610,9 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       fr.set("onset_confinement_Pa", run.onsetConfinement)
           .set("onset_load_factor", run.onsetLoadFactor)
           .set("onset_time_s", run.onsetTime);
+    if (!std::isnan(run.fragments.firstInHoleTime))
+      fr.set("first_in_hole_time_s", run.fragments.firstInHoleTime)
+          .set("first_in_hole_confinement_Pa", run.fragments.firstInHoleLoadFactor * o.problem.confinement);
     if (!std::isnan(run.collapseConfinement))
       fr.set("collapse_confinement_Pa", run.collapseConfinement).set("collapse_reason", run.collapseReason);
     if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);

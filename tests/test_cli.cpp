@@ -250,7 +250,18 @@ TEST(CliBadInput, FractureAndStagedLoading) {
   ExpectFailure("staged-and-ramp", kFdem + "-load_confinement 1e6 -load_staged -load_ramp_time 1",
                 "give -load_staged or -load_ramp_time/-load_schedule, not both");
   ExpectFailure("onset-without-removal", kFdem + "-fdem_stop_at_onset",
-                "-fdem_stop_at_onset needs a removal circle to define the onset, and -fdem_removal_diameter is 0");
+                "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is 0\\.? "
+                "and -fdem_produced is circle");
+  ExpectFailure("bad-produced", kFdem + "-fdem_produced washed", "washed for -fdem_produced");
+  ExpectFailure("transport-elastic", kFdem + "-fdem_produced transport",
+                "-fdem_produced transport needs joints that break \\(-fdem_joint_law is elastic");
+  ExpectFailure("transport-and-circle", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport "
+                "-fdem_removal_diameter 0.5",
+                "-fdem_removal_diameter 0.5 is the removal circle, the other definition of produced: -fdem_produced "
+                "transport does not use it");
+  ExpectFailure("transport-without-hole", "-options_file " + Source("cases/ucs/ucs.yaml") + " -mesh_h 10e-3 "
+                "-fdem_produced transport",
+                "-fdem_produced transport needs a hole \\(-mesh_geometry rectangle has none\\)");
   ExpectFailure("bad-seed", kFdem + "-fdem_perturb_seed -3", "-fdem_perturb_seed must be >= 0, got -3");
   ExpectFailure("bad-growth", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 1.5",
                 "-fdem_zone_growth must lie in \\[0, 1\\) .*got 1.5");
@@ -688,6 +699,8 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   EXPECT_LE(onset, 11.5e6);
   EXPECT_GE(removed, 1);
   EXPECT_LT(rMax, 0.5 * 16e-3) << "an element was removed outside the removal circle";
+  EXPECT_EQ(JsonValue(summary, "produced_definition"), "\"circle\"");
+  EXPECT_FALSE(JsonValue(summary, "first_in_hole_time_s").empty()) << "the transport onset is measured beside it";
   EXPECT_LT(balance, 0.02);
   // The case's zone grows with the failure (docs/prediction.md): it grew, and damage never
   // reached its edge.
@@ -746,6 +759,44 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   PetscPrintf(PETSC_COMM_WORLD, "TWC small, stopped at the onset: %s Pa; member 1 (moved %.3g m): %.4g MPa (%+.2f %%)\n",
               JsonValue(stopped, "onset_confinement_Pa").c_str(), moved, memberOnset / 1e6,
               100 * (memberOnset - onset) / onset);
+}
+
+// The same small TWC with the transport definition of produced (-fdem_produced transport,
+// physics/fdem/fragments.hpp): production starts, every removal is a whole fragment cut loose from
+// the rock with its centre of mass in the hole (the removed elements are the produced fragments'),
+// the onset is the first fragment in the hole, the produced count in solids.csv never falls, and
+// the energy balance closes. The circle's run (above) reports the transport onset beside its own.
+TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
+  const std::string dir = TempDir() + "/cli-twc-transport";
+  const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
+                               " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
+                               " -fdem_monitor_seconds 0 -fdem_produced transport -fdem_removal_diameter 0 -output_dir " +
+                               dir);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::string summary = ReadFile(dir + "/summary.json");
+  EXPECT_EQ(JsonValue(summary, "produced_definition"), "\"transport\"");
+  ASSERT_FALSE(JsonValue(summary, "onset_confinement_Pa").empty()) << "no production:\n" << r.output;
+  const long fragments = std::stol(JsonValue(summary, "fragments_produced"));
+  const long removed = std::stol(JsonValue(summary, "removed_elements"));
+  EXPECT_GE(fragments, 1);
+  EXPECT_EQ(removed, std::stol(JsonValue(summary, "fragment_elements_produced")));
+  EXPECT_EQ(JsonValue(summary, "onset_time_s"), JsonValue(summary, "first_in_hole_time_s"));
+  EXPECT_EQ(std::stod(JsonValue(summary, "loose_in_hole_area_m2")), 0.0) << "a fragment in the hole was left in place";
+  EXPECT_LT(std::stod(JsonValue(summary, "relative_error")), 0.02);
+  std::istringstream csv(ReadFile(dir + "/solids.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  ASSERT_NE(line.find(",loose_fragments,loose_area_m2,in_hole_area_m2,produced_fragments"), std::string::npos) << line;
+  long last = 0;
+  while (std::getline(csv, line)) {
+    const long produced = std::stol(line.substr(line.rfind(',') + 1));
+    EXPECT_GE(produced, last) << line;
+    last = produced;
+  }
+  EXPECT_EQ(last, fragments);
+  PetscPrintf(PETSC_COMM_WORLD, "TWC small by transport: onset %.4g MPa, %ld fragments (%ld elements) produced, %s "
+              "loose at the end\n", std::stod(JsonValue(summary, "onset_confinement_Pa")) / 1e6, fragments, removed,
+              JsonValue(summary, "loose_fragments").c_str());
 }
 
 // The staged confinement (the TWC procedure, -load_staged) on a coarse TWC disc with intact

@@ -74,6 +74,11 @@ struct FdemOptions {
   double contactPenalty = 0;         // 0: p_n (DefaultContactPenalty)
   double contactFriction = -1;       // < 0: the joints' friction coefficient
   double removalDiameter = 0;        // d_r of the removal circle at the hole centre [m] (0: none)
+  // What "produced" means (physics/fdem/fragments.hpp): an element whose centroid enters the
+  // removal circle (the report's), or a fragment cut loose from the rock whose centre of mass the
+  // seepage force and its own dynamics carried into the hole (transport).
+  enum class Produced { Circle, Transport };
+  Produced produced = Produced::Circle;
   double collapseSolids = 20;        // [%] solids production at which the sample counts as collapsed
   bool stopAtOnset = false;          // end the run at the first removal (ensembles of the onset)
   // Ensemble members (physics/fdem/perturb.hpp): seed 0 is the unperturbed run.
@@ -147,6 +152,19 @@ struct FdemTsRun {
   // (reaction over the label's width across the driven direction).
   std::vector<std::pair<std::string, double>> peakPlatenStress, peakPlatenForce;  // and the force [N/m]
   double peakMeanPlatenStress = 0, peakMeanPlatenForce = 0;  // the peak of the platens' mean
+  // Fragments (physics/fdem/fragments.hpp), looked for at every check once a joint has broken.
+  struct Fragments {
+    std::size_t produced = 0, producedElements = 0;  // fragments produced by transport, their elements
+    std::size_t producedElementsMax = 0;             // the largest produced fragment's elements
+    double producedAreaMax = 0;                      // ... and its area [m^2]
+    // The first fragment whose centre of mass was in the hole (the transport onset; with the
+    // circle's definition measured beside it): time and load factor (NaN: none).
+    double firstInHoleTime = NAN, firstInHoleLoadFactor = NAN;
+    // At the end: the fragments still in place, their area, those in the hole (not removed: the
+    // circle's definition) and the fastest one's speed [m/s].
+    std::size_t loose = 0, looseElements = 0;
+    double looseArea = 0, inHoleArea = 0, speedMax = 0;
+  } fragments;
 };
 // With a series, snapshots of the state go to it (pressure: one value per element).
 // A driven label whose reaction is recorded (-load_velocity): its nodes and its width across the
@@ -161,7 +179,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& mech
                              FdemTsRun& run, FdemSeries* series = nullptr,
                              const std::vector<double>* elementPressure = nullptr,
                              const std::vector<FdemPlaten>* platens = nullptr,
-                             coupling::FlowCoupling* flow = nullptr);
+                             coupling::FlowCoupling* flow = nullptr, double holeRadius = 0);
 
 PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& opts, MechanicsResult& result);
 PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& opts, const FdemOptions& fdem,

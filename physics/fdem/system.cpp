@@ -631,22 +631,36 @@ double FdemSystem::fractureDissipated() const {
 std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius) {
   const double* X = x();
   const double r2 = radius * radius;
-  std::size_t count = 0;
+  std::vector<std::int32_t>& within = fragmentScratch_.fragmentOf;  // scratch: the elements inside
+  within.clear();
   for (std::size_t e = 0; e < ref_.size(); ++e) {
     if (removed_[e] || !zone_[e]) continue;
     const std::int32_t* t = &conn_[3 * e];
     const double gx = (X[2 * t[0]] + X[2 * t[1]] + X[2 * t[2]]) / 3 - cx;
     const double gy = (X[2 * t[0] + 1] + X[2 * t[1] + 1] + X[2 * t[2] + 1]) / 3 - cy;
-    if (gx * gx + gy * gy >= r2) continue;
+    if (gx * gx + gy * gy < r2) within.push_back(static_cast<std::int32_t>(e));
+  }
+  return within.empty() ? 0 : removeElements(within.data(), within.size(), cx, cy);
+}
+
+std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t n, double cx, double cy) {
+  const double* X = x();
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t e = elements[i];
+    if (removed_[e]) continue;
+    const std::int32_t* t = &conn_[3 * e];
+    const double gx = (X[2 * t[0]] + X[2 * t[1]] + X[2 * t[2]]) / 3 - cx;
+    const double gy = (X[2 * t[0] + 1] + X[2 * t[1] + 1] + X[2 * t[2] + 1]) / 3 - cy;
     // What the element carries away: its strain and kinetic energy (the energy balance's
     // "removed" term).
     double W = CstStrainEnergy(1, t, &ref_[e], par_.cst, X);
     for (int k = 0; k < 3; ++k) {
-      const std::int32_t n = t[k];
-      W += 0.5 * mass_[n] * (v()[2 * n] * v()[2 * n] + v()[2 * n + 1] * v()[2 * n + 1]);
+      const std::int32_t node = t[k];
+      W += 0.5 * mass_[node] * (v()[2 * node] * v()[2 * node] + v()[2 * node + 1] * v()[2 * node + 1]);
       for (int c = 0; c < 2; ++c) {
-        fext_[2 * n + c] = fconst_[2 * n + c] = 0.0;
-        constrain(n, c, 0.0);
+        fext_[2 * node + c] = fconst_[2 * node + c] = 0.0;
+        constrain(node, c, 0.0);
       }
     }
     counters_.removedEnergy += W;
@@ -668,6 +682,25 @@ std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius
     if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   return count;
+}
+
+void FdemSystem::fragments(FragmentCensus& census) {
+  const std::size_t ne = ref_.size();
+  anchored_.resize(ne), elementArea_.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    bool held = !zone_[e];
+    for (int k = 0; k < 3 && !held; ++k)
+      held = constrained_[2 * conn_[3 * e + k]] || constrained_[2 * conn_[3 * e + k] + 1];
+    anchored_[e] = held;
+    elementArea_[e] = ref_[e].area0;
+  }
+  FragmentInput in;
+  in.elements = ne, in.nodes = nodes(), in.joints = joints_.size();
+  in.triangles = conn_.data(), in.jointElements = jointElements_.data(), in.jointBroken = jointState_.broken.data();
+  in.removed = removed_.data(), in.anchored = anchored_.data();
+  in.nodeKey = tieMaster_.empty() ? nullptr : tieMaster_.data();
+  in.area = elementArea_.data(), in.x = x(), in.v = v();
+  FindFragments(in, census, fragmentScratch_);
 }
 
 bool FdemSystem::internalForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance) {

@@ -21,6 +21,7 @@
 
 #include "physics/fdem/contact.hpp"
 #include "physics/fdem/cst.hpp"
+#include "physics/fdem/fragments.hpp"
 #include "physics/fdem/joint.hpp"
 #include "physics/fdem/joint_law.hpp"
 #include "physics/fdem/model.hpp"
@@ -182,6 +183,13 @@ class FdemSystem {
   // (report 5.2.4): it stops carrying forces, its nodes are held still, its joints count as
   // broken, and its area is added to the removed area. Returns how many were removed.
   std::size_t removeElementsWithin(double cx, double cy, double radius);
+  // Removes these elements as removeElementsWithin does (removedRadiusMax measured from
+  // (cx, cy)). Returns how many were removed (those not removed already).
+  std::size_t removeElements(const std::int32_t* elements, std::size_t n, double cx = 0, double cy = 0);
+  // The fragments at the current state (fragments.hpp): the pieces no longer held by the rock.
+  // The rock: the largest piece and every piece with an element outside the fracture zone or a
+  // constrained node.
+  void fragments(FragmentCensus& census);
   // Acceleration of every component at (x, v) under load factor lambda, damping included:
   // the momentum right-hand side. False as internalForces.
   bool acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad);
@@ -247,6 +255,9 @@ class FdemSystem {
   std::vector<std::int32_t> relaxing_;     // joints whose offsets are relaxing
   std::size_t onsetsRelaxSeen_ = 0, onsetsGrowSeen_ = 0;
   std::vector<std::uint8_t> joinMark_;
+  FragmentScratch fragmentScratch_;
+  std::vector<std::uint8_t> anchored_;
+  std::vector<double> elementArea_;
   std::size_t growZone(bool stress, double lambda);
   std::vector<std::int32_t> vertexElementStart_, vertexElements_;  // CSR: the elements at each vertex
   std::vector<std::int32_t> nodeElement_;                          // per node: its element
