@@ -13,6 +13,10 @@ added later. Folders made by hand under the same names are read as well. Variant
   growth  -fdem_zone_growth 0.3 -fdem_fracture_radius 0 (the zone grows with the failure)
   whole   -fdem_fracture_radius -1 (every element jointed from the start)
   fixed   the case's fixed 25 mm zone
+  transport  growth, with -fdem_produced transport (a fragment is produced once its centre of mass is
+          in the hole; no removal circle)
+The table's last columns: the first loose fragment in the hole (the transport onset, measured in
+every run that has the census) and the fragments produced.
 """
 import argparse
 import csv
@@ -34,6 +38,9 @@ VARIANTS = {
     "growth": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0"],
     "whole": ["-fdem_fracture_radius", "-1"],
     "fixed": [],
+    # the growing zone, with the transport definition of produced (physics/fdem/fragments.hpp)
+    "transport": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0", "-fdem_produced", "transport",
+                  "-fdem_removal_diameter", "0"],
 }
 STAGE_MAX = 11.5e6
 
@@ -79,6 +86,9 @@ def read(out):
                 curve.append((float(row["confinement_Pa"]), float(row["solids_percent"])))
     return {
         "onset": f.get("onset_confinement_Pa"),
+        "in_hole": f.get("first_in_hole_confinement_Pa"),
+        "fragments": f.get("fragments_produced"),
+        "loose": f.get("loose_fragments"),
         "first_damage": f.get("first_damage_load_factor"),
         "first_break": f.get("first_break_load_factor"),
         "solids": f.get("solids_percent"),
@@ -124,7 +134,7 @@ def main():
                     print(f"ran {out} in {dt:.0f} s", flush=True)
     # Every folder under the root with the naming rule.
     members = {}
-    pattern = re.compile(r"^(growth|whole|fixed)-([0-9.]+)mm-([0-9]+)$")
+    pattern = re.compile(r"^(growth|whole|fixed|transport)-([0-9.]+)mm-([0-9]+)$")
     for name in sorted(os.listdir(a.root)) if os.path.isdir(a.root) else []:
         mt = pattern.match(name)
         if mt and os.path.exists(os.path.join(a.root, name, "summary.json")):
@@ -133,8 +143,8 @@ def main():
         sys.exit(f"no runs under {a.root}")
     rows = []
     print("| variant | h [mm] | members | first damage [MPa] | onset [MPa] (mean ± 95 %) | solids at the end [%] | "
-          "collapsed | wall time [s] |")
-    print("|---|---|---|---|---|---|---|---|")
+          "collapsed | wall time [s] | first fragment in the hole [MPa] | fragments produced / loose at the end |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for (variant, h), ms in sorted(members.items(), key=lambda kv: (kv[0][0], -kv[0][1])):
         on = stats([m["onset"] for m in ms])
         fd = stats([m["first_damage"] for m in ms])
@@ -142,11 +152,15 @@ def main():
         collapsed = sum(m["collapse"] is not None for m in ms)
         solids = ", ".join(f"{m['solids']:.2f}" for m in ms if m["solids"] is not None)
         fmt = lambda s, scale=1e-6: ("–" if s[0] is None else f"{s[0] * scale:.3f}" + (f" ± {s[2] * scale:.3f}" if s[2] else ""))
+        hole = stats([m["in_hole"] for m in ms])
+        census = ", ".join("–" if m["fragments"] is None else f"{m['fragments']}/{m['loose']}" for m in ms)
         print(f"| {variant} | {h:g} | {len(ms)} | {fmt(fd, 1)} | {fmt(on)} | {solids} | {collapsed}/{len(ms)} | "
-              f"{'–' if wall[0] is None else f'{wall[0]:.0f}'} |")
+              f"{'–' if wall[0] is None else f'{wall[0]:.0f}'} | {fmt(hole)} | {census} |")
         rows.append({"variant": variant, "h_mm": h, "members": len(ms), "first_damage_MPa": fd[0], "onset_MPa_mean":
                      None if on[0] is None else on[0] / 1e6, "onset_MPa_ci95": None if on[2] is None else on[2] / 1e6,
-                     "solids_end_percent": solids, "collapsed": collapsed, "wall_s_mean": wall[0]})
+                     "solids_end_percent": solids, "collapsed": collapsed, "wall_s_mean": wall[0],
+                     "in_hole_MPa_mean": None if hole[0] is None else hole[0] / 1e6,
+                     "in_hole_MPa_ci95": None if hole[2] is None else hole[2] / 1e6, "fragments_produced_loose": census})
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))
@@ -170,7 +184,7 @@ def main():
                     left.plot(x, y, color=colour, lw=1, alpha=0.8, label=f"{variant} {h:g} mm" if i == 0 else None)
             on = stats([m["onset"] for m in ms])
             if on[0] is not None:
-                shift = {"growth": 1.0, "whole": 1.03, "fixed": 0.97}.get(variant, 1.0)  # side by side
+                shift = {"growth": 1.0, "whole": 1.03, "fixed": 0.97, "transport": 1.06}.get(variant, 1.0)  # side by side
                 right.errorbar([h * shift], [on[0] / 1e6], yerr=[[on[2] / 1e6 if on[2] else 0]], fmt="o" if variant == "growth" else "s",
                                color=colour, capsize=4, label=f"{variant} {h:g} mm ({len(ms)} members)")
         left.set_xlabel("confinement [MPa]")

@@ -1404,6 +1404,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   sys.setZoneGrowth(fo.zoneGrowth, static_cast<long>(fo.zoneGrowthRelaxSteps));
   sys.trackEnergy(true);
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
+  sys.anchorNodes(fm.nodesOf("outer"));  // a piece on the confined outer boundary is rock (fragments.hpp)
   if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
   double perturbation = 0;  // the largest node displacement of an ensemble member [m]
   if (fo.perturbSeed > 0) {

@@ -247,35 +247,16 @@ PetscErrorCode FlowCoupling::resolveNow() {
   PetscFunctionReturn(0);
 }
 
-// Fragments loose inside the hole: the groups of elements still held together by joints that are
-// not fully broken (a union-find over those joints), every element of the group in the fracture
-// zone and its centroid now within R_w. The group's cells (the places it came from: the flow mesh
-// is the reference configuration) are open to the hole's fluid. An element outside the zone
-// shares its nodes, so a group that holds one is part of the rock.
+// Fragments loose inside the hole (fragments.hpp): the pieces no longer held by the rock whose
+// centre of mass is within R_w, the definition of produced by transport. Their cells (the places
+// they came from: the flow mesh is the reference configuration) are open to the hole's fluid.
 void FlowCoupling::findLooseInHole() {
-  const std::size_t ne = inCavity_.size();
-  loose_.assign(ne, 0);
+  loose_.assign(inCavity_.size(), 0);
   if (mesh_->geometry.R_w <= 0) return;
-  parent_.resize(ne);
-  for (std::size_t e = 0; e < ne; ++e) parent_[e] = static_cast<std::int32_t>(e);
-  auto root = [&](std::int32_t i) {
-    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
-    return i;
-  };
-  const auto& E = sys_->jointElements();
-  const auto& broken = sys_->jointState().broken;
-  for (std::size_t j = 0; j < sys_->joints(); ++j)
-    if (broken[j] != 3) parent_[root(E[2 * j])] = root(E[2 * j + 1]);
-  inside_.assign(ne, 1);
-  const double* x = sys_->x();
-  const double R2 = mesh_->geometry.R_w * mesh_->geometry.R_w;
-  for (std::size_t e = 0; e < ne; ++e) {
-    if (sys_->removed(e)) continue;  // its joints are broken: a group of its own, in the cavity already
-    const std::int32_t* t = &sys_->triangles()[3 * e];
-    const double cx = (x[2 * t[0]] + x[2 * t[1]] + x[2 * t[2]]) / 3, cy = (x[2 * t[0] + 1] + x[2 * t[1] + 1] + x[2 * t[2] + 1]) / 3;
-    if (!sys_->inZone(e) || cx * cx + cy * cy >= R2) inside_[root(static_cast<std::int32_t>(e))] = 0;
-  }
-  for (std::size_t e = 0; e < ne; ++e) loose_[e] = !sys_->removed(e) && inside_[root(static_cast<std::int32_t>(e))];
+  sys_->fragments(census_);
+  for (std::size_t f = 0; f < census_.count(); ++f)
+    if (fdem::FragmentInHole(census_, f, 0.0, 0.0, mesh_->geometry.R_w))
+      for (std::int32_t i = census_.start[f]; i < census_.start[f + 1]; ++i) loose_[census_.elements[i]] = 1;
 }
 
 bool FlowCoupling::anyNewLooseInHole() {

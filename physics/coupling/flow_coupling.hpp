@@ -4,7 +4,8 @@
 // The mechanics steps explicitly (TS); after a step (the TS post-step hook of IntegrateFdem) the
 // coupling looks at what the flow depends on:
 //  * the cavity: an element removed since the last solve, or a fragment loose inside the hole
-//    (a group of elements whose joints to the rest are broken, every centroid within R_w), puts the vertices and edges of its cell
+//    (a piece cut loose from the rock with its centre of mass within R_w: physics/fdem/fragments.hpp),
+//    puts the vertices and edges of its cell
 //    into the 'well' label (p = P_w there: the hole's fluid fills it), the Darcy problem is
 //    rebuilt on the new boundary, and the well pressure acts on the new wall faces under the
 //    traction convention (loads.hpp, WellSkeletonPressure);
@@ -94,8 +95,8 @@ class FlowCoupling {
   void findLooseInHole();     // fills loose_ (the permeability checks)
   bool anyNewLooseInHole();   // findLooseInHole, then: is a loose cell not in the cavity yet?
   std::size_t removedSeen_ = 0;
-  std::vector<std::int32_t> parent_;           // union-find over the elements (findLooseInHole)
-  std::vector<std::uint8_t> inside_, loose_;   // per group root: all inside R_w; per element: loose
+  fdem::FragmentCensus census_;                // the fragments at the last look (findLooseInHole)
+  std::vector<std::uint8_t> loose_;            // per element: in a fragment loose in the hole
   const Mesh* mesh_ = nullptr;
   DarcySolver* darcy_ = nullptr;
   CouplingOptions opts_;

@@ -4,8 +4,9 @@
 // JointState::broken != 3), or when they share a node (the bonded continuum; tied copies count as
 // one node). The pieces are the connected components of that graph (a union-find). The rock is
 // the largest piece by area, and every piece that holds an anchored element (outside the fracture
-// zone, or with a constrained node): a fragment is any other piece still in place. Removed
-// elements belong to none.
+// zone, with a constrained node, or on the confined outer boundary: a crack across the whole
+// specimen does not make its smaller side a fragment): a fragment is any other piece still in
+// place. Removed elements belong to none.
 //
 // "Produced", by transport: a fragment is produced when its centre of mass is inside the hole
 // (|c - centre| < R_w). It got there by the seepage force -alpha grad p, which pushes a loose

@@ -689,8 +689,10 @@ void FdemSystem::fragments(FragmentCensus& census) {
   anchored_.resize(ne), elementArea_.resize(ne);
   for (std::size_t e = 0; e < ne; ++e) {
     bool held = !zone_[e];
-    for (int k = 0; k < 3 && !held; ++k)
-      held = constrained_[2 * conn_[3 * e + k]] || constrained_[2 * conn_[3 * e + k] + 1];
+    for (int k = 0; k < 3 && !held; ++k) {
+      const std::int32_t n = conn_[3 * e + k];
+      held = constrained_[2 * n] || constrained_[2 * n + 1] || (!anchorNode_.empty() && anchorNode_[n]);
+    }
     anchored_[e] = held;
     elementArea_[e] = ref_[e].area0;
   }

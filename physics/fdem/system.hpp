@@ -187,9 +187,15 @@ class FdemSystem {
   // (cx, cy)). Returns how many were removed (those not removed already).
   std::size_t removeElements(const std::int32_t* elements, std::size_t n, double cx = 0, double cy = 0);
   // The fragments at the current state (fragments.hpp): the pieces no longer held by the rock.
-  // The rock: the largest piece and every piece with an element outside the fracture zone or a
-  // constrained node.
+  // The rock: the largest piece and every piece with an element outside the fracture zone, a
+  // constrained node or an anchor node (anchorNodes).
   void fragments(FragmentCensus& census);
+  // Nodes that hold their piece to the rock whatever its joints: the loaded outer boundary (the
+  // membrane of the TWC cell holds a piece that a crack cut off the rest of the specimen).
+  void anchorNodes(const std::vector<std::int32_t>& nodes) {
+    anchorNode_.assign(this->nodes(), 0);
+    for (std::int32_t n : nodes) anchorNode_[n] = 1;
+  }
   // Acceleration of every component at (x, v) under load factor lambda, damping included:
   // the momentum right-hand side. False as internalForces.
   bool acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad);
@@ -256,7 +262,7 @@ class FdemSystem {
   std::size_t onsetsRelaxSeen_ = 0, onsetsGrowSeen_ = 0;
   std::vector<std::uint8_t> joinMark_;
   FragmentScratch fragmentScratch_;
-  std::vector<std::uint8_t> anchored_;
+  std::vector<std::uint8_t> anchored_, anchorNode_;
   std::vector<double> elementArea_;
   std::size_t growZone(bool stress, double lambda);
   std::vector<std::int32_t> vertexElementStart_, vertexElements_;  // CSR: the elements at each vertex
