@@ -5,7 +5,8 @@ the wall time of each run, and a figure (solids against confinement, every membe
 onset's interval against the element size).
 
   python3 bench/twc_sequence.py --root /tmp/seq --run --jobs 2 --sizes 3e-3,2e-3,1.5e-3 --seeds 0-2 --variants growth
-  python3 bench/twc_sequence.py --root /tmp/seq --csv docs/twc-sequence.csv --plot docs/img/twc-sequence.png
+  python3 bench/twc_sequence.py --root /tmp/seq --csv docs/twc-sequence.csv --plot docs/img/twc-sequence.png \
+      --speed-plot docs/img/twc-speed-error.png
 
 Run folders are ROOT/<variant>-<h in mm>-<seed> (cases/twc/twc.yaml with -mesh_h_well h); one
 whose summary.json exists is not run again, so an interrupted sequence resumes and seeds can be
@@ -123,6 +124,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--csv")
     ap.add_argument("--plot")
+    ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
     a = ap.parse_args()
     sizes = [float(x) for x in a.sizes.split(",")]
     variants = a.variants.split(",")
@@ -198,6 +200,46 @@ def main():
         right.legend(fontsize=8)
         right.set_title("onset: ensemble mean and 95 % interval")
         save_png(fig, os.path.dirname(os.path.abspath(a.plot)), os.path.basename(a.plot), 120)
+    if a.speed_plot:
+        speed_plot(members, a.speed_plot)
+
+
+def speed_plot(members, path):
+    """Speed against error for the main job: per variant, the onset's mean and 95 % interval against
+    the mean wall time of its members, each point labelled with its mesh; the finest mesh's value
+    of each variant a dotted line (the best estimate there is while the sequence has not converged).
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from plotsave import save_png
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    marks = {"growth": "o", "transport": "D", "whole": "s", "fixed": "^"}
+    for i, variant in enumerate(sorted({v for v, _ in members})):
+        pts = []
+        for (v, h), ms in sorted(members.items()):
+            if v != variant:
+                continue
+            on, wall = stats([m["onset"] for m in ms]), stats([m["wall"] for m in ms])
+            if on[0] is None or wall[0] is None:
+                continue
+            pts.append((h, wall[0], on[0] / 1e6, (on[2] or 0) / 1e6, len(ms)))
+        if not pts:
+            continue
+        colour = f"C{i}"
+        pts.sort(key=lambda p: p[1])
+        ax.errorbar([p[1] for p in pts], [p[2] for p in pts], yerr=[p[3] for p in pts], fmt=marks.get(variant, "o") + "-",
+                    color=colour, capsize=4, label=variant)
+        for h, w, on, _, n in pts:
+            ax.annotate(f"{h:g} mm ({n})", (w, on), textcoords="offset points", xytext=(5, 5), fontsize=8, color=colour)
+        finest = min(pts, key=lambda p: p[0])
+        ax.axhline(finest[2], color=colour, ls=":", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time of one run [s] (one core)")
+    ax.set_ylabel("onset of solids [MPa]")
+    ax.set_title("TWC onset against cost (members in brackets; dotted: the finest mesh)")
+    ax.legend(fontsize=8)
+    save_png(fig, os.path.dirname(os.path.abspath(path)), os.path.basename(path), 120)
 
 
 if __name__ == "__main__":
