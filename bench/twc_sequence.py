@@ -14,7 +14,7 @@ added later. Folders made by hand under the same names are read as well. Variant
   growth  -fdem_zone_growth 0.3 -fdem_fracture_radius 0 (the zone grows with the failure)
   whole   -fdem_fracture_radius -1 (every element jointed from the start)
   fixed   the case's fixed 25 mm zone
-  transport  growth, with -fdem_produced transport (a fragment is produced once its centre of mass is
+  transport  growth, with -fdem_produced transport (a fragment is produced once half of its area is
           in the hole; no removal circle)
 The table's last columns: the first loose fragment in the hole (the transport onset, measured in
 every run that has the census) and the fragments produced.

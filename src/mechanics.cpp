@@ -330,7 +330,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCall(PetscOptionsEList("-produced",
                               "What counts as produced and is removed: circle (an element whose centroid enters the "
                               "removal circle, -fdem_removal_diameter; report 5.2.4) or transport (a fragment no longer "
-                              "held by the rock through unbroken joints, once its centre of mass is inside the hole: the "
+                              "held by the rock through unbroken joints, once half of its area is inside the hole: the "
                               "seepage force carried it there; no element size enters)",
                               "", producedNames, 2, producedNames[produced], &produced, nullptr));
   PetscCall(PetscOptionsReal("-collapse_solids", "Solids production [%] at which the run counts the sample as collapsed",
@@ -814,7 +814,7 @@ PetscErrorCode FragmentCheck(FdemRunContext& c, double t, std::size_t& removed) 
   s.loose = s.looseElements = 0, s.looseArea = s.inHoleArea = s.speedMax = 0;
   for (std::size_t f = 0; f < census.count(); ++f) {
     const std::size_t elements = census.start[f + 1] - census.start[f];
-    const bool inHole = fdem::FragmentInHole(census, f, 0.0, 0.0, c.holeRadius);
+    const bool inHole = sys.fragmentInHole(census, f, 0.0, 0.0, c.holeRadius);
     if (inHole && std::isnan(s.firstInHoleTime)) {
       s.firstInHoleTime = t, s.firstInHoleLoadFactor = c.loadFactor(t);
       if (!c.transport)  // the transport definition's onset, measured beside the circle's
@@ -890,7 +890,7 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
   }
   std::size_t removed = 0;
   if (c.removalRadius > 0) removed = sys.removeElementsWithin(0.0, 0.0, c.removalRadius);
-  if (sys.fracture().brokenJoints > 0 && c.holeRadius > 0) PetscCall(FragmentCheck(c, t, removed));
+  if (sys.fracture().brokenEnds > 0 && c.holeRadius > 0) PetscCall(FragmentCheck(c, t, removed));
   if (removed) {
     c.lastRemoval = t, changed = true;
     if (std::isnan(c.onsetConfinement)) {
@@ -1152,7 +1152,7 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.transport = fo.produced == FdemOptions::Produced::Transport;
   PetscCheck(!ctx.transport || holeRadius > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
              "-fdem_produced transport needs a hole (-mesh_R_w of a scene with one): a fragment is produced once its "
-             "centre of mass is inside it");
+             "area is half inside it");
   ctx.unconstrained = o.problem.rollers.empty() && o.problem.fixedPoints.empty() && o.problem.velocities.empty();
   {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
     const auto& x0 = sys.x0();
@@ -1391,9 +1391,13 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
              mesh.geometry.hasHole() ? mesh.geometry.R_w : 0.0);
   PetscCheck(fo.produced != FdemOptions::Produced::Transport || mesh.geometry.hasHole(),
              comm, PETSC_ERR_USER_INPUT,
-             "-fdem_produced transport needs a hole (-mesh_geometry %s has none): a fragment is produced once its centre "
-             "of mass is inside it",
+             "-fdem_produced transport needs a hole (-mesh_geometry %s has none): a fragment is produced once half of "
+             "its area is inside it",
              SceneKindName(mesh.geometry.kind));
+  PetscCheck(fo.produced != FdemOptions::Produced::Transport || fo.fractureRadius != 0 || fo.zoneGrowth > 0, comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_produced transport: only fracture-zone elements can come loose, and -fdem_fracture_radius is 0 (with "
+             "no -fdem_zone_growth)");
   PetscCheck(fo.removalDiameter == 0 || fo.fractureRadius != 0 || fo.zoneGrowth > 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_removal_diameter %g: only fracture-zone elements can be removed, and -fdem_fracture_radius is 0 "
              "(with no -fdem_zone_growth)",
@@ -1404,7 +1408,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   sys.setZoneGrowth(fo.zoneGrowth, static_cast<long>(fo.zoneGrowthRelaxSteps));
   sys.trackEnergy(true);
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
-  sys.anchorNodes(fm.nodesOf("outer"));  // a piece on the confined outer boundary is rock (fragments.hpp)
+  if (o.problem.confinement != 0)  // a piece on the confined outer boundary is rock (fragments.hpp)
+    sys.anchorNodes(fm.nodesOf("outer"));
   if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
   double perturbation = 0;  // the largest node displacement of an ensemble member [m]
   if (fo.perturbSeed > 0) {

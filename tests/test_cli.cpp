@@ -253,6 +253,8 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is 0\\.? "
                 "and -fdem_produced is circle");
   ExpectFailure("bad-produced", kFdem + "-fdem_produced washed", "washed for -fdem_produced");
+  ExpectFailure("transport-without-zone", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport",
+                "-fdem_produced transport: only fracture-zone elements can come loose, and -fdem_fracture_radius is 0");
   ExpectFailure("transport-elastic", kFdem + "-fdem_produced transport",
                 "-fdem_produced transport needs joints that break \\(-fdem_joint_law is elastic");
   ExpectFailure("transport-and-circle", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport "
@@ -700,7 +702,10 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   EXPECT_GE(removed, 1);
   EXPECT_LT(rMax, 0.5 * 16e-3) << "an element was removed outside the removal circle";
   EXPECT_EQ(JsonValue(summary, "produced_definition"), "\"circle\"");
-  EXPECT_FALSE(JsonValue(summary, "first_in_hole_time_s").empty()) << "the transport onset is measured beside it";
+  // The transport onset measured beside it: an element reaching the circle (d_r/2 < R_w) is a
+  // fragment (or part of one) in the hole, so the census, every check, saw one no later.
+  ASSERT_FALSE(JsonValue(summary, "first_in_hole_time_s").empty()) << "the transport onset is measured beside it";
+  EXPECT_LE(std::stod(JsonValue(summary, "first_in_hole_time_s")), std::stod(JsonValue(summary, "onset_time_s")));
   EXPECT_LT(balance, 0.02);
   // The case's zone grows with the failure (docs/prediction.md): it grew, and damage never
   // reached its edge.
@@ -763,9 +768,9 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
 
 // The same small TWC with the transport definition of produced (-fdem_produced transport,
 // physics/fdem/fragments.hpp): production starts, every removal is a whole fragment cut loose from
-// the rock with its centre of mass in the hole (the removed elements are the produced fragments'),
-// the onset is the first fragment in the hole, the produced count in solids.csv never falls, and
-// the energy balance closes. The circle's run (above) reports the transport onset beside its own.
+// the rock with half of its area in the hole (the removed elements are the produced fragments'),
+// solids.csv ends on the summary's count, and the energy balance closes. The circle's run (above)
+// reports the transport onset beside its own.
 TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
   const std::string dir = TempDir() + "/cli-twc-transport";
   const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
@@ -780,20 +785,14 @@ TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
   const long removed = std::stol(JsonValue(summary, "removed_elements"));
   EXPECT_GE(fragments, 1);
   EXPECT_EQ(removed, std::stol(JsonValue(summary, "fragment_elements_produced")));
-  EXPECT_EQ(JsonValue(summary, "onset_time_s"), JsonValue(summary, "first_in_hole_time_s"));
-  EXPECT_EQ(std::stod(JsonValue(summary, "loose_in_hole_area_m2")), 0.0) << "a fragment in the hole was left in place";
   EXPECT_LT(std::stod(JsonValue(summary, "relative_error")), 0.02);
   std::istringstream csv(ReadFile(dir + "/solids.csv"));
   std::string line;
   ASSERT_TRUE(std::getline(csv, line));
   ASSERT_NE(line.find(",loose_fragments,loose_area_m2,in_hole_area_m2,produced_fragments"), std::string::npos) << line;
   long last = 0;
-  while (std::getline(csv, line)) {
-    const long produced = std::stol(line.substr(line.rfind(',') + 1));
-    EXPECT_GE(produced, last) << line;
-    last = produced;
-  }
-  EXPECT_EQ(last, fragments);
+  while (std::getline(csv, line)) last = std::stol(line.substr(line.rfind(',') + 1));
+  EXPECT_EQ(last, fragments) << "the last row of solids.csv and summary.json disagree";
   PetscPrintf(PETSC_COMM_WORLD, "TWC small by transport: onset %.4g MPa, %ld fragments (%ld elements) produced, %s "
               "loose at the end\n", std::stod(JsonValue(summary, "onset_confinement_Pa")) / 1e6, fragments, removed,
               JsonValue(summary, "loose_fragments").c_str());

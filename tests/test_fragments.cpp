@@ -59,18 +59,23 @@ TEST(Fragments, TheRockIsTheLargestOrAnchoredPieceAndTheRestAreFragments) {
   EXPECT_DOUBLE_EQ(c.vx[0], 2.0 / 2.5);
   EXPECT_DOUBLE_EQ(c.vy[0], -4.0 * 1.5 / 2.5);
   EXPECT_DOUBLE_EQ(c.speed(0), std::hypot(0.8, 2.4));
-  EXPECT_TRUE(fdem::FragmentInHole(c, 0, 5.0, 0.0, 0.5));   // 0.447 from (5, 0)
-  EXPECT_FALSE(fdem::FragmentInHole(c, 0, 0.0, 0.0, 4.8));  // 4.817 from the origin
+  // In a hole when half of its area or more is: element 4 (1.5 of 2.5) is, element 3 (1) is not.
+  EXPECT_DOUBLE_EQ(fdem::FragmentAreaWithin(s.input(), c, 0, 6.0, 0.0, 0.5), 1.5);
+  EXPECT_TRUE(fdem::FragmentInHole(s.input(), c, 0, 6.0, 0.0, 0.5));
+  EXPECT_FALSE(fdem::FragmentInHole(s.input(), c, 0, 3.0, 1.0, 0.5));
+  EXPECT_FALSE(fdem::FragmentInHole(s.input(), c, 0, 4.8, 0.4, 0.1)) << "its centre of mass alone is not enough";
 
   // The larger piece is the rock: with element 4 at area 10 the piece {3, 4} outweighs {0, 1, 2}.
   s.area[4] = 10;
   fdem::FindFragments(s.input(), c, scratch);
   ASSERT_EQ(c.count(), 1u);
   EXPECT_EQ(c.start[1] - c.start[0], 3) << "{0, 1, 2} is the fragment now";
-  // ... unless the smaller one is anchored (outside the zone, or held by a constraint).
+  // ... unless a piece is anchored (outside the zone, or held): then the anchored pieces are the
+  // rock, and the largest piece is not rock for its size.
   s.anchored[0] = 1;
   fdem::FindFragments(s.input(), c, scratch);
-  EXPECT_EQ(c.count(), 0u) << "both pieces are rock";
+  ASSERT_EQ(c.count(), 1u);
+  EXPECT_EQ(c.start[1] - c.start[0], 2) << "{3, 4} is a fragment, however large";
 
   // Element 1 shares nodes with 0: breaking the joint 1-2 as well leaves 2 on its own, while
   // 0 and 1 stay one piece through their nodes. Removed elements belong to no piece.
@@ -152,7 +157,7 @@ TEST(Fragments, LooseWallFragmentIsCarriedIntoTheHoleByTheSeepageForceInItsFreeF
     sys.fragments(census);
     if (n == every) fragmentsBefore = census.count();
     for (std::size_t f = 0; f < census.count(); ++f)
-      if (fdem::FragmentInHole(census, f, 0, 0, Rw)) {
+      if (sys.fragmentInHole(census, f, 0, 0, Rw)) {
         ASSERT_EQ(census.start[f + 1] - census.start[f], 1);
         EXPECT_EQ(census.elements[census.start[f]], pick);
         tSeen = n * dt, speedSeen = census.speed(f);
@@ -175,4 +180,54 @@ TEST(Fragments, LooseWallFragmentIsCarriedIntoTheHoleByTheSeepageForceInItsFreeF
   EXPECT_DOUBLE_EQ(sys.fracture().removedArea, sys.references()[pick].area0);
   sys.fragments(census);
   EXPECT_EQ(census.count(), 0u);
+}
+
+// A ring cut loose at the wall has its centre of mass at the hole's centre before it moves, so a
+// rule on the centre alone would produce it at rest. The wall ring of the TWC disc (3 mm, zone
+// 12 mm; every zone element with a vertex on the wall), its joints to the rest broken: one
+// fragment, centre of mass within 0.1 R_w of the origin (0.04 R_w: the ring is uneven), and none of it in the hole; the rock is the
+// rest (anchored: outside the zone, and the outer boundary). Then it moves in by 0.6 of its
+// width: in the hole.
+TEST(Fragments, WallRingCutLooseIsNotInTheHoleUntilHalfOfItIs) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(3e-3), "fragment-ring");
+  ASSERT_TRUE(mesh);
+  const ElasticityProblem p = TwcProblem(1e6);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 12e-3, p.labels(), fm));
+  fdem::FdemSystem sys;
+  ASSERT_EQ(sys.init(fm, TwcRockParameters(fdem::Damping::Local, true)), "");
+  ASSERT_PETSC(fdem::ApplyLoads(*mesh, fm, p, sys));
+  sys.anchorNodes(fm.nodesOf("outer"));
+  const double Rw = 9.5e-3;
+  std::vector<std::uint8_t> ring(sys.elements(), 0);
+  std::size_t inRing = 0;
+  for (std::size_t e = 0; e < sys.elements(); ++e) {
+    const std::int32_t* t = &sys.triangles()[3 * e];
+    for (int k = 0; k < 3; ++k)
+      if (sys.inZone(e) && std::fabs(std::hypot(sys.x0()[2 * t[k]], sys.x0()[2 * t[k] + 1]) - Rw) < 1e-9) ring[e] = 1;
+    inRing += ring[e];
+  }
+  for (std::size_t j = 0; j < sys.joints(); ++j)
+    if (ring[sys.jointElements()[2 * j]] != ring[sys.jointElements()[2 * j + 1]]) sys.breakJoint(j);
+  fdem::FragmentCensus c;
+  sys.fragments(c);
+  ASSERT_EQ(c.count(), 1u);
+  EXPECT_EQ(c.elements.size(), inRing);
+  EXPECT_EQ(c.rockElements, sys.elements() - inRing);
+  EXPECT_LT(std::hypot(c.cx[0], c.cy[0]), 0.1 * Rw) << "the ring's centre of mass is deep inside the hole";
+  EXPECT_FALSE(sys.fragmentInHole(c, 0, 0, 0, Rw)) << "a ring at rest is not in the hole";
+  // Shrink it towards the centre by 0.6 of its radial width (its elements' centroids lie within
+  // 2 h of the wall): half of it or more is then inside R_w.
+  double outer = 0;
+  for (std::int32_t e : c.elements) {
+    const std::int32_t* t = &sys.triangles()[3 * e];
+    for (int k = 0; k < 3; ++k) outer = std::max(outer, std::hypot(sys.x0()[2 * t[k]], sys.x0()[2 * t[k] + 1]));
+  }
+  const double scale = (Rw - 0.6 * (outer - Rw)) / Rw;
+  for (std::int32_t e : c.elements)
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 2; ++i) sys.x()[2 * sys.triangles()[3 * e + k] + i] *= scale;
+  sys.fragments(c);
+  ASSERT_EQ(c.count(), 1u);
+  EXPECT_TRUE(sys.fragmentInHole(c, 0, 0, 0, Rw));
 }

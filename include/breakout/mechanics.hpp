@@ -75,7 +75,7 @@ struct FdemOptions {
   double contactFriction = -1;       // < 0: the joints' friction coefficient
   double removalDiameter = 0;        // d_r of the removal circle at the hole centre [m] (0: none)
   // What "produced" means (physics/fdem/fragments.hpp): an element whose centroid enters the
-  // removal circle (the report's), or a fragment cut loose from the rock whose centre of mass the
+  // removal circle (the report's), or a fragment cut loose from the rock half of whose area the
   // seepage force and its own dynamics carried into the hole (transport).
   enum class Produced { Circle, Transport };
   Produced produced = Produced::Circle;
@@ -157,7 +157,7 @@ struct FdemTsRun {
     std::size_t produced = 0, producedElements = 0;  // fragments produced by transport, their elements
     std::size_t producedElementsMax = 0;             // the largest produced fragment's elements
     double producedAreaMax = 0;                      // ... and its area [m^2]
-    // The first fragment whose centre of mass was in the hole (the transport onset; with the
+    // The first fragment with half of its area in the hole (the transport onset; with the
     // circle's definition measured beside it): time and load factor (NaN: none).
     double firstInHoleTime = NAN, firstInHoleLoadFactor = NAN;
     // At the end: the fragments still in place, their area, those in the hole (not removed: the

@@ -247,15 +247,15 @@ PetscErrorCode FlowCoupling::resolveNow() {
   PetscFunctionReturn(0);
 }
 
-// Fragments loose inside the hole (fragments.hpp): the pieces no longer held by the rock whose
-// centre of mass is within R_w, the definition of produced by transport. Their cells (the places
+// Fragments loose inside the hole (fragments.hpp): the pieces no longer held by the rock with at
+// least half of their area within R_w, the definition of produced by transport. Their cells (the places
 // they came from: the flow mesh is the reference configuration) are open to the hole's fluid.
 void FlowCoupling::findLooseInHole() {
   loose_.assign(inCavity_.size(), 0);
   if (mesh_->geometry.R_w <= 0) return;
   sys_->fragments(census_);
   for (std::size_t f = 0; f < census_.count(); ++f)
-    if (fdem::FragmentInHole(census_, f, 0.0, 0.0, mesh_->geometry.R_w))
+    if (sys_->fragmentInHole(census_, f, 0.0, 0.0, mesh_->geometry.R_w))
       for (std::int32_t i = census_.start[f]; i < census_.start[f + 1]; ++i) loose_[census_.elements[i]] = 1;
 }
 

@@ -4,7 +4,7 @@
 // The mechanics steps explicitly (TS); after a step (the TS post-step hook of IntegrateFdem) the
 // coupling looks at what the flow depends on:
 //  * the cavity: an element removed since the last solve, or a fragment loose inside the hole
-//    (a piece cut loose from the rock with its centre of mass within R_w: physics/fdem/fragments.hpp),
+//    (a piece cut loose from the rock with half of its area within R_w: physics/fdem/fragments.hpp),
 //    puts the vertices and edges of its cell
 //    into the 'well' label (p = P_w there: the hole's fluid fills it), the Darcy problem is
 //    rebuilt on the new boundary, and the well pressure acts on the new wall faces under the

@@ -3,17 +3,19 @@
 // Two elements belong to one piece when an unbroken joint holds them (a joint not fully broken,
 // JointState::broken != 3), or when they share a node (the bonded continuum; tied copies count as
 // one node). The pieces are the connected components of that graph (a union-find). The rock is
-// the largest piece by area, and every piece that holds an anchored element (outside the fracture
-// zone, with a constrained node, or on the confined outer boundary: a crack across the whole
-// specimen does not make its smaller side a fragment): a fragment is any other piece still in
-// place. Removed elements belong to none.
+// every piece that holds an anchored element (outside the fracture zone, with a fixed node, or on
+// the confined outer boundary: a crack across the whole specimen does not make its smaller side a
+// fragment), or, where nothing is anchored, the largest piece by area: a fragment is any other
+// piece still in place. Removed elements belong to none.
 //
-// "Produced", by transport: a fragment is produced when its centre of mass is inside the hole
-// (|c - centre| < R_w). It got there by the seepage force -alpha grad p, which pushes a loose
-// piece at the wall into the hole (the pore pressure rises away from it), and by its own
-// dynamics (stress release, contact); in the laboratory the flow through the hole then carries it
-// out. The rule names no element size: a fragment of any size counts once its centre crosses
-// the wall, and only a fragment counts, never an element still held by the rock. The report's
+// "Produced", by transport: a fragment is produced when at least half of its area (its elements
+// by their current centroids) is inside the hole (|x - centre| < R_w). It got there by the
+// seepage force -alpha grad p, which pushes a loose piece at the wall into the hole (the pore
+// pressure rises away from it), and by its own dynamics (stress release, contact); in the
+// laboratory the flow through the hole then carries it out. The rule names no element size: a
+// fragment of any size counts once half of it has crossed the wall, and only a fragment counts,
+// never an element still held by the rock. (Its centre of mass would not do: a ring or a long
+// curved slab cut loose at the wall has its centre in the hole before it moves.) The report's
 // removal circle (an element whose centroid enters a circle of diameter d_r < 2 R_w) is the other
 // definition (FdemSystem::removeElementsWithin).
 #pragma once
@@ -100,7 +102,9 @@ inline void FindFragments(const FragmentInput& in, FragmentCensus& census, Fragm
   for (std::size_t e = 0; e < ne; ++e)
     if (!in.removed[e] && s.parent[e] == static_cast<std::int32_t>(e) && (largest < 0 || s.pieceArea[e] > s.pieceArea[largest]))
       largest = static_cast<std::int32_t>(e);
-  if (largest >= 0) s.rock[largest] = 1;
+  bool anyAnchored = false;
+  for (std::size_t e = 0; e < ne && !anyAnchored; ++e) anyAnchored = !in.removed[e] && s.rock[root(static_cast<std::int32_t>(e))];
+  if (largest >= 0 && !anyAnchored) s.rock[largest] = 1;  // nothing anchored: the largest piece is the rock
   // The fragments, numbered by their smallest element.
   census.start.assign(1, 0);
   census.elements.clear(), census.area.clear(), census.cx.clear(), census.cy.clear(), census.vx.clear(), census.vy.clear();
@@ -145,10 +149,24 @@ inline void FindFragments(const FragmentInput& in, FragmentCensus& census, Fragm
   }
 }
 
-// Is fragment f inside the hole of radius R centred at (x0, y0) (its centre of mass)?
-inline bool FragmentInHole(const FragmentCensus& c, std::size_t f, double x0, double y0, double R) {
-  const double dx = c.cx[f] - x0, dy = c.cy[f] - y0;
-  return dx * dx + dy * dy < R * R;
+// The area of fragment f whose elements' current centroids lie within R of (x0, y0).
+inline double FragmentAreaWithin(const FragmentInput& in, const FragmentCensus& c, std::size_t f, double x0, double y0,
+                                 double R) {
+  double inside = 0;
+  for (std::int32_t i = c.start[f]; i < c.start[f + 1]; ++i) {
+    const std::int32_t e = c.elements[i];
+    const std::int32_t* t = &in.triangles[3 * e];
+    const double gx = (in.x[2 * t[0]] + in.x[2 * t[1]] + in.x[2 * t[2]]) / 3 - x0;
+    const double gy = (in.x[2 * t[0] + 1] + in.x[2 * t[1] + 1] + in.x[2 * t[2] + 1]) / 3 - y0;
+    if (gx * gx + gy * gy < R * R) inside += in.area[e];
+  }
+  return inside;
+}
+
+// Is fragment f in the hole of radius R centred at (x0, y0): half of its area or more inside?
+inline bool FragmentInHole(const FragmentInput& in, const FragmentCensus& c, std::size_t f, double x0, double y0,
+                           double R) {
+  return FragmentAreaWithin(in, c, f, x0, y0, R) >= 0.5 * c.area[f];
 }
 
 }  // namespace breakout::fdem

@@ -631,7 +631,7 @@ double FdemSystem::fractureDissipated() const {
 std::size_t FdemSystem::removeElementsWithin(double cx, double cy, double radius) {
   const double* X = x();
   const double r2 = radius * radius;
-  std::vector<std::int32_t>& within = fragmentScratch_.fragmentOf;  // scratch: the elements inside
+  std::vector<std::int32_t>& within = withinScratch_;
   within.clear();
   for (std::size_t e = 0; e < ref_.size(); ++e) {
     if (removed_[e] || !zone_[e]) continue;
@@ -684,6 +684,16 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
   return count;
 }
 
+FragmentInput FdemSystem::fragmentInput() const {
+  FragmentInput in;
+  in.elements = ref_.size(), in.nodes = nodes(), in.joints = joints_.size();
+  in.triangles = conn_.data(), in.jointElements = jointElements_.data(), in.jointBroken = jointState_.broken.data();
+  in.removed = removed_.data(), in.anchored = anchored_.data();
+  in.nodeKey = tieMaster_.empty() ? nullptr : tieMaster_.data();
+  in.area = elementArea_.data(), in.x = x(), in.v = v();
+  return in;
+}
+
 void FdemSystem::fragments(FragmentCensus& census) {
   const std::size_t ne = ref_.size();
   anchored_.resize(ne), elementArea_.resize(ne);
@@ -691,18 +701,12 @@ void FdemSystem::fragments(FragmentCensus& census) {
     bool held = !zone_[e];
     for (int k = 0; k < 3 && !held; ++k) {
       const std::int32_t n = conn_[3 * e + k];
-      held = constrained_[2 * n] || constrained_[2 * n + 1] || (!anchorNode_.empty() && anchorNode_[n]);
+      held = (constrained_[2 * n] && constrained_[2 * n + 1]) || (!anchorNode_.empty() && anchorNode_[n]);
     }
     anchored_[e] = held;
     elementArea_[e] = ref_[e].area0;
   }
-  FragmentInput in;
-  in.elements = ne, in.nodes = nodes(), in.joints = joints_.size();
-  in.triangles = conn_.data(), in.jointElements = jointElements_.data(), in.jointBroken = jointState_.broken.data();
-  in.removed = removed_.data(), in.anchored = anchored_.data();
-  in.nodeKey = tieMaster_.empty() ? nullptr : tieMaster_.data();
-  in.area = elementArea_.data(), in.x = x(), in.v = v();
-  FindFragments(in, census, fragmentScratch_);
+  FindFragments(fragmentInput(), census, fragmentScratch_);
 }
 
 bool FdemSystem::internalForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance) {

@@ -187,9 +187,14 @@ class FdemSystem {
   // (cx, cy)). Returns how many were removed (those not removed already).
   std::size_t removeElements(const std::int32_t* elements, std::size_t n, double cx = 0, double cy = 0);
   // The fragments at the current state (fragments.hpp): the pieces no longer held by the rock.
-  // The rock: the largest piece and every piece with an element outside the fracture zone, a
-  // constrained node or an anchor node (anchorNodes).
+  // The rock: every piece with an element outside the fracture zone, a fixed node (both
+  // components constrained: a symmetry roller does not hold a piece) or an anchor node
+  // (anchorNodes); the largest piece where none has one.
   void fragments(FragmentCensus& census);
+  // Is fragment f of the census (at the current state) in the hole of radius R at (cx, cy)?
+  bool fragmentInHole(const FragmentCensus& census, std::size_t f, double cx, double cy, double R) const {
+    return FragmentInHole(fragmentInput(), census, f, cx, cy, R);
+  }
   // Nodes that hold their piece to the rock whatever its joints: the loaded outer boundary (the
   // membrane of the TWC cell holds a piece that a crack cut off the rest of the specimen).
   void anchorNodes(const std::vector<std::int32_t>& nodes) {
@@ -262,6 +267,8 @@ class FdemSystem {
   std::size_t onsetsRelaxSeen_ = 0, onsetsGrowSeen_ = 0;
   std::vector<std::uint8_t> joinMark_;
   FragmentScratch fragmentScratch_;
+  std::vector<std::int32_t> withinScratch_;  // removeElementsWithin's list
+  FragmentInput fragmentInput() const;
   std::vector<std::uint8_t> anchored_, anchorNode_;
   std::vector<double> elementArea_;
   std::size_t growZone(bool stress, double lambda);
