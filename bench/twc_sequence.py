@@ -11,9 +11,10 @@ onset's interval against the element size).
 Run folders are ROOT/<variant>-<h in mm>-<seed> (cases/twc/twc.yaml with -mesh_h_well h); one
 whose summary.json exists is not run again, so an interrupted sequence resumes and seeds can be
 added later. Folders made by hand under the same names are read as well. Variants:
-  growth  -fdem_zone_growth 0.3 -fdem_fracture_radius 0 (the zone grows with the failure)
-  whole   -fdem_fracture_radius -1 (every element jointed from the start)
-  fixed   the case's fixed 25 mm zone
+  growth  -fdem_zone_growth 0.3 -fdem_fracture_radius 0 (the zone grows with the failure), with the
+          report's removal circle (-fdem_produced circle -fdem_removal_diameter 16e-3)
+  whole   -fdem_fracture_radius -1 (every element jointed from the start), the circle
+  fixed   the earlier versions' fixed 25 mm zone, the circle
   transport  growth, with -fdem_produced transport (a fragment is produced once half of its area is
           in the hole; no removal circle)
 The table's last columns: the first loose fragment in the hole (the transport onset, measured in
@@ -35,13 +36,13 @@ sys.path.insert(0, os.path.join(REPO, "scripts"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from stagger_ensemble import seeds_from, t_quantile_975  # noqa: E402
 
+CIRCLE = ["-fdem_produced", "circle", "-fdem_removal_diameter", "16e-3"]  # the report's removal circle
 VARIANTS = {
-    "growth": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0"],
-    "whole": ["-fdem_fracture_radius", "-1"],
-    "fixed": [],
+    "growth": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0"] + CIRCLE,
+    "whole": ["-fdem_fracture_radius", "-1"] + CIRCLE,
+    "fixed": ["-fdem_zone_growth", "0", "-fdem_fracture_radius", "25e-3"] + CIRCLE,
     # the growing zone, with the transport definition of produced (physics/fdem/fragments.hpp)
-    "transport": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0", "-fdem_produced", "transport",
-                  "-fdem_removal_diameter", "0"],
+    "transport": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0", "-fdem_produced", "transport"],
 }
 STAGE_MAX = 11.5e6
 
@@ -56,12 +57,12 @@ def folder(root, variant, h, seed):
     return os.path.join(root, f"{variant}-{h * 1e3:g}mm-{seed}")
 
 
-def run_one(exe, root, variant, h, seed):
+def run_one(exe, root, variant, h, seed, extra=()):
     out = folder(root, variant, h, seed)
     if os.path.exists(os.path.join(out, "summary.json")):
         return out, 0.0
     cmd = [exe, "-options_file", os.path.join(REPO, "cases", "twc", "twc.yaml"), "-mesh_h_well", str(h),
-           "-output_dir", out, "-output_series_every", "0", "-quiet"] + VARIANTS[variant]
+           "-output_dir", out, "-output_series_every", "0", "-quiet"] + VARIANTS[variant] + list(extra)
     if seed > 0:
         cmd += ["-fdem_perturb_seed", str(seed)]
     t0 = time.time()
@@ -122,6 +123,11 @@ def main():
     ap.add_argument("--variants", default="growth")
     ap.add_argument("--run", action="store_true", help="run the members that are missing")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--extra", default="", help="more options for every run, e.g. '-fdem_stop_at_onset' (use a root of "
+                    "its own: the table reads every run under the root alike)")
+    ap.add_argument("--pool", help="nominal sizes, e.g. 3e-3,2e-3: each run's mesh counts as a member of the nearest "
+                    "within 6 %% (meshes of h (1 +- 3 %%) are realizations of one resolution: their spread is the "
+                    "mesh's own randomness, which seeds of 1e-9 of an edge do not sample)")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
@@ -131,7 +137,7 @@ def main():
     if a.run:
         todo = [(v, h, s) for v in variants for h in sizes for s in seeds_from(a.seeds)]
         with ThreadPoolExecutor(a.jobs) as pool:
-            for out, dt in pool.map(lambda t: run_one(a.exe, a.root, *t), todo):
+            for out, dt in pool.map(lambda t: run_one(a.exe, a.root, *t, extra=a.extra.split()), todo):
                 if dt:
                     print(f"ran {out} in {dt:.0f} s", flush=True)
     # Every folder under the root with the naming rule.
@@ -140,7 +146,13 @@ def main():
     for name in sorted(os.listdir(a.root)) if os.path.isdir(a.root) else []:
         mt = pattern.match(name)
         if mt and os.path.exists(os.path.join(a.root, name, "summary.json")):
-            members.setdefault((mt.group(1), float(mt.group(2))), []).append(read(os.path.join(a.root, name)))
+            h = float(mt.group(2))
+            if a.pool:
+                nominal = min((float(x) * 1e3 for x in a.pool.split(",")), key=lambda n: abs(n - h))
+                if abs(nominal - h) > 0.06 * nominal:
+                    continue
+                h = nominal
+            members.setdefault((mt.group(1), h), []).append(read(os.path.join(a.root, name)))
     if not members:
         sys.exit(f"no runs under {a.root}")
     rows = []

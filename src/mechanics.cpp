@@ -250,6 +250,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscInt soft = o.softening == "exact" ? 0 : 1;
   PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
   static const char* producedNames[] = {"circle", "transport"};
+  PetscBool producedSet = PETSC_FALSE;
   PetscInt produced = o.produced == FdemOptions::Produced::Transport ? 1 : 0;
   PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
   PetscCall(PetscOptionsReal("-pn", "Joint normal penalty p_n [Pa] (stiffness p_n/h)", "", o.pn, &o.pn, nullptr));
@@ -332,7 +333,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                               "removal circle, -fdem_removal_diameter; report 5.2.4) or transport (a fragment no longer "
                               "held by the rock through unbroken joints, once half of its area is inside the hole: the "
                               "seepage force carried it there; no element size enters)",
-                              "", producedNames, 2, producedNames[produced], &produced, nullptr));
+                              "", producedNames, 2, producedNames[produced], &produced, &producedSet));
   PetscCall(PetscOptionsReal("-collapse_solids", "Solids production [%] at which the run counts the sample as collapsed",
                              "", o.collapseSolids, &o.collapseSolids, nullptr));
   PetscCall(PetscOptionsBool("-stop_at_onset",
@@ -370,6 +371,11 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCheck(o.produced != FdemOptions::Produced::Transport || o.removalDiameter == 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_removal_diameter %g is the removal circle, the other definition of produced: -fdem_produced transport "
              "does not use it (set it to 0, or choose -fdem_produced circle)",
+             o.removalDiameter);
+  PetscCheck(!producedSet || o.produced != FdemOptions::Produced::Circle || o.removalDiameter > 0, comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_produced circle needs the circle: -fdem_removal_diameter is %g (give its diameter, e.g. 16e-3 for the "
+             "TWC's 19 mm hole)",
              o.removalDiameter);
   PetscCheck(!o.stopAtOnset || o.removalDiameter > 0 || o.produced == FdemOptions::Produced::Transport, comm,
              PETSC_ERR_USER_INPUT,

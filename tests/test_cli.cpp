@@ -253,6 +253,8 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is 0\\.? "
                 "and -fdem_produced is circle");
   ExpectFailure("bad-produced", kFdem + "-fdem_produced washed", "washed for -fdem_produced");
+  ExpectFailure("circle-without-diameter", kFdem + "-fdem_produced circle",
+                "-fdem_produced circle needs the circle: -fdem_removal_diameter is 0");
   ExpectFailure("transport-without-zone", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport",
                 "-fdem_produced transport: only fracture-zone elements can come loose, and -fdem_fracture_radius is 0");
   ExpectFailure("transport-elastic", kFdem + "-fdem_produced transport",
@@ -687,7 +689,7 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   const std::string dir = TempDir() + "/cli-twc-small";
   const std::string run = "-options_file " + Source("cases/twc/twc.yaml") +
                           " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
-                          " -fdem_monitor_seconds 0";
+                          " -fdem_monitor_seconds 0 -fdem_produced circle -fdem_removal_diameter 16e-3";
   const RunResult r = Breakout(run + " -output_dir " + dir);
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::string summary = ReadFile(dir + "/summary.json");
@@ -766,7 +768,7 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
               100 * (memberOnset - onset) / onset);
 }
 
-// The same small TWC with the transport definition of produced (-fdem_produced transport,
+// The same small TWC with the case's definition of produced, transport (-fdem_produced transport,
 // physics/fdem/fragments.hpp): production starts, every removal is a whole fragment cut loose from
 // the rock with half of its area in the hole (the removed elements are the produced fragments'),
 // solids.csv ends on the summary's count, and the energy balance closes. The circle's run (above)
@@ -775,8 +777,7 @@ TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
   const std::string dir = TempDir() + "/cli-twc-transport";
   const RunResult r = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
                                " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
-                               " -fdem_monitor_seconds 0 -fdem_produced transport -fdem_removal_diameter 0 -output_dir " +
-                               dir);
+                               " -fdem_monitor_seconds 0 -output_dir " + dir);  // the case's definition
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::string summary = ReadFile(dir + "/summary.json");
   EXPECT_EQ(JsonValue(summary, "produced_definition"), "\"transport\"");

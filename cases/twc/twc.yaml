@@ -11,9 +11,12 @@
 #     envelope, or when damage reaches the zone's last layer next to it; its joints start from the
 #     rock's current state (no force jump). A fixed zone (the 25 mm of earlier versions:
 #     -fdem_zone_growth 0 -fdem_fracture_radius 25e-3) damages first at its own edge, at 3.7 MPa;
-#   removal circle d_r = D - 2 x 1.5 mm = 16 mm (an element is produced once its centroid is
-#     1.5 mm inside the hole, the case's element size; the report does not state d_r): fixed, not
-#     scaled with a mesh override, so a mesh study compares the same definition of produced;
+#   produced = transported (docs/prediction.md, section 6): a fragment cut loose from the rock is
+#     removed and counted once half of its area is in the hole, where the seepage force and its own
+#     dynamics carried it (the lab's flush then takes it out); no element size enters. The report's
+#     removal circle (an element whose centroid enters d_r; the report does not state d_r) is the
+#     other definition: -fdem_produced circle -fdem_removal_diameter 16e-3 (1.5 mm inside the hole),
+#     which counted almost nothing on fine meshes;
 #   ramp rate: 10 % of the last level per 10 P-wave transits, paused while E_k/E_s > 1e-3;
 #   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact);
 #   local damping (Cundall, 0.8) on the bonded elements only: an element with a broken joint moves
@@ -43,7 +46,7 @@ fdem_pn: 2.35e11          # Pa
 fdem_pt: 2.35e12          # Pa
 fdem_fracture_radius: 0         # m: the zone starts empty ...
 fdem_zone_growth: 0.3           # ... and grows (eta, a fraction of the failure envelope)
-fdem_removal_diameter: 16e-3    # m
+fdem_produced: transport        # (circle: with fdem_removal_diameter 16e-3)
 fdem_damping: local
 fdem_damping_scope: bonded
 load_convention: effective      # the report's
