@@ -366,8 +366,6 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
              o.removalDiameter);
   PetscCheck(o.collapseSolids > 0 && o.collapseSolids <= 100, comm, PETSC_ERR_USER_INPUT,
              "-fdem_collapse_solids must lie in (0, 100], got %g", o.collapseSolids);
-  PetscCheck(o.produced != FdemOptions::Produced::Transport || o.jointLaw != "elastic", comm, PETSC_ERR_USER_INPUT,
-             "-fdem_produced transport needs joints that break (-fdem_joint_law is elastic: nothing can come loose)");
   PetscCheck(o.produced != FdemOptions::Produced::Transport || o.removalDiameter == 0, comm, PETSC_ERR_USER_INPUT,
              "-fdem_removal_diameter %g is the removal circle, the other definition of produced: -fdem_produced transport "
              "does not use it (set it to 0, or choose -fdem_produced circle)",
@@ -818,6 +816,7 @@ PetscErrorCode FragmentCheck(FdemRunContext& c, double t, std::size_t& removed) 
   sys.fragments(c.census);
   const fdem::FragmentCensus& census = c.census;
   s.loose = s.looseElements = 0, s.looseArea = s.inHoleArea = s.speedMax = 0;
+  if (census.count() && std::isnan(s.firstLooseTime)) s.firstLooseTime = t, s.firstLooseLoadFactor = c.loadFactor(t);
   for (std::size_t f = 0; f < census.count(); ++f) {
     const std::size_t elements = census.start[f + 1] - census.start[f];
     const bool inHole = sys.fragmentInHole(census, f, 0.0, 0.0, c.holeRadius);
@@ -1152,7 +1151,8 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   ctx.elementPressure = elementPressure;
   ctx.platens = platens;
   ctx.flow = flow;
-  ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0;  // (transport: a fracture law)
+  ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0 ||
+                 fo.produced == FdemOptions::Produced::Transport;  // a definition of produced: solids are counted
   ctx.removalRadius = 0.5 * fo.removalDiameter;
   ctx.holeRadius = holeRadius;
   ctx.transport = fo.produced == FdemOptions::Produced::Transport;
@@ -1587,8 +1587,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
         [&](double x, double y) { return exact.stress(std::hypot(x, y), std::atan2(y, x)).tt; }, r.uError,
         r.hoopError);
   }
-  if (par.jointLaw != "elastic" || fo.removalDiameter > 0) {
-    const fdem::FractureCounters& f = sys.fracture();  // (the transport definition needs a fracture law)
+  if (par.jointLaw != "elastic" || fo.removalDiameter > 0 || fo.produced == FdemOptions::Produced::Transport) {
+    const fdem::FractureCounters& f = sys.fracture();
     const double solids = 100.0 * f.removedArea / f.intactArea;
     Json fr;
     fr.set("joint_law", par.jointLaw)
@@ -1622,6 +1622,9 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       fr.set("onset_confinement_Pa", run.onsetConfinement)
           .set("onset_load_factor", run.onsetLoadFactor)
           .set("onset_time_s", run.onsetTime);
+    if (!std::isnan(run.fragments.firstLooseTime))
+      fr.set("first_loose_time_s", run.fragments.firstLooseTime)
+          .set("first_loose_confinement_Pa", run.fragments.firstLooseLoadFactor * o.problem.confinement);
     if (!std::isnan(run.fragments.firstInHoleTime))
       fr.set("first_in_hole_time_s", run.fragments.firstInHoleTime)
           .set("first_in_hole_confinement_Pa", run.fragments.firstInHoleLoadFactor * o.problem.confinement);

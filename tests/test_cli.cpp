@@ -257,8 +257,6 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_produced circle needs the circle: -fdem_removal_diameter is 0");
   ExpectFailure("transport-without-zone", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport",
                 "-fdem_produced transport: only fracture-zone elements can come loose, and -fdem_fracture_radius is 0");
-  ExpectFailure("transport-elastic", kFdem + "-fdem_produced transport",
-                "-fdem_produced transport needs joints that break \\(-fdem_joint_law is elastic");
   ExpectFailure("transport-and-circle", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport "
                 "-fdem_removal_diameter 0.5",
                 "-fdem_removal_diameter 0.5 is the removal circle, the other definition of produced: -fdem_produced "
@@ -708,6 +706,10 @@ TEST(Cli, TwcSmallRunKeepsTheSolidsProductionInvariants) {
   // fragment (or part of one) in the hole, so the census, every check, saw one no later.
   ASSERT_FALSE(JsonValue(summary, "first_in_hole_time_s").empty()) << "the transport onset is measured beside it";
   EXPECT_LE(std::stod(JsonValue(summary, "first_in_hole_time_s")), std::stod(JsonValue(summary, "onset_time_s")));
+  // ... and a fragment was cut loose no later than one was in the hole (the census sees it loose
+  // at the check it enters, at the latest).
+  ASSERT_FALSE(JsonValue(summary, "first_loose_time_s").empty());
+  EXPECT_LE(std::stod(JsonValue(summary, "first_loose_time_s")), std::stod(JsonValue(summary, "first_in_hole_time_s")));
   EXPECT_LT(balance, 0.02);
   // The case's zone grows with the failure (docs/prediction.md): it grew, and damage never
   // reached its edge.

@@ -160,6 +160,8 @@ struct FdemTsRun {
     // The first fragment with half of its area in the hole (the transport onset; with the
     // circle's definition measured beside it): time and load factor (NaN: none).
     double firstInHoleTime = NAN, firstInHoleLoadFactor = NAN;
+    // The first fragment cut loose anywhere (detachment, before any transport).
+    double firstLooseTime = NAN, firstLooseLoadFactor = NAN;
     // At the end: the fragments still in place, their area, those in the hole (not removed: the
     // circle's definition) and the fastest one's speed [m/s].
     std::size_t loose = 0, looseElements = 0;
