@@ -45,6 +45,8 @@ VARIANTS = {
     "transport": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0", "-fdem_produced", "transport"],
 }
 STAGE_MAX = 11.5e6
+LABELS = {"growth": "removal circle (growing zone)", "transport": "transport (growing zone)", "whole": "circle, whole disc",
+          "fixed": "circle, fixed 25 mm zone"}
 
 
 def t975(df):
@@ -241,7 +243,7 @@ def speed_plot(members, path):
         colour = f"C{i}"
         pts.sort(key=lambda p: p[1])
         ax.errorbar([p[1] for p in pts], [p[2] for p in pts], yerr=[p[3] for p in pts], fmt=marks.get(variant, "o") + "-",
-                    color=colour, capsize=4, label=variant)
+                    color=colour, capsize=4, label=LABELS.get(variant, variant))
         for h, w, on, _, n in pts:
             ax.annotate(f"{h:g} mm ({n})", (w, on), textcoords="offset points", xytext=(5, 5), fontsize=8, color=colour)
         finest = min(pts, key=lambda p: p[0])
