@@ -161,7 +161,9 @@ if os.path.exists(bm):
 print("\n## Fracture, contact and the two-way flow coupling\n")
 print("Their verification tables sit beside the method: `docs/fracture.md` (joint law, contact, removal, "
       "the energy ledger, the scenes) and `docs/coupling.md` (the cubic law against the parallel-plate flow, "
-      "the cavity's mass balance, the two-way run against the Thiem run, the stagger's convergence).")
+      "the cavity's mass balance, the two-way run against the Thiem run, the stagger's convergence); "
+      "`docs/prediction.md` (the zone's growth without a force jump, the fragments and a loose fragment's flight "
+      "into the hole under the seepage force against its free flight, the ground-response references).")
 
 print("\n## The readers under fuzzing\n")
 print("`docs/fuzzing.md`: damaged `.msh`, `.geo` and case files and extreme option values, each ending as a valid run "
