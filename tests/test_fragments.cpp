@@ -2,6 +2,7 @@
 // item 3): the census on a hand-made mesh, and a single loose fragment at the TWC's wall carried
 // into the hole by the seepage force, its travel time against the free flight under that force.
 #include <cmath>
+#include <memory>
 
 #include "breakout/mechanics.hpp"
 #include "physics/fdem/fragments.hpp"
@@ -89,6 +90,23 @@ TEST(Fragments, TheRockIsTheLargestOrAnchoredPieceAndTheRestAreFragments) {
   EXPECT_EQ(c.rockElements + c.elements.size(), 4u);
 }
 
+// The report's TWC disc at 3 mm with a fixed fracture zone of 12 mm under the case's loads at
+// confinement P, its system built and loaded.
+struct TwcDisc {
+  std::unique_ptr<Mesh> mesh;
+  fdem::FdemMesh fm;
+  fdem::FdemSystem sys;
+  ElasticityProblem p;
+};
+void BuildTwcDisc(TwcDisc& d, double P, const fdem::FdemParameters& par, const char* name) {
+  d.mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(3e-3), name);
+  ASSERT_TRUE(d.mesh);
+  d.p = TwcProblem(P);
+  ASSERT_PETSC(fdem::BuildFdemMesh(*d.mesh, 12e-3, d.p.labels(), d.fm));
+  ASSERT_EQ(d.sys.init(d.fm, par), "");
+  ASSERT_PETSC(fdem::ApplyLoads(*d.mesh, d.fm, d.p, d.sys));
+}
+
 // A wall element of the TWC disc (3 mm, fixed zone of 12 mm, no confinement: the seepage force of
 // the report's Thiem field alone) with all its joints broken. Nothing but the seepage force acts
 // on it (its joints are broken, it moves away from its neighbours, and it is undamped: damping on
@@ -98,16 +116,12 @@ TEST(Fragments, TheRockIsTheLargestOrAnchoredPieceAndTheRestAreFragments) {
 // the central difference's half-step start moves the arrival by at most a step. Its speed then
 // is |a| t to the same order.
 TEST(Fragments, LooseWallFragmentIsCarriedIntoTheHoleByTheSeepageForceInItsFreeFlightTime) {
-  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(3e-3), "fragment-flight");
-  ASSERT_TRUE(mesh);
-  const ElasticityProblem p = TwcProblem(0.0);
-  fdem::FdemMesh fm;
-  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 12e-3, p.labels(), fm));
   fdem::FdemParameters par = TwcRockParameters(fdem::Damping::Local, true);
   par.dampBondedOnly = true;
-  fdem::FdemSystem sys;
-  ASSERT_EQ(sys.init(fm, par), "");
-  ASSERT_PETSC(fdem::ApplyLoads(*mesh, fm, p, sys));
+  TwcDisc disc;
+  BuildTwcDisc(disc, 0.0, par, "fragment-flight");
+  if (HasFatalFailure()) return;
+  fdem::FdemSystem& sys = disc.sys;
   const double Rw = 9.5e-3;
   // The wall element with the largest inward seepage force per mass (two vertices on the wall).
   long pick = -1;
@@ -189,15 +203,11 @@ TEST(Fragments, LooseWallFragmentIsCarriedIntoTheHoleByTheSeepageForceInItsFreeF
 // rest (anchored: outside the zone, and the outer boundary). Then it moves in by 0.6 of its
 // width: in the hole.
 TEST(Fragments, WallRingCutLooseIsNotInTheHoleUntilHalfOfItIs) {
-  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(3e-3), "fragment-ring");
-  ASSERT_TRUE(mesh);
-  const ElasticityProblem p = TwcProblem(1e6);
-  fdem::FdemMesh fm;
-  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 12e-3, p.labels(), fm));
-  fdem::FdemSystem sys;
-  ASSERT_EQ(sys.init(fm, TwcRockParameters(fdem::Damping::Local, true)), "");
-  ASSERT_PETSC(fdem::ApplyLoads(*mesh, fm, p, sys));
-  sys.anchorNodes(fm.nodesOf("outer"));
+  TwcDisc disc;
+  BuildTwcDisc(disc, 1e6, TwcRockParameters(fdem::Damping::Local, true), "fragment-ring");
+  if (HasFatalFailure()) return;
+  fdem::FdemSystem& sys = disc.sys;
+  sys.anchorNodes(disc.fm.nodesOf("outer"));
   const double Rw = 9.5e-3;
   std::vector<std::uint8_t> ring(sys.elements(), 0);
   std::size_t inRing = 0;
