@@ -52,7 +52,7 @@ struct FragmentCensus {
 
 // The scratch the search reuses from call to call (no allocation once sized).
 struct FragmentScratch {
-  std::vector<std::int32_t> parent, nodeOwner, fragmentOf;
+  std::vector<std::int32_t> parent, nodeOwner, fragmentOf, count;
   std::vector<double> pieceArea;
   std::vector<std::uint8_t> rock;
 };
@@ -93,24 +93,23 @@ inline void FindFragments(const FragmentInput& in, FragmentCensus& census, Fragm
   s.pieceArea.assign(ne, 0.0);
   s.rock.assign(ne, 0);
   std::int32_t largest = -1;
+  bool anyAnchored = false;
   for (std::size_t e = 0; e < ne; ++e) {
     if (in.removed[e]) continue;
     const std::int32_t r = root(static_cast<std::int32_t>(e));
     s.pieceArea[r] += in.area[e];
-    if (in.anchored && in.anchored[e]) s.rock[r] = 1;
+    if (in.anchored && in.anchored[e]) s.rock[r] = 1, anyAnchored = true;
   }
   for (std::size_t e = 0; e < ne; ++e)
     if (!in.removed[e] && s.parent[e] == static_cast<std::int32_t>(e) && (largest < 0 || s.pieceArea[e] > s.pieceArea[largest]))
       largest = static_cast<std::int32_t>(e);
-  bool anyAnchored = false;
-  for (std::size_t e = 0; e < ne && !anyAnchored; ++e) anyAnchored = !in.removed[e] && s.rock[root(static_cast<std::int32_t>(e))];
   if (largest >= 0 && !anyAnchored) s.rock[largest] = 1;  // nothing anchored: the largest piece is the rock
   // The fragments, numbered by their smallest element.
   census.start.assign(1, 0);
   census.elements.clear(), census.area.clear(), census.cx.clear(), census.cy.clear(), census.vx.clear(), census.vy.clear();
   census.rockElements = 0;
   s.fragmentOf.assign(ne, -1);
-  std::vector<std::int32_t>& count = s.nodeOwner;  // reused: elements per fragment
+  std::vector<std::int32_t>& count = s.count;  // elements per fragment
   count.clear();
   for (std::size_t e = 0; e < ne; ++e) {
     if (in.removed[e]) continue;
