@@ -45,6 +45,7 @@ add_library(breakout_core
   src/output_stage.cpp
   src/options_check.cpp
   src/linear_solver.cpp
+  src/checkpoint.cpp
   physics/darcy/darcy.cpp
   physics/darcy/permeability.cpp
   physics/elasticity/static_fe.cpp

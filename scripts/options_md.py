@@ -10,15 +10,16 @@ out = subprocess.run([sys.argv[1], "-help"], capture_output=True, text=True).std
 groups = {"mesh": "Geometry and mesh (`-mesh_`)", "darcy": "Darcy flow and permeability (`-darcy_`)",
           "mech": "Mechanics and rock (`-mech`, `-mech_`)", "load": "Mechanical loads (`-load_`)",
           "fdem": "Explicit FDEM (`-fdem_`)", "couple": "Coupling (`-couple_`)", "output": "Output (`-output_`)",
+          "checkpoint": "Checkpoint and restart (`-checkpoint_`, `-restart`; docs/checkpoint.md)",
           "unused": "The run (`-unused_options`, `-quiet`)"}
 rows = {g: [] for g in groups}
-pat = re.compile(r"^\s+-((mesh|darcy|output|mech|load|fdem|couple|unused|quiet)(?:_\w+)?)(?::)?\s*<([^>]*)>:?\s*(.*?)\s*\(\)\s*$")
+pat = re.compile(r"^\s+-((mesh|darcy|output|mech|load|fdem|couple|checkpoint|restart|unused|quiet)(?:_\w+)?)(?::)?\s*<([^>]*)>:?\s*(.*?)\s*\(\)\s*$")
 for line in out.splitlines():
     m = pat.match(line)
     if not m:
         continue
     name, group, default, text = m.groups()
-    group = "unused" if group == "quiet" else group
+    group = "unused" if group == "quiet" else "checkpoint" if group == "restart" else group
     default = default.split(":")[0].replace("now", "").strip()
     if default.startswith("string1"):
         default = ""

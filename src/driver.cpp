@@ -91,6 +91,8 @@ PetscErrorCode PrintHelp(MPI_Comm comm) {
   FdemOptions fdem;
   PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mech));
   PetscCall(FdemOptionsFromOptions(comm, mech, fdem));
+  FdemCheckpoint checkpoint;
+  PetscCall(CheckpointOptionsFromOptions(comm, checkpoint));
   coupling::CouplingOptions couple;
   PetscCall(coupling::CouplingOptionsFromOptions(comm, couple));
   PetscCall(PetscPrintf(comm,
@@ -278,6 +280,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   FdemOptions fdemOpts;
   PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mechOpts));
   PetscCall(FdemOptionsFromOptions(comm, mechOpts, fdemOpts));
+  FdemCheckpoint checkpoint;
+  PetscCall(CheckpointOptionsFromOptions(comm, checkpoint));
   coupling::CouplingOptions coupleOpts;
   PetscCall(coupling::CouplingOptionsFromOptions(comm, coupleOpts));
   // A uniform pore pressure (P_w = P_o and no inflow: dry rock, a solid specimen) is the Darcy
@@ -299,6 +303,18 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
              "-couple_flow %s with -couple_cavity: the cavity joins the well's p = P_w boundary, but -darcy_flux_label "
              "well makes 'well' an inflow boundary; give -couple_cavity false or another flux label",
              mechOpts.flow.c_str());
+  {  // Checkpoint and restart: the FDEM state on one rank, Thiem or one Darcy solve (issue 17).
+    const char* what = checkpoint.restartDir.empty() ? (checkpoint.every > 0 ? "-checkpoint_every" : "-checkpoint_wall")
+                                                     : "-restart";
+    const bool asked = checkpoint.wanted() || !checkpoint.restartDir.empty();
+    PetscCheck(!asked || mechOpts.kind == MechKind::Fdem, comm, PETSC_ERR_USER_INPUT,
+               "%s: checkpoints are of FDEM runs (-mech fdem); this run has no time stepping to continue", what);
+    PetscCheck(!asked || size == 1, comm, PETSC_ERR_USER_INPUT, "%s: the FDEM runs on one rank in this version (%d given)",
+               what, size);
+    PetscCheck(!asked || !coupleOpts.twoWay(), comm, PETSC_ERR_USER_INPUT,
+               "%s: the two-way flow coupling (-couple_flow %s) keeps a Darcy state that checkpoints do not hold yet",
+               what, mechOpts.flow.c_str());
+  }
   PetscCheck(!coupleOpts.twoWay() || size == 1, comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s: the FDEM runs on one rank in this version (%d ranks given)", mechOpts.flow.c_str(), size);
   const bool darcyMechanics = mechOpts.flow != "thiem";
@@ -317,6 +333,12 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(PetscPrintf(comm, "breakout %s: case '%s' on %d rank%s, output to %s\n", BREAKOUT_VERSION,
                         out.caseName.c_str(), size, size > 1 ? "s" : "", out.dir.c_str()));
 
+  if (mechOpts.kind == MechKind::Fdem) {  // the options a checkpoint records, as given
+    std::vector<std::pair<std::string, std::string>> inForce;
+    PetscCall(OptionsInForce(inForce));
+    checkpoint.options = CheckpointedOptions(inForce);
+  }
+  if (!checkpoint.restartDir.empty()) PetscCall(ReadCheckpointFile(comm, checkpoint));  // before any work
   OutputStage stage;
   PetscCall(stage.open(comm, out.dir));
 
@@ -455,6 +477,8 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
     else {
       FdemSeries series;
       series.every = out.seriesEvery;
+      series.checkpoint = std::move(checkpoint);
+      series.checkpoint.path = stage.path("checkpoint.bin");
       if (out.seriesEvery > 0) {
         series.h5Path = stage.path("series.h5");
         series.xmfPath = stage.path("series.xmf");
@@ -475,6 +499,9 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
         PetscCall(WriteTextFileAtomic(stage.path("platens.csv"), series.platensCsv));
         seriesFiles.push_back("platens.csv");
       }
+      if (series.checkpoint.written) seriesFiles.push_back("checkpoint.bin");
+      checkpoint.restartFile = series.checkpoint.restartFile;  // for the clean-up after the commit
+      checkpoint.restartFromStaging = series.checkpoint.restartFromStaging;
       if (!series.solidsCsv.empty()) {
         PetscCall(WriteTextFileAtomic(stage.path("solids.csv"), series.solidsCsv));
         seriesFiles.push_back("solids.csv");
@@ -740,6 +767,11 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCheck(!summaryError, comm, PETSC_ERR_FILE_WRITE, "cannot write summary.json / options.yaml in %s",
              stage.path("").c_str());
   PetscCall(stage.commit());
+  if (rank == 0 && checkpoint.restartFromStaging) {  // the killed run's staging folder, now continued
+    const std::string killed = checkpoint.restartFile.substr(0, checkpoint.restartFile.find_last_of('/'));
+    if (RemoveTree(killed) == 0)
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "output: removed %s, the killed run this one continued\n", killed.c_str()));
+  }
   PetscCall(PetscPrintf(comm, "done in %.2f s; output in %s/ (", WallTime() - tStart, out.dir.c_str()));
   for (size_t i = 0; i < written.size(); ++i)
     PetscCall(PetscPrintf(comm, "%s%s", i ? ", " : "", written[i].c_str()));

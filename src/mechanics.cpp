@@ -12,8 +12,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <sstream>
+
+#include "breakout/archive.hpp"
+#include "breakout/checkpoint.hpp"
 
 #include "breakout/logging.hpp"
 #include "breakout/options_check.hpp"
@@ -627,7 +631,50 @@ struct FdemRunContext {
   bool converged = false, stagnated = false;
   double bestResidual = INFINITY;
   PetscInt checksSinceBest = 0;
+  // Checkpoint and restart (checkpoint.hpp): where and when to write, the mesh's fingerprint.
+  FdemCheckpoint* checkpoint = nullptr;
+  double lastCheckpointWall = 0;
+  std::uint64_t meshFingerprint = 0;
+  // The run's own state for a checkpoint (its pointers and wall-clock figures are not state).
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar(lastSnapshot, fragments, lambda, stage, holding, stagesDone, collapsed, stoppedAtOnset, stageTarget, rampRate,
+       phaseStart, lastRemoval, lastCheckTime, onsetConfinement, onsetTime, collapseConfinement, firstBreakLoadFactor,
+       firstBreakTime, onsetLoadFactor, firstDamageLoadFactor, firstDamageTime, firstDamageRadius, zoneEdgeLoadFactor,
+       zoneEdgeTime, zoneEdgeRadius, zoneEdgeInterface, rotationWarned, onsetsAtEdgeLook, collapseReason,
+       lastSolidsRow, peakPlatenStress, peakPlatenForce, peakMeanPlatenStress, peakMeanPlatenForce, residualRatio,
+       kineticRatio, steps, converged, stagnated, bestResidual, checksSinceBest);
+  }
 };
+
+// The signal that asks a run to checkpoint and stop (SIGTERM, SIGUSR1: a batch queue's notice).
+volatile std::sig_atomic_t gStopSignal = 0;
+extern "C" void OnStopSignal(int signal) { gStopSignal = signal; }
+
+// The FDEM mesh a checkpoint belongs to: its reference positions and triangles.
+std::uint64_t MeshFingerprint(const fdem::FdemSystem& sys) {
+  const std::uint64_t h = Fnv1a(sys.x0().data(), sys.x0().size() * sizeof(double));
+  return Fnv1a(sys.triangles().data(), sys.triangles().size() * sizeof(std::int32_t), h);
+}
+
+// The checkpoint (checkpoint.hpp): the TS step, time and dt, the system, the run's context and
+// the CSV histories, in this order.
+PetscErrorCode WriteFdemCheckpoint(TS ts, FdemRunContext& c) {
+  PetscFunctionBeginUser;
+  PetscInt step;
+  PetscReal t;
+  PetscCall(TSGetStepNumber(ts, &step));
+  PetscCall(TSGetTime(ts, &t));
+  double time = t, dt = c.dt;
+  std::string none;
+  ArchiveWriter w;
+  w(step, time, dt, *c.sys, c);
+  w(c.series ? c.series->csv : none, c.series ? c.series->solidsCsv : none, c.series ? c.series->platensCsv : none);
+  PetscCall(WriteCheckpointFile(*c.checkpoint, c.meshFingerprint, w.bytes()));
+  ++c.checkpoint->written, c.checkpoint->lastStep = step;
+  c.lastCheckpointWall = WallTime();
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode StepFailure(TS ts, FdemRunContext& c, std::size_t bad, bool nonFinite) {
   PetscInt step;
@@ -980,7 +1027,7 @@ void PlatenRow(FdemRunContext& c, PetscInt step, double t) {
   }
 }
 
-PetscErrorCode PostStep(TS ts) {
+PetscErrorCode PostStepRules(TS ts) {
   FdemRunContext* c;
   PetscInt step;
   PetscReal t;
@@ -1097,6 +1144,34 @@ PetscErrorCode PostStep(TS ts) {
   PetscFunctionReturn(0);
 }
 
+// After every step: the rules (PostStepRules), then the checkpoint when one is due or a signal
+// asked for it -- last, so that a restart resumes with every rule of this step applied.
+PetscErrorCode PostStep(TS ts) {
+  FdemRunContext* c;
+  PetscFunctionBeginUser;
+  PetscCall(PostStepRules(ts));
+  PetscCall(TSGetApplicationContext(ts, &c));
+  FdemCheckpoint* ck = c->checkpoint;
+  if (!ck) PetscFunctionReturn(0);
+  PetscInt step;
+  PetscCall(TSGetStepNumber(ts, &step));
+  const int signal = gStopSignal;
+  const bool due = (ck->every > 0 && step % ck->every == 0) ||
+                   (ck->wallSeconds > 0 && WallTime() - c->lastCheckpointWall >= ck->wallSeconds);
+  if (due || signal) PetscCall(WriteFdemCheckpoint(ts, *c));
+  if (signal) {
+    ck->signal = signal;
+    PetscReal t;
+    PetscCall(TSGetTime(ts, &t));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "fdem: %s at step %" PetscInt_FMT " (t = %.4e s): checkpoint written; the run stops here and "
+                          "keeps its output (continue it with -restart <its -output_dir>)\n",
+                          signal == SIGTERM ? "SIGTERM" : "SIGUSR1", step, (double)t));
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  }
+  PetscFunctionReturn(0);
+}
+
 // Selective mass scaling: node masses raised where the local stiffness (a Gershgorin bound from
 // element and joint stiffness estimates) would need a step below the target.
 void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOptions& o, double targetDt,
@@ -1136,6 +1211,28 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
                              FdemTsRun& run, FdemSeries* series, const std::vector<double>* elementPressure,
                              const std::vector<FdemPlaten>* platens, coupling::FlowCoupling* flow, double holeRadius) {
   PetscFunctionBeginUser;
+  // A restart (-restart): the system's state first (the TS wraps its array), the rest below.
+  FdemCheckpoint* ck = series && !series->checkpoint.path.empty() ? &series->checkpoint : nullptr;
+  const std::uint64_t meshFingerprint = MeshFingerprint(sys);
+  const bool restart = ck && !ck->payload.empty();
+  ArchiveReader restore(restart ? ck->payload.data() : nullptr, restart ? ck->payload.size() : 0);
+  PetscInt restartStep = 0;
+  double restartTime = 0;
+  if (restart) {
+    PetscCheck(ck->meshFingerprint == meshFingerprint, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+               "-restart %s: the checkpoint belongs to another FDEM mesh than this run builds from the same options "
+               "(another gmsh version?)",
+               ck->restartDir.c_str());
+    double savedDt = 0;
+    restore(restartStep, restartTime, savedDt);
+    PetscCheck(!restore.failed() && savedDt == dt, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+               "-restart %s: the checkpoint's time step %.17g s differs from this run's %.17g s", ck->restartDir.c_str(),
+               savedDt, dt);
+    const std::size_t nodes = sys.nodes(), elements = sys.elements();
+    restore(sys);
+    PetscCheck(!restore.failed() && sys.nodes() == nodes && sys.elements() == elements, PETSC_COMM_SELF,
+               PETSC_ERR_FILE_UNEXPECTED, "-restart %s: the checkpoint's state is corrupt", ck->restartDir.c_str());
+  }
   // TS on the state vector [x | v] (wraps the system's array, no copy).
   const PetscInt n = static_cast<PetscInt>(2 * sys.nodes());
   Vec U;
@@ -1201,9 +1298,37 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCall(CheckOptionsConsumed(PetscObjectComm((PetscObject)ts),
                                  {{"fdem_ts_", false}, {"mech_snes_"}, {"mech_ksp_"}, {"mech_pc_"}, {"mech_mat_"}},
                                  "after the FDEM time stepper read its options"));
-  ctx.wallStart = ctx.lastMonitor = WallTime();
-  PetscCall(Snapshot(ctx, 0, 0.0));
-  PetscCall(TSSolve(ts, U));
+  ctx.checkpoint = ck, ctx.meshFingerprint = meshFingerprint;
+  if (restart) {
+    restore(ctx);
+    std::string none[3];
+    restore(series ? series->csv : none[0], series ? series->solidsCsv : none[1], series ? series->platensCsv : none[2]);
+    PetscCheck(!restore.failed() && restore.left() == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
+               "-restart %s: the checkpoint's state is corrupt", ck->restartDir.c_str());
+    PetscCall(TSSetStepNumber(ts, restartStep));
+    PetscCall(TSSetTime(ts, restartTime));
+    ck->restartStep = restartStep;
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: restarted from %s at step %" PetscInt_FMT ", t = %.6e s\n",
+                          ck->restartFile.c_str(), restartStep, restartTime));
+  }
+  ctx.wallStart = ctx.lastMonitor = ctx.lastCheckpointWall = WallTime();
+  PetscCall(Snapshot(ctx, restartStep, restartTime));
+  // SIGTERM and SIGUSR1 (a batch queue's notice) make the run checkpoint and stop with its output.
+  struct sigaction onStop = {}, oldTerm = {}, oldUsr1 = {};
+  if (ck) {
+    gStopSignal = 0;
+    onStop.sa_handler = OnStopSignal;
+    sigemptyset(&onStop.sa_mask);
+    sigaction(SIGTERM, &onStop, &oldTerm);
+    sigaction(SIGUSR1, &onStop, &oldUsr1);
+  }
+  const PetscErrorCode solved = TSSolve(ts, U);
+  if (ck) sigaction(SIGTERM, &oldTerm, nullptr), sigaction(SIGUSR1, &oldUsr1, nullptr);
+  PetscCall(solved);
+  // The state at the end, for a run to be continued (-checkpoint_every or -checkpoint_wall).
+  PetscInt lastStep;
+  PetscCall(TSGetStepNumber(ts, &lastStep));
+  if (ck && ck->wanted() && ck->lastStep != lastStep) PetscCall(WriteFdemCheckpoint(ts, ctx));
   const double runTime = WallTime() - ctx.wallStart;
   TSConvergedReason reason;
   PetscCall(TSGetStepNumber(ts, &run.steps));
@@ -1721,6 +1846,27 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("setup_s", setupTime)
       .set("run_s", runTime)
       .set("triangle_steps_per_s", rate);
+  {  // the state's fingerprint: runs that must agree bit for bit (a restart, a rank count) compare it
+    std::uint64_t h = Fnv1a(sys.x(), 4 * sys.nodes() * sizeof(double));
+    const fdem::JointState& js = sys.jointState();
+    h = Fnv1a(js.damage.data(), js.damage.size() * sizeof(double), h);
+    h = Fnv1a(js.broken.data(), js.broken.size(), h);
+    char hex[24];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+    r.json.set("state_fingerprint", std::string(hex));
+  }
+  if (series && !series->checkpoint.path.empty()) {
+    const FdemCheckpoint& ck = series->checkpoint;
+    Json cj;
+    cj.set("written", ck.written).set("last_step", static_cast<long>(ck.lastStep));
+    if (!ck.restartFile.empty())
+      cj.set("restarted_from", ck.restartFile).set("restart_step", static_cast<long>(ck.restartStep));
+    if (ck.signal) cj.set("stopped_by_signal", std::string(ck.signal == SIGTERM ? "SIGTERM" : "SIGUSR1"));
+    r.json.set("checkpoint", cj);
+    if (ck.written)
+      PetscCall(PetscPrintf(comm, "fdem: %ld checkpoint%s written, the last at step %" PetscInt_FMT " (checkpoint.bin)\n",
+                            ck.written, ck.written == 1 ? "" : "s", ck.lastStep));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -186,6 +186,10 @@ std::string CleanStaleStaging(const std::string& parent, const std::string& leaf
       report += "output: put back " + finalDir + ", an earlier output that run " + rest + " had moved aside when it was killed\n";
     } else if (previous) {
       if (RemoveBreakoutFolder(path)) report += "output: removed " + path + ", an earlier output left by run " + rest + "\n";
+    } else if (RegularFileExists(path + "/checkpoint.bin")) {  // a killed run's state: kept for -restart
+      report += "output: kept the staging folder " + path + " of run " + rest + ", which did not finish: it holds a "
+                "checkpoint (continue the run with -restart " + finalDir + "; the folder goes once a run continued "
+                "from it has finished)\n";
     } else if (RemoveTree(path) == 0) {
       report += "output: removed the staging folder " + path + " of run " + rest + ", which did not finish\n";
     }

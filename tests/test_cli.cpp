@@ -369,7 +369,7 @@ TEST(Cli, EveryOptionIsDocumented) {
   ASSERT_EQ(r.exitCode, 0);
   const std::string doc = ReadFile(Source("docs/options.md"));
   ASSERT_FALSE(doc.empty()) << "docs/options.md";
-  const std::regex option("\\n\\s+-((mesh|darcy|output|mech|load|fdem|couple|unused|quiet)(_\\w+)?)[ :<]");
+  const std::regex option("\\n\\s+-((mesh|darcy|output|mech|load|fdem|couple|checkpoint|restart|unused|quiet)(_\\w+)?)[ :<]");
   int count = 0;
   for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), option); it != std::sregex_iterator(); ++it) {
     ++count;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "breakout/checkpoint.hpp"
 #include "breakout/elasticity.hpp"
 #include "breakout/mesh.hpp"
 #include "breakout/output.hpp"
@@ -114,6 +115,7 @@ struct FdemSeries {
   std::string solidsCsv;                     // fracture runs: the solids production over time (see RunFdem)
   std::string platensCsv;                    // driven labels (-load_velocity): force and stress over time
   TimeSeriesWriter writer;
+  FdemCheckpoint checkpoint;                 // -checkpoint_every, -checkpoint_wall, -restart (empty path: none)
 };
 
 // The analytic reference that matches the problem on this mesh, if any: the poroelastic cylinder

@@ -16,7 +16,8 @@
 //   * commit() checks the old folder again (files may have appeared during the run) and removes
 //     only the files its manifest lists.
 //   * Staging folders of a run that was killed (`.NAME.partial-PID` whose process is gone) are
-//     reported and removed by the next run into the same place; an earlier output moved aside by
+//     reported and removed by the next run into the same place (kept if they hold a checkpoint,
+//     checkpoint.hpp, until a run continued from it has finished); an earlier output moved aside by
 //     a run killed inside commit (`...partial-PID.previous`) is put back.
 #pragma once
 #include <petscsys.h>

@@ -405,6 +405,11 @@ class ContactSearch {
   // The candidates of the last search, in the caller's order.
   const std::vector<std::int32_t>& members() const { return members_; }
   std::int32_t maxMember() const { return maxMember_; }  // largest candidate index (-1: none)
+  template <class Ar>
+  void archive(Ar& ar) {  // checkpoint and restart (breakout/archive.hpp): the search's whole state
+    ar(buffer_, valid_, searches_, box_, sbox_, xs_, cellOf_, start_, cursor_, selem_, snode_, tracked_, members_,
+       stamp_, count_, stampId_, maxMember_, keys_, tmp_, pairs_);
+  }
 
   // True if the list may be incomplete: never searched, invalidated, or a candidate node moved by
   // b/2 or more in x or y since the last search.
@@ -610,6 +615,10 @@ class ContactModel {
   void invalidate() { search_.invalidate(); }  // candidate list or exclusions changed
   const ContactSearch& search() const { return search_; }
   const std::vector<ContactPair>& pairs() const { return search_.pairs(); }
+  template <class Ar>
+  void archive(Ar& ar) {  // checkpoint and restart: the search, the pairs' history (parameters: the options)
+    ar(search_, old_, hist_, newHist_, box_, area_, axis_);
+  }
 
   // Runs the broad phase if the search rule asks for it (or always, if force); carries the
   // friction history of the pairs that remain. True if it searched.

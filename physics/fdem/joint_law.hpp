@@ -379,6 +379,10 @@ struct JointState {
   }
   std::size_t size() const { return broken.size(); }
   bool jointBroken(std::size_t j) const { return broken[j] == 3; }  // both ends: contact takes over
+  template <class Ar>
+  void archive(Ar& ar) {  // checkpoint and restart (breakout/archive.hpp)
+    ar(damage, broken, mode, failureTime, dissipated, slider, onsets, offset, offsetBegin);
+  }
 };
 
 // Adds the forces of joints [begin, end) to f (2 per node), with the geometry of JointForces

@@ -249,6 +249,23 @@ class FdemSystem {
   // The element holding node n (for messages).
   std::size_t elementOfNode(std::size_t n) const;
 
+  // Checkpoint and restart (include/breakout/archive.hpp, docs/checkpoint.md): every member that
+  // carries state from one step to the next, the derived maps included (so that a restarted run
+  // repeats the straight run bit for bit). Not archived: the parameters (read from the options
+  // again, and the options are checked to be the same), the law's kernel pointer, and the scratch
+  // buffers, which are assigned before every use.
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar(relaxStart_, relaxing_, onsetsRelaxSeen_, onsetsGrowSeen_, anchored_, anchorNode_, elementArea_,
+       vertexElementStart_, vertexElements_, nodeElement_, stepCount_, growth_, allJoints_, allJointElements_,
+       activeJointOf_, elementJoints_, tieStart_, tieNodes_, tieMaster_, tieShare_, tiesSynced_, offset0_,
+       insertStep_, time_, dt_, x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_, constrained_,
+       constrainedList_, conn_, ref_, joints_, jointState_, jointElements_, zoneEdgeJoints_, zone_, removed_,
+       contactRegion_, activeConn_, activeIds_, activeRef_, contact_, contactCandidates_, bondedPairs_, nodeVertex_,
+       elementVertex_, vertexDamaged_, jointDamagedSeen_, contactDirty_, onsetsSeen_, fanStart_, fanJoints_,
+       counters_, trackEnergy_, energy_, freeDof_, nodeDamping_, par_.cst.damping);
+  }
+
  private:
   bool addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance, const CstMaterial& cst);
   void rebuildActive();
