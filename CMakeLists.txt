@@ -52,6 +52,7 @@ add_library(breakout_core
   physics/fdem/model.cpp
   physics/fdem/system.cpp
   physics/fdem/loads.cpp
+  physics/fdem/rules.cpp
   physics/coupling/flow_coupling.cpp
   src/mechanics.cpp
 )

@@ -83,11 +83,16 @@ def read(out):
     if isinstance(wt, dict):
         wall = wt.get("total")
     curve = []
+    first_loose = f.get("first_loose_confinement_Pa")
     path = os.path.join(out, "solids.csv")
     if os.path.exists(path):
         with open(path) as fh:
             for row in csv.DictReader(fh):
                 curve.append((float(row["confinement_Pa"]), float(row["solids_percent"])))
+                # runs before summary.json kept it: the first row with a loose or produced fragment
+                if first_loose is None and "loose_fragments" in row and (
+                        int(row["loose_fragments"]) > 0 or int(row.get("produced_fragments") or 0) > 0):
+                    first_loose = float(row["confinement_Pa"])
     return {
         "onset": f.get("onset_confinement_Pa"),
         "in_hole": f.get("first_in_hole_confinement_Pa"),
@@ -95,6 +100,7 @@ def read(out):
         "loose": f.get("loose_fragments"),
         "first_damage": f.get("first_damage_load_factor"),
         "first_break": f.get("first_break_load_factor"),
+        "first_loose": first_loose,
         "solids": f.get("solids_percent"),
         "collapse": f.get("collapse_confinement_Pa"),
         "triangles": s.get("mesh", {}).get("cells"),
@@ -102,6 +108,38 @@ def read(out):
         "wall": wall,
         "curve": curve,
     }
+
+
+def pooled_columns(ms):
+    """Per resolution: the mean and 95 % interval [MPa] of the first damage, the first broken joint,
+    their paired gap (member by member), the first loose fragment (detachment) and the onset."""
+    scale = {"damage": 1, "break": 1, "gap": 1, "loose": 1e-6, "onset": 1e-6}
+    values = {"damage": [m["first_damage"] for m in ms], "break": [m["first_break"] for m in ms],
+              "gap": [None if m["first_break"] is None or m["first_damage"] is None else m["first_break"] - m["first_damage"]
+                      for m in ms],
+              "loose": [m["first_loose"] for m in ms], "onset": [m["onset"] for m in ms]}
+    out = {}
+    for k, v in values.items():
+        mean, sd, ci, _ = stats(v)
+        out[k + "_mean"] = None if mean is None else mean * scale[k]
+        out[k + "_ci95"] = None if ci is None else ci * scale[k]
+        if k == "onset":
+            out["onset_sd"] = None if sd is None else sd * scale[k]
+    return out
+
+
+def welch(a, b):
+    """(mean(a) - mean(b)) / mean(b) in %, its 95 % half-interval (Welch-Satterthwaite), and the sizes."""
+    a = [x for x in a if x is not None]
+    b = [x for x in b if x is not None]
+    if len(a) < 2 or len(b) < 2:
+        return None
+    ma, sa, _, na = stats(a)
+    mb, sb, _, nb = stats(b)
+    va, vb = sa * sa / na, sb * sb / nb
+    df = (va + vb) ** 2 / (va * va / (na - 1) + vb * vb / (nb - 1))
+    half = t975(max(1, int(df))) * math.sqrt(va + vb)
+    return 100 * (ma - mb) / mb, 100 * half / mb, na, nb
 
 
 def stats(values):
@@ -130,6 +168,8 @@ def main():
     ap.add_argument("--pool", help="nominal sizes, e.g. 3e-3,2e-3: each run's mesh counts as a member of the nearest "
                     "within 6 %% (meshes of h (1 +- 3 %%) are realizations of one resolution: their spread is the "
                     "mesh's own randomness, which seeds of 1e-9 of an edge do not sample)")
+    ap.add_argument("--compare", help="two nominal sizes, e.g. 2e-3,1.5e-3: the difference of their means (first "
+                    "damage, first broken joint, detachment, onset) with its 95 %% interval")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
@@ -176,7 +216,29 @@ def main():
                      None if on[0] is None else on[0] / 1e6, "onset_MPa_ci95": None if on[2] is None else on[2] / 1e6,
                      "solids_end_percent": solids, "collapsed": collapsed, "wall_s_mean": wall[0],
                      "in_hole_MPa_mean": None if hole[0] is None else hole[0] / 1e6,
-                     "in_hole_MPa_ci95": None if hole[2] is None else hole[2] / 1e6, "fragments_produced_loose": census})
+                     "in_hole_MPa_ci95": None if hole[2] is None else hole[2] / 1e6, "fragments_produced_loose": census,
+                     **pooled_columns(ms)})
+    print("\n| variant | h [mm] | members | first damage [MPa] | first broken joint [MPa] | break - damage (paired) [MPa] | "
+          "first fragment loose [MPa] | onset [MPa] | onset sd [MPa] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        ci = lambda k: "–" if r[k + "_mean"] is None else f"{r[k + '_mean']:.3f}" + (
+            f" ± {r[k + '_ci95']:.3f}" if r[k + "_ci95"] else "")
+        print(f"| {r['variant']} | {r['h_mm']:g} | {r['members']} | {ci('damage')} | {ci('break')} | {ci('gap')} | "
+              f"{ci('loose')} | {ci('onset')} | {r['onset_sd']:.3f} |" if r["onset_sd"] is not None else "")
+    if a.compare:
+        coarse, fine = (float(x) * 1e3 for x in a.compare.split(","))
+        print(f"\n{coarse:g} mm against {fine:g} mm (Welch's difference of the means, 95 % interval, in % of the "
+              f"{fine:g} mm mean):")
+        for variant in sorted({v for v, _ in members}):
+            A, B = members.get((variant, coarse)), members.get((variant, fine))
+            if not A or not B:
+                continue
+            for key, label in (("first_damage", "first damage"), ("first_break", "first broken joint"),
+                               ("first_loose", "first fragment loose"), ("onset", "onset")):
+                d = welch([m[key] for m in A], [m[key] for m in B])
+                if d:
+                    print(f"  {variant} {label}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))

@@ -26,6 +26,7 @@
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/perturb.hpp"
 #include "physics/fdem/rigid_motion.hpp"
+#include "physics/fdem/rules.hpp"
 #include "physics/fdem/system.hpp"
 
 namespace breakout {
@@ -1172,39 +1173,6 @@ PetscErrorCode PostStep(TS ts) {
   PetscFunctionReturn(0);
 }
 
-// Selective mass scaling: node masses raised where the local stiffness (a Gershgorin bound from
-// element and joint stiffness estimates) would need a step below the target.
-void ScaleMasses(fdem::FdemSystem& sys, const fdem::FdemMesh& fm, const FdemOptions& o, double targetDt,
-                 double& addedMassFraction) {
-  const auto& par = sys.parameters();
-  const double Mmod = par.cst.lambda + 2 * par.cst.G;
-  std::vector<double> k(sys.nodes(), 0.0);
-  for (size_t e = 0; e < sys.elements(); ++e) {
-    const std::int32_t* t = &fm.triangles[3 * e];
-    double perimeter2 = 0;
-    for (int i = 0; i < 3; ++i) {
-      const double dx = fm.x0[2 * t[(i + 1) % 3]] - fm.x0[2 * t[i]], dy = fm.x0[2 * t[(i + 1) % 3] + 1] - fm.x0[2 * t[i] + 1];
-      perimeter2 += dx * dx + dy * dy;
-    }
-    // Row sum bound of a CST stiffness: M sum|edge|^2 / (4 A) per node, times 2 for the coupling.
-    const double ke = Mmod * perimeter2 / (2 * sys.references()[e].area0);
-    for (int i = 0; i < 3; ++i) k[t[i]] += ke;
-  }
-  for (const auto& j : fm.joints) {
-    const double L = std::hypot(fm.x0[2 * j.b1] - fm.x0[2 * j.a1], fm.x0[2 * j.b1 + 1] - fm.x0[2 * j.a1 + 1]);
-    const double kj = 2 * std::max(o.pn, o.pt) * L / (2 * j.h);
-    for (std::int32_t n : {j.a1, j.b1, j.a2, j.b2}) k[n] += kj;
-  }
-  double added = 0, total = 0;
-  auto& m = sys.masses();
-  for (size_t n = 0; n < sys.nodes(); ++n) {
-    total += m[n];
-    const double need = k[n] * targetDt * targetDt / 4;  // omega^2 <= k/m, dt <= 2/omega
-    if (need > m[n]) added += need - m[n], m[n] = need;
-  }
-  addedMassFraction = added / total;
-}
-
 }  // namespace
 
 PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, const FdemOptions& fo, double dt,
@@ -1497,22 +1465,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   par.fracture.softening = fo.softening == "munjiza" ? fdem::FractureMaterial::Softening::Munjiza
                                                      : fdem::FractureMaterial::Softening::Exact;
   par.contact = fo.contact && fo.jointLaw != "elastic";
-  // The contact penalty's rule: a face that was held by a joint meets contact with the joint's
-  // closing overlap delta; contact pushes back with 6 p_c delta L / a (Munjiza's potential over a
-  // flat overlap, a the altitude onto the face), the joint with p_n delta L / h. Equal for
-  // p_c = p_n a / (6 h): the hand-over then neither jumps in force nor creates energy (with
-  // p_c = p_n it created 2e-3 J/m per joint in the TWC and broke the energy balance by 4 %).
-  double altitudeOverH = 0;
-  for (size_t j = 0; j < fm.joints.size(); ++j) {
-    const auto& J = fm.joints[j];
-    const std::int32_t* t = &fm.triangles[3 * fm.jointElements[2 * j]];
-    const double L = std::hypot(fm.x0[2 * J.b1] - fm.x0[2 * J.a1], fm.x0[2 * J.b1 + 1] - fm.x0[2 * J.a1 + 1]);
-    const double area = 0.5 * std::fabs((fm.x0[2 * t[1]] - fm.x0[2 * t[0]]) * (fm.x0[2 * t[2] + 1] - fm.x0[2 * t[0] + 1]) -
-                                        (fm.x0[2 * t[2]] - fm.x0[2 * t[0]]) * (fm.x0[2 * t[1] + 1] - fm.x0[2 * t[0] + 1]));
-    altitudeOverH += 2 * area / L / J.h;
-  }
-  altitudeOverH = fm.joints.empty() ? 1.0 : altitudeOverH / fm.joints.size();
-  par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fo.pn * altitudeOverH / 6;
+  // p_c = p_n <a/h> / 6: the hand-over from a joint to contact without a force jump (rules.hpp).
+  par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fdem::JointMatchedContactPenalty(fm, fo.pn);
   par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : fo.jointFriction;
   PetscCheck(fo.removalDiameter == 0 || (mesh.geometry.hasHole() && fo.removalDiameter < 2 * mesh.geometry.R_w), comm,
              PETSC_ERR_USER_INPUT,
@@ -1552,7 +1506,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                           fo.perturbSeed, perturbation, fo.perturbSize));
   }
   double addedMass = 0;
-  if (fo.massScaling > 0) ScaleMasses(sys, fm, fo, fo.massScaling, addedMass);
+  if (fo.massScaling > 0) addedMass = fdem::ScaleMassesToTimeStep(sys, fm, fo.pn, fo.pt, fo.massScaling);
   sys.refreshMasses();
   double omega;
   double dtCrit = sys.criticalTimeStep(400, &omega);
@@ -1560,30 +1514,9 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
     sys.setViscousDamping(fo.dampingRatio * 2 * par.cst.G / omega);  // xi = mu_d omega / (2G)
     dtCrit = sys.criticalTimeStep(400, &omega);
   }
-  double dtContact = 0;
-  if (par.contact) {
-    // Contact stiffness bound over the contact region (the fracture zone and the continuum ring
-    // touching it, contact.hpp): omega^2 adds k_c / m_min; with local damping the same
-    // 1/sqrt(1 + a) as the elements (system.cpp).
-    double maxEdge = 0, minAltitude = INFINITY, minMass = INFINITY;
-    for (size_t e = 0; e < fm.elements(); ++e) {
-      if (!sys.contactRegion(e) && !sys.growable()) continue;  // a growing zone: wherever it may reach
-      const std::int32_t* t = &fm.triangles[3 * e];
-      double longest = 0;
-      for (int k = 0; k < 3; ++k)
-        longest = std::max(longest, std::hypot(fm.x0[2 * t[(k + 1) % 3]] - fm.x0[2 * t[k]],
-                                               fm.x0[2 * t[(k + 1) % 3] + 1] - fm.x0[2 * t[k] + 1]));
-      maxEdge = std::max(maxEdge, longest);
-      minAltitude = std::min(minAltitude, 2 * sys.references()[e].area0 / longest);
-      for (int k = 0; k < 3; ++k) minMass = std::min(minMass, sys.masses()[t[k]]);
-    }
-    if (maxEdge > 0) {
-      dtContact = fdem::CriticalTimeStepWithContact(0.0, fdem::ContactNodeStiffness(par.contactParameters, maxEdge,
-                                                                                      minAltitude), minMass);
-      if (par.damping == fdem::Damping::Local) dtContact /= std::sqrt(1.0 + par.localDamping);
-      dtCrit = 1.0 / std::sqrt(1.0 / (dtCrit * dtCrit) + 1.0 / (dtContact * dtContact));
-    }
-  }
+  // The contact bound over the elements that may touch (rules.hpp), combined with the elements'.
+  const double dtContact = par.contact ? fdem::ContactTimeStepBound(sys, fm) : 0.0;
+  dtCrit = fdem::CombinedTimeStep(dtCrit, dtContact);
   double dt = fo.safety * dtCrit;
   if (fo.dt > 0) {
     PetscCheck(fo.dt <= dtCrit || fo.dtOverride, comm, PETSC_ERR_USER_INPUT,

@@ -6,7 +6,7 @@
 
 namespace breakout::test {
 
-// Table 3.2.3.1 rock and joints, the munjiza-mixed law, contact by RunFdem's rule.
+// Table 3.2.3.1 rock and joints, the munjiza-mixed law, contact by the rule of physics/fdem/rules.hpp.
 inline fdem::FdemParameters TwcRockParameters(fdem::Damping damping, bool contact) {
   analytic::Elastic e;  // E 4.7 GPa, nu 0.26
   fdem::FdemParameters p;
@@ -17,7 +17,7 @@ inline fdem::FdemParameters TwcRockParameters(fdem::Damping damping, bool contac
   p.jointLaw = "munjiza-mixed";
   p.fracture.GI = 10, p.fracture.GII = 30, p.fracture.cohesion = 3.5e6, p.fracture.tanPhi = 0.39;
   p.contact = contact;
-  p.contactParameters.penalty = 2.35e11 * 0.87 / 6;  // the rule of RunFdem, p_n a/(6h), for near-equilateral cells
+  p.contactParameters.penalty = 2.35e11 * 0.87 / 6;  // JointMatchedContactPenalty, p_n a/(6h), for near-equilateral cells
   p.contactParameters.friction = 0.39;
   p.damping = damping;
   return p;

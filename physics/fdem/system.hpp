@@ -109,6 +109,7 @@ class FdemSystem {
   std::vector<double>& externalForce() { return fext_; }  // at load factor 1
   std::vector<double>& constantForce() { return fconst_; }  // not scaled by the load factor (seepage)
   std::vector<double>& masses() { return mass_; }
+  const std::vector<double>& masses() const { return mass_; }
   void refreshMasses() {  // after a change of masses() (mass scaling)
     for (std::size_t n = 0; n < mass_.size(); ++n) invMass_[n] = 1.0 / mass_[n];
     refreshTieShares();
