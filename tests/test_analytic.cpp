@@ -67,8 +67,9 @@ TEST(AnalyticPoroCylinder, BothConventionsSatisfyTheirBoundaryConditionsAndEquil
   }
 }
 
-// DESIGN.md: for scene (a) (no confinement, P_o = 1 MPa) the well wall moves outward under
-// 'total' and inward under 'effective'; (a) under 'effective' equals (c) under 'total' (alpha 1).
+// docs/design.md "Conventions": for scene (a) (no confinement, P_o = 1 MPa) the well wall moves
+// outward under 'total' and inward under 'effective'; (a) under 'effective' equals (c) under
+// 'total' (alpha 1).
 TEST(AnalyticPoroCylinder, ReportScenesBehaveAsDesignStates) {
   PoroCylinder a, c;
   a.convention = TractionConvention::Effective;

@@ -1,8 +1,9 @@
-// Unit and verification tests of contact between triangles (physics/fdem/contact.hpp; DESIGN.md
-// "Contact", Munjiza 2004 ch. 2): the grid broad phase against brute force and its search rule,
-// the potential force against hand integrations of phi, its energy against the force, the
-// stiffness bound of the time step, the friction spring and its history, and three small explicit
-// dynamics: a block sliding and a block sticking on an inclined plane, and an elastic impact.
+// Unit and verification tests of contact between triangles (physics/fdem/contact.hpp;
+// docs/design.md "Contact", Munjiza 2004 ch. 2): the grid broad phase against brute force and its
+// search rule, the potential force against hand integrations of phi, its energy against the
+// force, the stiffness bound of the time step, the friction spring and its history, and three
+// small explicit dynamics: a block sliding and a block sticking on an inclined plane, and an
+// elastic impact.
 // No PETSc is needed (the project's test main initialises it anyway).
 #include <gtest/gtest.h>
 

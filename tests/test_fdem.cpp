@@ -209,9 +209,9 @@ TEST(FdemVerification, BondedFdemConvergesLikeP1OnTheCylinderCases) {
     EXPECT_NEAR(Order(u[2], u[3]), 2.0, 0.2) << c.name;
     EXPECT_NEAR(Order(s[2], s[3]), 1.0, 0.2) << c.name;
     // Dry, the FDEM and FE solve the same discrete problem: the gap is what the relaxation left.
-    // Wet, the FDEM shares the element's seepage force equally (DESIGN.md) where FE weights it
-    // with the shape functions: two O(h^2) schemes, whose gap falls at order 2 and stays below
-    // the error itself.
+    // Wet, the FDEM shares the element's seepage force equally (docs/design.md
+    // "Governing equations") where FE weights it with the shape functions: two O(h^2) schemes,
+    // whose gap falls at order 2 and stays below the error itself.
     if (c.P_o == 0) {
       EXPECT_LT(gap[3], 1e-2 * u[3]) << c.name;
     } else {
@@ -331,7 +331,8 @@ TEST(FdemVerification, DarcyPressureCaseCConvergesForFdemAndFe) {
 // Intact joints everywhere (the report's fracture-zone FDEM) against the shared-node continuum on
 // the same mesh: the joints add a compliance h/p per joint, so the displacement difference falls
 // as 1/p_n (p_t = 10 p_n, the report's ratio). At p_n = 50 E it is a few per cent (see
-// docs/fdem.md: the 1 % at 50 E does not hold for the p/h law of DESIGN.md).
+// docs/fdem.md: the 1 % at 50 E does not hold for the p/h law of docs/design.md
+// "Joint element").
 TEST(FdemVerification, IntactJointsApproachTheContinuumAsOneOverPenalty) {
   auto mesh = MakeMesh(PETSC_COMM_WORLD, QuarterAnnulus(0.4, 0), "fdem-joints");
   ASSERT_TRUE(mesh);

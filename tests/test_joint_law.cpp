@@ -2,9 +2,10 @@
 // and its integral, a single joint driven quasi-statically by prescribed positions (no dynamics)
 // in pure mode I, pure shear, shear under compression and mixed mode, breakage, unloading and
 // reloading, the energy identity on random paths, the pre-peak agreement with joint.hpp, the
-// law registry and the equilibrium of the nodal forces. Material: the TWC rock of DESIGN.md
-// (report Table 3.2.3.1), h = 1.5 mm. Every tolerance is derived from the step sizes (trapezoidal
-// or Riemann-sum error bounds) or from rounding, as stated at each check.
+// law registry and the equilibrium of the nodal forces. Material: the TWC rock of
+// docs/design.md "Joint element" (report Table 3.2.3.1), h = 1.5 mm. Every tolerance is derived
+// from the step sizes (trapezoidal or Riemann-sum error bounds) or from rounding, as stated at
+// each check.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,7 +32,7 @@ FractureMaterial Twc(Softening s = Softening::Exact) {
   return m;
 }
 
-// z(D) transcribed from DESIGN.md, independently of the header.
+// z(D) transcribed from docs/design.md "Joint element", independently of the header.
 double ZDesign(double D) {
   const double a = 0.63, b = 1.8, c = 6;
   return (1 - (a + b - 1) / (a + b) * std::exp(D * (a + c * b) / ((a + b) * (1 - a - b)))) *
@@ -53,7 +54,7 @@ double IntegrateZ(double lo, double hi, int panels = 2000) {
   return s;
 }
 
-// The scales of the law, written out from DESIGN.md for the tests.
+// The scales of the law, written out from docs/design.md "Joint element" for the tests.
 double PeakOpening(const FractureMaterial& m) { return 2 * kH * m.ft / m.pn; }
 double PeakSlip(const FractureMaterial& m, double fs) { return 2 * kH * fs / m.pt; }
 double SoftLength(const FractureMaterial& m, double G, double f) {
@@ -142,7 +143,7 @@ Pull PullToBreak(Single& J, bool shear, double fixedDelta, double qt, double L, 
 
 }  // namespace
 
-// z(0) = 1, z(1) = 0, z decreasing, the header's z is DESIGN.md's formula, and I_z = 0.3863.
+// z(0) = 1, z(1) = 0, z decreasing, the header's z is docs/design.md's formula, and I_z = 0.3863.
 TEST(JointLaw, SofteningFunctionAndItsIntegral) {
   EXPECT_EQ(SofteningZ(0.0), 1.0);
   EXPECT_EQ(SofteningZ(1.0), 0.0);
@@ -163,7 +164,7 @@ TEST(JointLaw, SofteningFunctionAndItsIntegral) {
   }
   EXPECT_LT(maxZ2, 40.0);
   const double Iz = IntegrateZ(0, 1);
-  EXPECT_NEAR(Iz, 0.3863, 5e-5);                   // DESIGN.md's 4 digits
+  EXPECT_NEAR(Iz, 0.3863, 5e-5);                   // docs/design.md's 4 digits
   EXPECT_NEAR(kZIntegral, Iz, 1e-14);              // the header's constant (rounding of 1e4 terms)
   EXPECT_NEAR(SofteningIntegral(1.0), Iz, 1e-13);  // adaptive Simpson at tolerance 1e-14
   EXPECT_NEAR(SofteningIntegral(0.5), IntegrateZ(0, 0.5), 1e-13);

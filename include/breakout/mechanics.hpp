@@ -43,7 +43,8 @@ struct MechanicsOptions {
                                         // transits of the domain; 20 transits)
   double stageKineticRatio = 1e-3;      // the ramp pauses while E_k/E_s exceeds this (quasi-static rule)
   bool staged() const { return stagedLoading; }
-  MechanicsOptions() { problem.convention = analytic::TractionConvention::Total; }  // DESIGN.md's default
+  // The default traction convention is total (docs/design.md "Conventions").
+  MechanicsOptions() { problem.convention = analytic::TractionConvention::Total; }
 };
 
 struct FdemOptions {
@@ -72,7 +73,7 @@ struct FdemOptions {
   double GI = 10, GII = 30, cohesion = 3.5e6, jointFriction = 0.39;  // Table 3.2.3.1 (TWC rock)
   std::string softening = "exact";   // exact (area = G) | munjiza (3 G / f)
   bool contact = true;               // contact between fragments once joints break
-  double contactPenalty = 0;         // 0: p_n (DefaultContactPenalty)
+  double contactPenalty = 0;         // 0: p_n a/(6h) (JointMatchedContactPenalty, physics/fdem/rules.hpp)
   double contactFriction = -1;       // < 0: the joints' friction coefficient
   double removalDiameter = 0;        // d_r of the removal circle at the hole centre [m] (0: none)
   // What "produced" means (physics/fdem/fragments.hpp): an element whose centroid enters the

@@ -1,5 +1,6 @@
 // Thiem (1906): steady radial flow to a well in a homogeneous annulus R_w <= r <= R_o
-// (report eqs. 1.2.1.1-1.2.1.10, with the gradient as corrected in DESIGN.md):
+// (report eqs. 1.2.1.1-1.2.1.10, with the gradient as corrected in docs/design.md
+// "Governing equations"):
 //   p(r)     = P_o - (P_o - P_w) ln(r / R_o) / ln(R_w / R_o)
 //   dp/dr    = (P_o - P_w) / (r ln(R_o / R_w))
 //   Q (into the well, per unit thickness) = 2 pi k (P_o - P_w) / (mu ln(R_o / R_w))

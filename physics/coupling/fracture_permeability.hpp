@@ -1,5 +1,5 @@
 // Permeability that follows fracture: each cell's tensor is the rock's (matrix) tensor plus what
-// its opened joints carry (issue 5, DESIGN.md "Flow": k(x) "+ damage").
+// its opened joints carry (issue 5, docs/design.md "Flow": k(x) "+ damage").
 //
 // Cubic law (the default). A crack of aperture w between parallel plates carries, per unit
 // thickness, the flow rate q = -(w^3 / (12 mu)) dp/ds along it (the parallel-plate or "cubic"

@@ -1,7 +1,7 @@
 // Pointwise kernels of static plane-strain elasticity with a seepage body force, for the FE
 // path (PetscFE, snes ex17 style). Field 0: displacement u (2 components).
 //   effective stress  s' = lambda tr(eps) I + 2 G eps,   eps = sym grad u
-//   equilibrium       div s' + f = 0,  f = -alpha grad p (DESIGN.md)
+//   equilibrium       div s' + f = 0,  f = -alpha grad p (docs/design.md "Governing equations")
 // PETSc residual convention: int f0 . v + f1 : grad v, so f1 = s', f0 = -f = alpha grad p.
 // Constants: see the Constant enum. The analytic Thiem gradient is evaluated at the quadrature
 // point (dp/dr = (P_o - P_w)/(r ln(R_o/R_w)), radial), so the body force is exact.

@@ -1,4 +1,4 @@
-// Contact between triangles for the explicit FDEM (DESIGN.md "Contact" and "Time step"):
+// Contact between triangles for the explicit FDEM (docs/design.md "Contact" and "Time step"):
 // Munjiza's potential-based distributed contact force (Munjiza & Andrews 2000; Munjiza 2004,
 // "The Combined Finite-Discrete Element Method", ch. 2) with a Coulomb stick-slip spring, and a
 // linear-time broad phase (a uniform grid in the spirit of Munjiza's NBS). Plain header code over
@@ -36,16 +36,17 @@
 // data-dependent branches but the exits that skip an edge. bench/contact_bench.cpp measures it.
 //
 // ---- Penalty and time step ------------------------------------------------------------------
-// Rule: p_c = p_n of the joints (DESIGN.md: the report's p_n = 2.35e11 Pa for E = 4.7 GPa, i.e.
-// about 50 E), or 10 E where a scene has no joints (DefaultContactPenalty). Under a stress sigma a
+// Rule: p_c = p_n of the joints (docs/design.md "Contact": the report's p_n = 2.35e11 Pa for
+// E = 4.7 GPa, i.e. about 50 E), or 10 E where a scene has no joints (DefaultContactPenalty); a run
+// uses the joint-matched p_n a/(6h) of physics/fdem/rules.hpp instead. Under a stress sigma a
 // flat contact penetrates d = sigma / (p_c (3/a_A + 3/a_B)) ~ sigma a / (6 p_c): with p_c >= 10 E
 // that is < 1.7e-2 (sigma/E) a, far below the element size for any stress the rock survives.
 // Stiffness: a flat contact edge of length L at a node gives the row sum (diagonal + the coupling
 // to the other body) 3 p_c L (1/a_A + 1/a_B) per edge; a free-surface node has two edges, so
 // ContactNodeStiffness = 12 p_c L_max / a_min (+ 4 k_t with friction, two stuck pairs per node).
 // For a lone equilateral triangle (m = rho A/3) that gives dt_crit = 0.2 L sqrt(rho/p_c), the
-// 0.15-0.2 h sqrt(rho/p_max) measured with the Y-code (DESIGN.md "Time step"). Combine it with the
-// elements' step by CriticalTimeStepWithContact: omega^2 <= omega_el^2 + k_c/m_min.
+// 0.15-0.2 h sqrt(rho/p_max) measured with the Y-code (docs/design.md "Time step"). Combine it
+// with the elements' step by CriticalTimeStepWithContact: omega^2 <= omega_el^2 + k_c/m_min.
 //
 // ---- Friction --------------------------------------------------------------------------------
 // Coulomb, with a penalty stick spring per pair (a linear spring-slider, as in DEM codes): the

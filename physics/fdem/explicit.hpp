@@ -3,7 +3,8 @@
 //   v_{n+1/2} = v_{n-1/2} + dt M^{-1} (f_int(x_n, v_{n-1/2}) + f_ext),   x_{n+1} = x_n + dt v_{n+1/2}
 // State in contiguous arrays built once. The critical step is 2/omega_max, omega_max^2 the largest
 // eigenvalue of M^{-1} K, found by power iteration on the linearised internal force (the element
-// eigenvalue bound would be safe but pessimistic; DESIGN.md asks for the step to be computed).
+// eigenvalue bound would be safe but pessimistic; docs/design.md "Time step" asks for the step to
+// be computed).
 #pragma once
 #include <cmath>
 #include <cstdint>

@@ -1,5 +1,5 @@
 // Joint (cohesive) elements between the coincident edges of two neighbouring triangles, intact
-// pre-peak law of DESIGN.md (Munjiza 2004; Mahabadi et al. 2012):
+// pre-peak law of docs/design.md "Joint element" (Munjiza 2004; Mahabadi et al. 2012):
 //   opening delta >= 0:  sigma = f_t [2 delta/delta_t - (delta/delta_t)^2],  delta_t = 2 h f_t / p_n
 //                        (initial stiffness p_n / h); held at f_t past delta_t (softening and
 //                        breakage belong to the fracture law, issue 4)

@@ -1,8 +1,8 @@
 // Fracture joint law: the softening and breakage of the joint elements between the coincident
-// edges of neighbouring triangles (DESIGN.md "Joint element"; Munjiza 2004, "The Combined
+// edges of neighbouring triangles (docs/design.md "Joint element"; Munjiza 2004, "The Combined
 // Finite-Discrete Element Method", the combined single and smeared crack model; mixed mode as in
-// Mahabadi et al. 2012 (Y-Geo) and Lisjak et al. 2014). Equations are quoted from DESIGN.md, not
-// by the book's numbers. The intact pre-peak law of joint.hpp is the special case D = 0.
+// Mahabadi et al. 2012 (Y-Geo) and Lisjak et al. 2014). Equations are quoted from docs/design.md,
+// not by the book's numbers. The intact pre-peak law of joint.hpp is the special case D = 0.
 //
 // Per joint end (integration point), with opening delta (normal gap, > 0 open), slip s and the
 // characteristic length h:
@@ -33,7 +33,7 @@
 //  * D* = 0 (intact): w = 1, Delta = delta_t, z = 1: g_1(r) = 2r - r^2, Munjiza's pre-peak
 //    parabola (joint.hpp; tau likewise with f_s and s_t).
 //  * Loading in pure mode I (D = D_I >= D_max): Delta(D) = delta, r = 1, sigma = z(D) f_t, the
-//    softening curve of DESIGN.md; pure mode II likewise tau = z(D) f_s sgn s.
+//    softening curve of docs/design.md; pure mode II likewise tau = z(D) f_s sgn s.
 //  * Unloading and reloading (D < D_max) at fixed D_max: a straight secant toward the origin,
 //    sigma = z(D_max) f_t delta/Delta(D_max), plus the term w r (1 - r), which keeps a share
 //    w = delta_t/Delta of the intact parabola's curvature. w = 1 at damage onset, so the law is
@@ -74,8 +74,8 @@
 //    the reversal's recovery.) At the onset the parabola's energy beyond the spring's,
 //    psi_int(s) - tau_M^2 / (2 k_t) >= 0, is dissipated.
 //  * Breakage: when D >= 1 the end breaks, stores D_max = 1 and carries nothing from then on,
-//    neither tension, shear nor compression: contact takes over (DESIGN.md). The failure mode
-//    is I if D_II = 0 at breakage, II if D_I = 0, mixed otherwise.
+//    neither tension, shear nor compression: contact takes over (docs/design.md "Joint element").
+//    The failure mode is I if D_II = 0 at breakage, II if D_I = 0, mixed otherwise.
 //
 // Dissipated energy (per unit length at an end; the kernel integrates it with the trapezoidal
 // weight L/2 into J/m of thickness): each time D_max grows from D0 to D1 at the current delta,
@@ -135,7 +135,8 @@ enum class FailureMode : std::uint8_t { None = 0, I = 1, II = 2, Mixed = 3 };
 // I_z = int_0^1 z(D) dD (mpmath quad, 40 digits: 0.3863072947439426251619...).
 inline constexpr double kZIntegral = 0.38630729474394263;
 
-// Munjiza's softening function z(D) (Munjiza 2004; DESIGN.md), clamped to [0, 1] outside.
+// Munjiza's softening function z(D) (Munjiza 2004; docs/design.md "Joint element"), clamped to
+// [0, 1] outside.
 inline double SofteningZ(double D) {
   constexpr double a = 0.63, b = 1.8, c = 6.0;
   constexpr double A = (a + b - 1) / (a + b), k = (a + c * b) / ((a + b) * (1 - a - b));

@@ -85,7 +85,8 @@ PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const Elasticity
   std::fill(f.begin(), f.end(), 0.0);
   const std::vector<double>& x0 = fm.x0;
   const bool total = p.convention == analytic::TractionConvention::Total;
-  // What the skeleton sees (DESIGN.md): under `total` the pore pressure carries alpha p of the load.
+  // What the skeleton sees (docs/design.md "Conventions"): under `total` the pore pressure
+  // carries alpha p of the load.
   const double wellEff = WellSkeletonPressure(p);
   const double outerEff = p.confinement - (total ? p.alpha * p.flow.P_o : 0.0);
   AddPressureOnSegments(x0, fm.segmentsOf("well"), wellEff, f.data());

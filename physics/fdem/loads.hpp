@@ -3,9 +3,10 @@
 //  * boundary tractions, integrated with 2-point Gauss on each boundary segment (consistent nodal
 //    forces, in the reference configuration): the pressures on 'well' and 'outer' under the
 //    traction convention, or on 'outer' the exact Kirsch traction or the far-field sigma . n;
-//  * the seepage force f_p = -alpha grad p per element (DESIGN.md, the corrected eq. 1.3.1.10):
-//    its integral over the element, -alpha \oint p n ds with the analytic Thiem pressure (exact)
-//    or -alpha A grad p_h with the Darcy P1 pressure, shared equally by the three nodes;
+//  * the seepage force f_p = -alpha grad p per element (docs/design.md "Governing equations",
+//    the corrected eq. 1.3.1.10): its integral over the element, -alpha \oint p n ds with the
+//    analytic Thiem pressure (exact) or -alpha A grad p_h with the Darcy P1 pressure, shared
+//    equally by the three nodes;
 //  * rollers, driven velocities and fixed points as constrained components.
 // Pressures, stresses and their errors against the analytic solutions, per element.
 #pragma once
@@ -26,8 +27,8 @@ namespace breakout::fdem {
 // constraints into sys.
 PetscErrorCode ApplyLoads(const Mesh& mesh, const FdemMesh& fm, const ElasticityProblem& p, FdemSystem& sys);
 
-// The pressure the skeleton sees on the well wall (DESIGN.md): the well pressure, less alpha P_w
-// under the `total` convention (the pore pressure carries that part).
+// The pressure the skeleton sees on the well wall (docs/design.md "Conventions"): the well
+// pressure, less alpha P_w under the `total` convention (the pore pressure carries that part).
 inline double WellSkeletonPressure(const ElasticityProblem& p) {
   return p.wellPressure - (p.convention == analytic::TractionConvention::Total ? p.alpha * p.flow.P_w : 0.0);
 }

@@ -1,4 +1,5 @@
-// The FDEM discretisation built once from the DMPlex triangles (report 3.4, DESIGN.md):
+// The FDEM discretisation built once from the DMPlex triangles (report 3.4, docs/design.md
+// "Governing equations"):
 //
 //  * fracture zone (cells whose centroid lies within -fdem_fracture_radius of the hole centre,
 //    or every cell): each triangle has its own three nodes, and every interior edge that touches
