@@ -157,6 +157,14 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscCall(PetscOptionsReal("-stage_kinetic_ratio",
                              "Staged confinement: the ramp pauses while kinetic/strain energy exceeds this", "",
                              o.stageKineticRatio, &o.stageKineticRatio, nullptr));
+  PetscBool transportPause = o.stageTransportPause ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-stage_transport_pause",
+                             "Staged confinement: the ramp also pauses while a fragment cut loose from the rock is on its "
+                             "way to the hole (the fragment census, physics/fdem/fragments.hpp), up to one hold time from "
+                             "its release: it travels at the confinement that cut it loose, as in the laboratory, whose "
+                             "ramp is slow against the travel",
+                             "", transportPause, &transportPause, nullptr));
+  o.stageTransportPause = transportPause;
   PetscOptionsEnd();
   o.kind = static_cast<MechKind>(kind);
   o.feDegree = static_cast<int>(degree);
@@ -424,6 +432,9 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCheck(o.dampingRatio >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_damping_ratio must be >= 0, got %g", o.dampingRatio);
   PetscCheck(o.checkEvery > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_check_every must be > 0");
   PetscCheck(o.massScaling >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_mass_scaling must be >= 0, got %g", o.massScaling);
+  PetscCheck(!mech.stageTransportPause || mech.staged(), comm, PETSC_ERR_USER_INPUT,
+             "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: it needs "
+             "-load_staged");
   PetscFunctionReturn(0);
 }
 
@@ -628,6 +639,9 @@ struct FdemRunContext {
   double dt = 0, wallStart = 0, lastMonitor = 0;
   double residualRatio = NAN, kineticRatio = NAN;
   double firstResidual = NAN, firstResidualWall = NAN;
+  // -load_stage_transport_pause: when the latest fragment came loose, and how many were loose then.
+  double looseSince = -INFINITY;
+  std::size_t looseSeen = 0;
   PetscInt steps = 0;
   bool converged = false, stagnated = false;
   double bestResidual = INFINITY;
@@ -644,7 +658,7 @@ struct FdemRunContext {
        firstBreakTime, onsetLoadFactor, firstDamageLoadFactor, firstDamageTime, firstDamageRadius, zoneEdgeLoadFactor,
        zoneEdgeTime, zoneEdgeRadius, zoneEdgeInterface, rotationWarned, onsetsAtEdgeLook, collapseReason,
        lastSolidsRow, peakPlatenStress, peakPlatenForce, peakMeanPlatenStress, peakMeanPlatenForce, residualRatio,
-       kineticRatio, steps, converged, stagnated, bestResidual, checksSinceBest);
+       kineticRatio, steps, converged, stagnated, bestResidual, checksSinceBest, looseSince, looseSeen);
   }
 };
 
@@ -970,7 +984,14 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
     }
     if (!c.holding) {
       const double K = sys.kineticEnergy(), W = sys.strainEnergy();
-      if (W == 0 || K <= m.stageKineticRatio * W) c.lambda = std::min(c.stageTarget / P, c.lambda + c.rampRate * dtCheck);
+      // The transport pause: a fragment newly loose (more loose than at the last check) restarts
+      // the clock; the ramp waits while one is loose, for at most a hold time from its release.
+      const std::size_t loose = c.fragments.loose;
+      if (loose > c.looseSeen) c.looseSince = t;
+      c.looseSeen = loose;
+      const bool inTransit = m.stageTransportPause && loose > 0 && t - c.looseSince < hold;
+      if ((W == 0 || K <= m.stageKineticRatio * W) && !inTransit)
+        c.lambda = std::min(c.stageTarget / P, c.lambda + c.rampRate * dtCheck);
       const bool onsetNow = m.stageFirst == 0 && c.stage == 0 && c.lastRemoval == t;
       if (onsetNow) c.stageTarget = c.lambda * P;  // the lab: ramp until production starts, then hold
       if (onsetNow || c.lambda >= c.stageTarget / P * (1 - 1e-12)) c.holding = true, c.phaseStart = t, changed = true;
@@ -1224,6 +1245,9 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
   PetscCheck(!ctx.transport || holeRadius > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
              "-fdem_produced transport needs a hole (-mesh_R_w of a scene with one): a fragment is produced once its "
              "area is half inside it");
+  PetscCheck(!o.stageTransportPause || holeRadius > 0, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+             "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: this scene has no "
+             "hole");
   ctx.unconstrained = o.problem.rollers.empty() && o.problem.fixedPoints.empty() && o.problem.velocities.empty();
   {  // the P-wave transit time across the domain: the time scale of the staged loading's rules
     const auto& x0 = sys.x0();

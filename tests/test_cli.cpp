@@ -253,6 +253,9 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is 0\\.? "
                 "and -fdem_produced is circle");
   ExpectFailure("bad-produced", kFdem + "-fdem_produced washed", "washed for -fdem_produced");
+  ExpectFailure("pause-without-stages", kFdem + "-load_stage_transport_pause",
+                "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: it needs "
+                "-load_staged");
   ExpectFailure("circle-without-diameter", kFdem + "-fdem_produced circle",
                 "-fdem_produced circle needs the circle: -fdem_removal_diameter is 0");
   ExpectFailure("transport-without-zone", kFdem + "-fdem_joint_law munjiza-mixed -fdem_produced transport",
@@ -510,6 +513,11 @@ TEST(CliBadInput, WhatNeedsAHoleIsRefusedOnASolidSpecimen) {
                 "-load_outer far_field: .*-mesh_geometry rectangle is a solid specimen");
   ExpectFailure("solid-well-pressure", "-mesh_geometry solid_disc -darcy_P_o 0 -mech fdem -load_well_pressure 1e6",
                 "-load_well_pressure 1e\\+06: -mesh_geometry solid_disc is a solid specimen with no well");
+  ExpectFailure("solid-transport-pause",
+                "-mesh_geometry solid_disc -darcy_P_o 0 -mech fdem -load_confinement 1e6 -load_staged "
+                "-load_stage_transport_pause",
+                "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: this scene "
+                "has no hole");
 }
 
 // A solid specimen without mechanics: no Darcy solve (p = P_o on the whole boundary and no well
@@ -789,6 +797,12 @@ TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
   EXPECT_GE(fragments, 1);
   EXPECT_EQ(removed, std::stol(JsonValue(summary, "fragment_elements_produced")));
   EXPECT_LT(std::stod(JsonValue(summary, "relative_error")), 0.02);
+  // The case's transport pause (-load_stage_transport_pause): the ramp waited while the first
+  // fragment cut loose travelled into the hole, so it was produced at the confinement that cut it
+  // loose, a travel time later (on this mesh 0.65 ms, within one hold time).
+  ASSERT_FALSE(JsonValue(summary, "first_loose_confinement_Pa").empty());
+  EXPECT_EQ(JsonValue(summary, "first_loose_confinement_Pa"), JsonValue(summary, "onset_confinement_Pa"));
+  EXPECT_GT(std::stod(JsonValue(summary, "onset_time_s")), std::stod(JsonValue(summary, "first_loose_time_s")) + 1e-4);
   std::istringstream csv(ReadFile(dir + "/solids.csv"));
   std::string line;
   ASSERT_TRUE(std::getline(csv, line));

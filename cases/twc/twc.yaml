@@ -17,7 +17,11 @@
 #     removal circle (an element whose centroid enters d_r; the report does not state d_r) is the
 #     other definition: -fdem_produced circle -fdem_removal_diameter 16e-3 (1.5 mm inside the hole),
 #     which counted almost nothing on fine meshes;
-#   ramp rate: 10 % of the last level per 10 P-wave transits, paused while E_k/E_s > 1e-3;
+#   ramp rate: 10 % of the last level per 10 P-wave transits, paused while E_k/E_s > 1e-3 and while
+#     a fragment cut loose is on its way to the hole (up to one hold time): it travels at the
+#     confinement that cut it loose, as in the laboratory, whose ramp is slow against the travel
+#     (docs/prediction.md section 9: without the pause the onset carried the 0.6 ms of travel times
+#     the ramp rate, -7 % per halving of the rate; with it -2.3 %);
 #   hold: 20 P-wave transits without removal; dt = 0.8 dt_crit (elements, joints, contact);
 #   local damping (Cundall, 0.8) on the bonded elements only: an element with a broken joint moves
 #     undamped, so the fragments fall into the hole by their own dynamics (docs/fracture.md);
@@ -54,5 +58,6 @@ load_confinement: 1.0e6         # Pa: the unit the staged factor scales
 load_staged: true
 load_stage_max: 11.5e6          # Pa
 load_stage_increase: 0.1
+load_stage_transport_pause: true
 load_well_pressure: 0
 output_series_every: 20000

@@ -42,6 +42,7 @@ struct MechanicsOptions {
   double stageRate = 0, stageHold = 0;  // [Pa/s], [s]; 0: the rules (increase x max per 10 P-wave
                                         // transits of the domain; 20 transits)
   double stageKineticRatio = 1e-3;      // the ramp pauses while E_k/E_s exceeds this (quasi-static rule)
+  bool stageTransportPause = false;     // ... and while a loose fragment travels (docs/prediction.md section 9)
   bool staged() const { return stagedLoading; }
   // The default traction convention is total (docs/design.md "Conventions").
   MechanicsOptions() { problem.convention = analytic::TractionConvention::Total; }
