@@ -61,12 +61,14 @@ def num(row, col, path, lineno, empty_ok=False):
 
 
 def find_key(d, key):
-    """d[key] at the top level, else in the first nested dict that has it; None if absent."""
+    """d[key] at the top level, else in the first nested dict (at any depth) that has it; None if absent."""
     if key in d:
         return d[key]
     for v in d.values():
-        if isinstance(v, dict) and key in v:
-            return v[key]
+        if isinstance(v, dict):
+            found = find_key(v, key)
+            if found is not None:
+                return found
     return None
 
 
