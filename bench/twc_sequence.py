@@ -170,6 +170,9 @@ def main():
                     "mesh's own randomness, which seeds of 1e-9 of an edge do not sample)")
     ap.add_argument("--compare", help="two nominal sizes, e.g. 2e-3,1.5e-3: the difference of their means (first "
                     "damage, first broken joint, detachment, onset) with its 95 %% interval")
+    ap.add_argument("--paired", help="another root with runs of the same meshes (e.g. at half the ramp rate): the "
+                    "member-by-member change of the onset, detachment and first break from this root to it, with its "
+                    "95 %% interval (the mesh's own scatter cancels)")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
@@ -239,6 +242,18 @@ def main():
                 d = welch([m[key] for m in A], [m[key] for m in B])
                 if d:
                     print(f"  {variant} {label}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
+    if a.paired:
+        pattern2 = re.compile(r"^(transport|growth|whole|fixed)-([0-9.]+)mm-([0-9]+)$")
+        pairs = []
+        for name in sorted(os.listdir(a.paired)):
+            if pattern2.match(name) and all(os.path.exists(os.path.join(r, name, "summary.json")) for r in (a.root, a.paired)):
+                pairs.append((name, read(os.path.join(a.root, name)), read(os.path.join(a.paired, name))))
+        print(f"\npaired members ({len(pairs)}): {a.root} -> {a.paired}, change in % of the first")
+        for key, label in (("onset", "onset"), ("first_loose", "first fragment loose"), ("first_break", "first broken joint")):
+            d = [100 * (q[key] - p[key]) / p[key] for _, p, q in pairs if p[key] is not None and q[key] is not None]
+            mean, sd, ci, n = stats(d)
+            if n >= 2:
+                print(f"  {label}: {mean:+.2f} % ± {ci:.2f} % (sd {sd:.2f} %, {n} pairs)")
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))

@@ -672,8 +672,19 @@ std::uint64_t MeshFingerprint(const fdem::FdemSystem& sys) {
   return Fnv1a(sys.triangles().data(), sys.triangles().size() * sizeof(std::int32_t), h);
 }
 
-// The checkpoint (checkpoint.hpp): the TS step, time and dt, the system, the run's context and
-// the CSV histories, in this order.
+// The layout of the checkpoint's payload in this build (archive.hpp): the system's and the run
+// context's member lists.
+std::uint64_t PayloadLayout(fdem::FdemSystem& sys, FdemRunContext& c) {
+  ArchiveLayout l;
+  PetscInt step = 0;
+  double time = 0, dt = 0;
+  std::string csv;
+  l(step, time, dt, sys, c, csv, csv, csv);
+  return Fnv1a(l.layout().data(), l.layout().size());
+}
+
+// The checkpoint (checkpoint.hpp): the payload's layout, the TS step, time and dt, the system, the
+// run's context and the CSV histories, in this order.
 PetscErrorCode WriteFdemCheckpoint(TS ts, FdemRunContext& c) {
   PetscFunctionBeginUser;
   PetscInt step;
@@ -683,7 +694,8 @@ PetscErrorCode WriteFdemCheckpoint(TS ts, FdemRunContext& c) {
   double time = t, dt = c.dt;
   std::string none;
   ArchiveWriter w;
-  w(step, time, dt, *c.sys, c);
+  std::uint64_t layout = PayloadLayout(*c.sys, c);
+  w(layout, step, time, dt, *c.sys, c);
   w(c.series ? c.series->csv : none, c.series ? c.series->solidsCsv : none, c.series ? c.series->platensCsv : none);
   PetscCall(WriteCheckpointFile(*c.checkpoint, c.meshFingerprint, w.bytes()));
   ++c.checkpoint->written, c.checkpoint->lastStep = step;
@@ -1211,6 +1223,14 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
     PetscCheck(ck->meshFingerprint == meshFingerprint, PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
                "-restart %s: the checkpoint belongs to another FDEM mesh than this run builds from the same options "
                "(another gmsh version?)",
+               ck->restartDir.c_str());
+    // The layout is that of the objects, not of their values: a context not yet set up gives it.
+    FdemRunContext probe;
+    std::uint64_t layout = 0;
+    restore(layout);
+    PetscCheck(!restore.failed() && layout == PayloadLayout(sys, probe), PETSC_COMM_SELF, PETSC_ERR_USER_INPUT,
+               "-restart %s: the checkpoint was written by a build of breakout whose FDEM state has other members "
+               "than this build's (the same version number, other code); continue it with the build that wrote it",
                ck->restartDir.c_str());
     double savedDt = 0;
     restore(restartStep, restartTime, savedDt);

@@ -195,6 +195,29 @@ TEST(CheckpointBadInput, RefusedWithAMessageAndNothingWritten) {
     std::ofstream(dir + "/checkpoint.bin", std::ios::binary) << text;
     refused(name, shortRun + " -restart " + dir, "-restart .*checkpoint-" + name + ": .*checkpoint\\.bin is " + name);
   }
+  // A checkpoint of another build (its payload's layout hash differs; the checksum made valid
+  // again): refused by name once the system is built, not read as shifted bytes.
+  {
+    const std::size_t body = bytes.size() - sizeof(std::uint64_t);
+    ArchiveReader header(bytes.data(), body);
+    char magic[8];
+    std::uint32_t format, order, sizeT, sizeD;
+    std::string version, options;
+    std::uint64_t mesh, length;
+    header(magic, format, order, sizeT, sizeD, version, options, mesh, length);
+    ASSERT_FALSE(header.failed());
+    ASSERT_EQ(header.left(), length);
+    std::string other = bytes.substr(0, body);
+    other[body - length] ^= 0x01;  // the first byte of the layout hash
+    const std::uint64_t sum = Fnv1a(other.data(), other.size());
+    other.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    const std::string dir = TempDir() + "/checkpoint-other-build";
+    MakeDirs(dir);
+    std::ofstream(dir + "/checkpoint.bin", std::ios::binary) << other;
+    refused("other-build", shortRun + " -restart " + dir,
+            "-restart .*checkpoint-other-build: the checkpoint was written by a build of breakout whose FDEM state "
+            "has other members than this build's");
+  }
 }
 
 }  // namespace

@@ -109,6 +109,37 @@ class ArchiveReader {
   bool failed_ = false;
 };
 
+// The layout of what an archive call would write, not its values: per member a kind and the size
+// of its type (a vector's element, not its length), objects bracketed. Two builds whose archived
+// classes differ in members or types give different layouts; a checkpoint carries its layout's
+// hash so that another build refuses it by name instead of reading shifted bytes.
+class ArchiveLayout {
+ public:
+  static constexpr bool reading = false;
+  template <class... T>
+  void operator()(T&... values) {
+    (one(values), ...);
+  }
+  const std::string& layout() const { return out_; }
+
+ private:
+  template <class T>
+  void one(T& v) {
+    if constexpr (std::is_same_v<T, std::string>) {
+      out_ += "s";
+    } else if constexpr (archive_detail::IsVector<T>::value) {
+      out_ += "v" + std::to_string(sizeof(typename T::value_type));
+    } else if constexpr (archive_detail::HasArchive<T>::value) {
+      out_ += "{";
+      v.archive(*this);  // the member list, not the values
+      out_ += "}";
+    } else {
+      out_ += "t" + std::to_string(sizeof(T));
+    }
+  }
+  std::string out_;
+};
+
 // FNV-1a, 64 bit: the checkpoint's checksum and the state's fingerprint in summary.json.
 inline std::uint64_t Fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
   const auto* p = static_cast<const unsigned char*>(data);
