@@ -3,6 +3,7 @@
 #include "breakout/checkpoint.hpp"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,6 +17,7 @@
 #include <sstream>
 
 #include "breakout/archive.hpp"
+#include "breakout/output_stage.hpp"
 #include "breakout/util.hpp"
 
 namespace breakout {
@@ -62,10 +64,13 @@ std::string KilledRunCheckpoint(const std::string& dir) {
   while (const dirent* e = readdir(h)) {
     const std::string name = e->d_name;
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string pid = name.substr(prefix.size());
+    // `PID`, or `PID.keptTIME` (moved aside by a run that had the same pid: output_stage.cpp)
+    std::string pid = name.substr(prefix.size());
+    const auto kept = pid.find(".kept");
+    const bool movedAside = kept != std::string::npos;
+    if (movedAside) pid.resize(kept);
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    const long p = std::atol(pid.c_str());
-    if (p != static_cast<long>(getpid()) && (kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM)) continue;  // running
+    if (!movedAside && !StagingRunGone(parent + "/" + name, std::atol(pid.c_str()))) continue;  // running, or another host's
     const std::string file = parent + "/" + name + "/" + kFileName;
     struct stat st;
     if (stat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) && (best.empty() || st.st_mtime > newest))
@@ -125,16 +130,28 @@ PetscErrorCode WriteCheckpointFile(const FdemCheckpoint& c, std::uint64_t meshFi
   bytes += payload;
   std::uint64_t sum = Fnv1a(bytes.data(), bytes.size());
   bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  // Written, flushed to the disk (fsync), then renamed over the last one: a crash at any point
+  // leaves the previous checkpoint or this one whole.
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write the checkpoint %s", tmp.c_str());
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.close();
-    PetscCheck(!f.fail(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "writing the checkpoint %s failed", tmp.c_str());
+  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  PetscCheck(fd >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write the checkpoint %s: %s", tmp.c_str(),
+             std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
   }
+  const bool ok = done == bytes.size() && fsync(fd) == 0;
+  const int err = errno;
+  close(fd);
+  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "writing the checkpoint %s failed: %s", tmp.c_str(),
+             std::strerror(err));
   PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
              "cannot rename %s to %s: %s", tmp.c_str(), path.c_str(), std::strerror(errno));
+  const std::string folder = path.substr(0, path.find_last_of('/'));
+  if (const int dfd = open(folder.c_str(), O_RDONLY | O_DIRECTORY); dfd >= 0) fsync(dfd), close(dfd);  // the rename
   PetscFunctionReturn(0);
 }
 

@@ -769,7 +769,11 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCall(stage.commit());
   if (rank == 0 && checkpoint.restartFromStaging) {  // the killed run's staging folder, now continued
     const std::string killed = checkpoint.restartFile.substr(0, checkpoint.restartFile.find_last_of('/'));
-    if (RemoveTree(killed) == 0)
+    const auto dash = killed.rfind(".partial-");
+    const long pid = dash == std::string::npos ? 0 : std::atol(killed.c_str() + dash + 9);
+    // Checked again: gone still (a moved-aside folder's run is), and there (a run beside may have removed it).
+    const bool gone = killed.find(".kept") != std::string::npos || StagingRunGone(killed, pid);
+    if (gone && FileExists(killed) && RemoveTree(killed) == 0)
       PetscCall(PetscPrintf(PETSC_COMM_SELF, "output: removed %s, the killed run this one continued\n", killed.c_str()));
   }
   PetscCall(PetscPrintf(comm, "done in %.2f s; output in %s/ (", WallTime() - tStart, out.dir.c_str()));

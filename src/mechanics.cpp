@@ -649,6 +649,7 @@ struct FdemRunContext {
   // Checkpoint and restart (checkpoint.hpp): where and when to write, the mesh's fingerprint.
   FdemCheckpoint* checkpoint = nullptr;
   double lastCheckpointWall = 0;
+  double startTime = 0;  // the simulated time this run started from (a restart's; not archived)
   std::uint64_t meshFingerprint = 0;
   // The run's own state for a checkpoint (its pointers and wall-clock figures are not state).
   template <class Ar>
@@ -778,23 +779,24 @@ EnergyBalance Balance(const fdem::FdemSystem& sys) {
 
 // One snapshot of the FDEM state into the series: node displacement and velocity, element
 // stresses and pressure; a CSV row of the energies.
-PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t) {
+// `row`: also the CSV row (not for the first frame of a restarted run: the straight run has none there).
+PetscErrorCode Snapshot(FdemRunContext& c, PetscInt step, double t, bool row = true) {
   PetscFunctionBeginUser;
-  if (!c.series || step == c.lastSnapshot) PetscFunctionReturn(0);
-  c.lastSnapshot = step;
+  if (!c.series || (step == c.lastSnapshot && row)) PetscFunctionReturn(0);
+  if (row) c.lastSnapshot = step;
   fdem::FdemSystem& sys = *c.sys;  // balance() uses its force scratch
   const double lambda = c.loadFactor(t);
   double residual, external;
   sys.balance(lambda, residual, external);
-  char row[512];
+  char line[512];
   const EnergyBalance e = Balance(sys);
-  std::snprintf(row, sizeof row, "%" PetscInt_FMT ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3e\n", step, t,
+  std::snprintf(line, sizeof line, "%" PetscInt_FMT ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3e\n", step, t,
                 lambda, e.kinetic, e.strain, external > 0 ? residual / external : residual, e.external, e.damping,
                 e.fracture, e.friction, e.removed, e.error);
   if (c.series->csv.empty())
     c.series->csv = "step,t_s,load,kinetic_J,strain_J,out_of_balance,external_work_J,damping_J,fracture_J,friction_J,"
                     "removed_J,energy_balance_error\n";
-  c.series->csv += row;
+  if (row) c.series->csv += line;
   if (!c.series->writer.isOpen()) PetscFunctionReturn(0);
   const std::size_t n = sys.nodes();
   std::vector<double> u(2 * n), v(sys.v(), sys.v() + 2 * n);
@@ -994,14 +996,15 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
       c.rampRate = StageRampRate(m, c.transit);
       c.stageTarget = m.stageFirst > 0 ? m.stageFirst : m.stageMax, c.phaseStart = t;
     }
+    // The transport pause: a release (the fragments released so far, produced or loose, grew since
+    // the last check, holds included) restarts the clock; the ramp waits while one is loose, for at
+    // most a hold time from the latest release.
+    const std::size_t released = c.fragments.produced + c.fragments.loose;
+    if (released > c.looseSeen) c.looseSince = t;
+    c.looseSeen = released;
     if (!c.holding) {
       const double K = sys.kineticEnergy(), W = sys.strainEnergy();
-      // The transport pause: a fragment newly loose (more loose than at the last check) restarts
-      // the clock; the ramp waits while one is loose, for at most a hold time from its release.
-      const std::size_t loose = c.fragments.loose;
-      if (loose > c.looseSeen) c.looseSince = t;
-      c.looseSeen = loose;
-      const bool inTransit = m.stageTransportPause && loose > 0 && t - c.looseSince < hold;
+      const bool inTransit = m.stageTransportPause && c.fragments.loose > 0 && t - c.looseSince < hold;
       if ((W == 0 || K <= m.stageKineticRatio * W) && !inTransit)
         c.lambda = std::min(c.stageTarget / P, c.lambda + c.rampRate * dtCheck);
       const bool onsetNow = m.stageFirst == 0 && c.stage == 0 && c.lastRemoval == t;
@@ -1071,8 +1074,9 @@ PetscErrorCode PostStepRules(TS ts) {
   PetscCall(TSGetTime(ts, &t));
   c->steps = step;
   const FdemOptions& o = *c->opts;
-  if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
+  // The platens read the step's forces; a snapshot's balance() overwrites them, so they go first.
   if (step % o.checkEvery == 0) PlatenRow(*c, step, t);
+  if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
   // A body held by nothing but tractions: say so once it has turned by more than 0.01 rad (ten
   // times the rock's strains at failure), before it turns over.
   if (c->unconstrained && !c->rotationWarned && step % (50 * o.checkEvery) == 0) {
@@ -1131,7 +1135,7 @@ PetscErrorCode PostStepRules(TS ts) {
       double least, most;
       StagedTimeLeft(*c, t, least, most, stagesLeft);
       if (o.maxTime > 0) most = std::min(most, o.maxTime - t);
-      const double wallPerSecond = (now - c->wallStart) / std::max(static_cast<double>(t), 1e-300);
+      const double wallPerSecond = (now - c->wallStart) / std::max(static_cast<double>(t) - c->startTime, 1e-300);
       eta = std::to_string(static_cast<long>(wallPerSecond * std::min(least, most) + 0.5)) + ".." +
             std::to_string(static_cast<long>(wallPerSecond * most + 0.5)) + " s";
     } else if (t >= c->mech->scheduleEnd() && o.stop) {
@@ -1143,7 +1147,7 @@ PetscErrorCode PostStepRules(TS ts) {
         if (left > 0) eta = std::to_string(static_cast<long>(left + 0.5)) + " s";
       }
     } else if (o.maxTime > 0) {
-      eta = std::to_string(static_cast<long>((now - c->wallStart) * (o.maxTime - t) / std::max(t, 1e-300))) + " s";
+      eta = std::to_string(static_cast<long>((now - c->wallStart) * (o.maxTime - t) / std::max(t - c->startTime, 1e-300))) + " s";
     }
     char fracture[160] = "";
     if (c->fracture) {
@@ -1320,19 +1324,23 @@ PetscErrorCode IntegrateFdem(fdem::FdemSystem& sys, const MechanicsOptions& o, c
     PetscCall(TSSetStepNumber(ts, restartStep));
     PetscCall(TSSetTime(ts, restartTime));
     ck->restartStep = restartStep;
+    ctx.startTime = restartTime;
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: restarted from %s at step %" PetscInt_FMT ", t = %.6e s\n",
                           ck->restartFile.c_str(), restartStep, restartTime));
   }
   ctx.wallStart = ctx.lastMonitor = ctx.lastCheckpointWall = WallTime();
-  PetscCall(Snapshot(ctx, restartStep, restartTime));
+  PetscCall(Snapshot(ctx, restartStep, restartTime, !restart));  // a restart's first frame: the h5 only
   // SIGTERM and SIGUSR1 (a batch queue's notice) make the run checkpoint and stop with its output.
   struct sigaction onStop = {}, oldTerm = {}, oldUsr1 = {};
   if (ck) {
     gStopSignal = 0;
     onStop.sa_handler = OnStopSignal;
+    onStop.sa_flags = SA_RESTART;  // file writes in progress go on
     sigemptyset(&onStop.sa_mask);
     sigaction(SIGTERM, &onStop, &oldTerm);
     sigaction(SIGUSR1, &onStop, &oldUsr1);
+    if (oldTerm.sa_handler == SIG_IGN) sigaction(SIGTERM, &oldTerm, nullptr);  // a parent that ignores them meant it
+    if (oldUsr1.sa_handler == SIG_IGN) sigaction(SIGUSR1, &oldUsr1, nullptr);
   }
   const PetscErrorCode solved = TSSolve(ts, U);
   if (ck) sigaction(SIGTERM, &oldTerm, nullptr), sigaction(SIGUSR1, &oldUsr1, nullptr);
@@ -1644,7 +1652,8 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   double residual, external;
   sys.balance(run.loadFactor, residual, external);
   const double K = sys.kineticEnergy(), W = sys.strainEnergy();
-  const double rate = static_cast<double>(steps) * sys.elements() / runTime;
+  const PetscInt stepsHere = steps - (series && series->checkpoint.restartStep > 0 ? series->checkpoint.restartStep : 0);
+  const double rate = static_cast<double>(stepsHere) * sys.elements() / runTime;  // this run's own steps
   PetscCall(PetscPrintf(comm,
                         "fdem: %s after %" PetscInt_FMT " steps, t = %.4e s, in %.3g s (%.3g triangle-steps/s); "
                         "out-of-balance %.2e, E_k/E_s %.2e\n",

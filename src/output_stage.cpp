@@ -159,10 +159,23 @@ bool RemoveBreakoutFolder(const std::string& dir) {
   return rmdir(dir.c_str()) == 0;
 }
 
+}  // namespace
+
+bool StagingRunGone(const std::string& folder, long pid) {
+  // A staging folder written on another host (a shared file system) is not ours to judge.
+  const std::string manifest = ReadText(folder + "/" + kOutputManifest), host = HostName();
+  const auto at = manifest.find(" on host ");
+  if (at != std::string::npos && manifest.compare(at + 9, host.size() + 1, host + "\n") != 0) return false;
+  // Our own pid: a dead run's folder (pids repeat, in containers from run to run).
+  return pid == static_cast<long>(getpid()) || !ProcessAlive(pid);
+}
+
+namespace {
+
 // Staging folders `.LEAF.partial-PID[.previous]` beside the output folder whose run is gone:
 // removed (or, for an earlier output moved aside inside a commit, put back). Returns the report.
 std::string CleanStaleStaging(const std::string& parent, const std::string& leaf, const std::string& finalDir) {
-  const std::string prefix = "." + leaf + ".partial-", host = HostName();
+  const std::string prefix = "." + leaf + ".partial-";
   std::string report;
   for (const auto& name : ListFolder(parent)) {
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
@@ -172,13 +185,7 @@ std::string CleanStaleStaging(const std::string& parent, const std::string& leaf
     if (rest.empty() || rest.find_first_not_of("0123456789") != std::string::npos) continue;
     const long pid = std::atol(rest.c_str());
     const std::string path = parent + "/" + name;
-    // A staging folder written on another host (a shared file system) is not ours to judge.
-    const std::string manifest = ReadText(path + "/" + kOutputManifest);
-    const auto at = manifest.find(" on host ");
-    if (at != std::string::npos && manifest.compare(at + 9, host.size() + 1, host + "\n") != 0) continue;
-    // Our own pid: a dead run's folder (pids repeat, in containers from run to run); we have not
-    // made ours yet.
-    if (pid != static_cast<long>(getpid()) && ProcessAlive(pid)) continue;
+    if (!StagingRunGone(path, pid)) continue;  // (we have not made ours yet)
     struct stat st;
     // An earlier output moved aside a moment ago may be another host's commit in progress.
     if (previous && lstat(path.c_str(), &st) == 0 && std::time(nullptr) - st.st_ctime < 600) continue;
@@ -187,7 +194,13 @@ std::string CleanStaleStaging(const std::string& parent, const std::string& leaf
     } else if (previous) {
       if (RemoveBreakoutFolder(path)) report += "output: removed " + path + ", an earlier output left by run " + rest + "\n";
     } else if (RegularFileExists(path + "/checkpoint.bin")) {  // a killed run's state: kept for -restart
-      report += "output: kept the staging folder " + path + " of run " + rest + ", which did not finish: it holds a "
+      // Under our own pid (pids repeat) it moves aside, or this run would write into it.
+      std::string kept = path;
+      if (pid == static_cast<long>(getpid())) {
+        kept = path + ".kept" + std::to_string(static_cast<long>(std::time(nullptr)));
+        if (std::rename(path.c_str(), kept.c_str()) != 0) kept = path;
+      }
+      report += "output: kept the staging folder " + kept + " of run " + rest + ", which did not finish: it holds a "
                 "checkpoint (continue the run with -restart " + finalDir + "; the folder goes once a run continued "
                 "from it has finished)\n";
     } else if (RemoveTree(path) == 0) {

@@ -34,6 +34,11 @@ extern const char* const kOutputManifest;
 //   `sourceDir`: the source tree to protect (BREAKOUT_SOURCE_DIR for the executable).
 std::string OutputFolderRefusal(const std::string& dir, const std::string& sourceDir);
 
+// A staging folder `.LEAF.partial-PID` whose run is gone: written on this host (its manifest says
+// which), and the process `pid` is not running (a zombie is gone) or is this one (pids repeat).
+// Also used by -restart to find a killed run's checkpoint (checkpoint.cpp).
+bool StagingRunGone(const std::string& folder, long pid);
+
 // The files of `dir` that breakout wrote, by its manifest (or an old version's summary.json);
 // `recognised` is false when the folder is not breakout's.
 std::vector<std::string> OutputFolderFiles(const std::string& dir, bool& recognised);
