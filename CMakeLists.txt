@@ -40,7 +40,7 @@ add_library(breakout_core
   src/mesh.cpp
   src/scene.cpp
   src/output.cpp
-  src/driver.cpp
+  app/driver.cpp
   src/util.cpp
   src/output_stage.cpp
   src/options_check.cpp
@@ -54,7 +54,12 @@ add_library(breakout_core
   physics/fdem/loads.cpp
   physics/fdem/rules.cpp
   physics/coupling/flow_coupling.cpp
-  src/mechanics.cpp
+  app/mechanics_options.cpp
+  app/static_fe_run.cpp
+  app/fdem/central_difference.cpp
+  app/fdem/procedures.cpp
+  app/fdem/integrate.cpp
+  app/fdem/run.cpp
 )
 target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR})
 target_compile_definitions(breakout_core PUBLIC BREAKOUT_VERSION="${PROJECT_VERSION}"
@@ -64,7 +69,7 @@ target_link_libraries(breakout_core PUBLIC breakout_deps)
 # Eigen's dynamic matrices (the zone growth's small least-squares solves).
 set_source_files_properties(physics/fdem/system.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
-add_executable(breakout src/main.cpp)
+add_executable(breakout app/main.cpp)
 target_link_libraries(breakout PRIVATE breakout_core)
 
 # Benchmarks (never timed tests): `cmake --build build --target bench`.

@@ -13,7 +13,7 @@
 
 #include <petscsys.h>
 
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "physics/analytic/elasticity.hpp"
 #include "physics/fdem/system.hpp"
 #include "physics/fdem/cst.hpp"

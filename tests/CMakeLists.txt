@@ -55,6 +55,7 @@ breakout_test(test_coupling)
 breakout_test(test_zone_growth)
 breakout_test(test_fragments)
 breakout_test(test_fdem_rules)
+breakout_test(test_procedures)
 
 # Fuzzing the input readers (.msh, .geo, YAML case files, option values): a fixed-seed sample of
 # 40 cases; fails on any crash, hang or half-written output (tests/fuzz/fuzz_inputs.py).

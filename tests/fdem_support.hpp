@@ -1,7 +1,7 @@
 // Shared FDEM fixtures for the suites that build an FdemSystem by hand (test_fracture,
 // test_zone_growth): the TWC rock and joints, and the report's TWC disc with its loads.
 #pragma once
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "physics/fdem/system.hpp"
 
 namespace breakout::test {

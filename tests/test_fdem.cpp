@@ -8,7 +8,7 @@
 #include <set>
 
 #include "breakout/darcy.hpp"
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "physics/fdem/rigid_motion.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"

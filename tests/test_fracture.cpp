@@ -3,7 +3,7 @@
 // keep, on hard cases.
 #include <cmath>
 
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <memory>
 
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "physics/fdem/fragments.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <map>
 
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"

@@ -1,7 +1,7 @@
 // The breakout run (the "main job"): options -> gmsh scene -> DMPlex -> permeability -> Darcy
 // -> derived quantities -> output. Each phase has a PETSc log stage, so -log_view shows where
 // the time goes; the same wall times go to summary.json.
-#include "breakout/driver.hpp"
+#include "app/driver.hpp"
 
 #include <petscdmplex.h>
 
@@ -17,7 +17,7 @@
 #include "breakout/darcy.hpp"
 #include "physics/coupling/flow_coupling.hpp"
 #include "breakout/logging.hpp"
-#include "breakout/mechanics.hpp"
+#include "app/mechanics.hpp"
 #include "breakout/mesh.hpp"
 #include "breakout/options_check.hpp"
 #include "breakout/output.hpp"

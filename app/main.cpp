@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "breakout/driver.hpp"
+#include "app/driver.hpp"
 #include "breakout/util.hpp"
 
 static const char help[] =

@@ -1,0 +1,431 @@
+// The mechanics options (-mech, -load_*, -fdem_*): each registered once with its default and help
+// text (docs/options.md), checked on reading; and which analytic reference a run compares with.
+#include <cmath>
+#include <sstream>
+
+#include "app/mechanics.hpp"
+#include "physics/fdem/joint_law.hpp"
+
+namespace breakout {
+
+double MechanicsOptions::loadFactor(double t) const {
+  if (t <= scheduleTime.front()) return scheduleTime.front() > 0 ? scheduleFactor.front() * t / scheduleTime.front()
+                                                                 : scheduleFactor.front();
+  for (size_t i = 1; i < scheduleTime.size(); ++i)
+    if (t <= scheduleTime[i]) {
+      const double s = (t - scheduleTime[i - 1]) / (scheduleTime[i] - scheduleTime[i - 1]);
+      return scheduleFactor[i - 1] + s * (scheduleFactor[i] - scheduleFactor[i - 1]);
+    }
+  return scheduleFactor.back();
+}
+
+namespace {
+
+int ComponentIndex(const std::string& c) { return c == "x" ? 0 : c == "y" ? 1 : -1; }
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep)) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> ElasticityProblem::labels() const {
+  // 'well' and 'outer' where something acts on them: a solid specimen (no hole) loaded by
+  // platens needs neither.
+  const bool wet = flow.P_o != 0 || flow.P_w != 0 || !vertexPressure.empty();
+  std::vector<std::string> l;
+  if (wellPressure != 0 || wet) l.push_back("well");
+  if (confinement != 0 || outerLoad != OuterLoad::Pressure || wet) l.push_back("outer");
+  for (const auto& r : rollers) l.push_back(r.first);
+  for (const auto& v : velocities) l.push_back(v.label);
+  return l;
+}
+
+PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& o) {
+  const char* kinds[] = {"none", "fe", "fdem"};
+  const char* flows[] = {"thiem", "darcy_once", "darcy", "darcy_tight"};
+  const char* conventions[] = {"total", "effective"};
+  const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
+  PetscInt kind = static_cast<PetscInt>(o.kind), flow = 1;
+  for (PetscInt i = 0; i < 4; ++i)
+    if (o.flow == flows[i]) flow = i;
+  PetscBool flowSet = o.flowGiven ? PETSC_TRUE : PETSC_FALSE;
+  ElasticityProblem& p = o.problem;
+  PetscInt convention = p.convention == analytic::TractionConvention::Total ? 0 : 1;
+  PetscInt outer = static_cast<PetscInt>(p.outerLoad), degree = o.feDegree;
+  PetscBool conventionSet = PETSC_FALSE;
+  char rollers[PETSC_MAX_PATH_LEN] = "", velocity[PETSC_MAX_PATH_LEN] = "";
+  PetscReal fix[64] = {0}, schedule[256] = {0}, ramp = 0;
+  PetscInt nFix = 64, nSchedule = 256;
+  PetscBool fixSet = PETSC_FALSE, scheduleSet = PETSC_FALSE, rampSet = PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, "", "Mechanics", "breakout");
+  PetscCall(PetscOptionsEList("-mech", "Mechanics: none, static FE (SNES) or explicit FDEM (TS)", "", kinds, 3,
+                              kinds[kind], &kind, nullptr));
+  PetscBool quiet = o.quiet ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-quiet", "No progress lines during a run (the FDEM monitor and its ETA)", "", quiet, &quiet,
+                             nullptr));
+  o.quiet = quiet;
+  PetscOptionsEnd();
+  PetscOptionsBegin(comm, "mech_", "Rock (both mechanics paths)", "breakout");
+  PetscCall(PetscOptionsReal("-E", "Young's modulus [Pa]", "", p.material.E, &p.material.E, nullptr));
+  PetscCall(PetscOptionsReal("-nu", "Poisson's ratio (plane strain)", "", p.material.nu, &p.material.nu, nullptr));
+  PetscCall(PetscOptionsReal("-rho", "Density [kg/m^3]", "", p.rho, &p.rho, nullptr));
+  PetscCall(PetscOptionsReal("-alpha", "Biot coefficient", "", p.alpha, &p.alpha, nullptr));
+  PetscCall(PetscOptionsInt("-fe_degree", "Degree of the static FE displacement (1 or 2)", "", degree, &degree, nullptr));
+  PetscOptionsEnd();
+  PetscOptionsBegin(comm, "couple_", "Hydro-mechanical coupling", "breakout");
+  PetscCall(PetscOptionsEList("-flow",
+                              "Pore pressure of the mechanics: darcy_once (one Darcy solve on the run's mesh; the "
+                              "default), thiem (the analytic field: only on a concentric annulus, or for a uniform "
+                              "pressure), darcy (two-way: re-solved as the cavity and the cracks change, FDEM), "
+                              "darcy_tight (re-solved after every step that changed the permeability or the cavity: "
+                              "the tightly coupled reference)",
+                              "", flows, 4, flows[flow], &flow, &flowSet));
+  PetscOptionsEnd();
+  PetscBool staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;
+  PetscOptionsBegin(comm, "load_", "Mechanical loads", "breakout");
+  PetscCall(PetscOptionsEList("-convention",
+                              "Which stress the boundary pressures act on: total (Biot) or effective (the report's)",
+                              "", conventions, 2, conventions[convention], &convention, &conventionSet));
+  PetscCall(PetscOptionsReal("-confinement", "Confining pressure on 'outer' [Pa], compression positive", "",
+                             p.confinement, &p.confinement, nullptr));
+  PetscCall(PetscOptionsReal("-well_pressure", "Mechanical pressure on 'well' [Pa], compression positive", "",
+                             p.wellPressure, &p.wellPressure, nullptr));
+  PetscCall(PetscOptionsEList("-outer", "What acts on 'outer': the confinement, the exact Kirsch traction, or sigma.n "
+                              "of the far-field stresses",
+                              "", outers, 3, outers[outer], &outer, nullptr));
+  PetscCall(PetscOptionsReal("-sx", "Far-field stress sigma_x [Pa], tension positive", "", p.S_x, &p.S_x, nullptr));
+  PetscCall(PetscOptionsReal("-sy", "Far-field stress sigma_y [Pa], tension positive", "", p.S_y, &p.S_y, nullptr));
+  PetscCall(PetscOptionsString("-rollers", "Symmetry rollers, label:component pairs, e.g. bottom:y,left:x", "",
+                               rollers, rollers, sizeof rollers, nullptr));
+  PetscCall(PetscOptionsString("-velocity", "Driven components (FDEM), label:component:value [m/s], e.g. top:y:-0.01",
+                               "", velocity, velocity, sizeof velocity, nullptr));
+  PetscCall(PetscOptionsRealArray("-fix_points", "Points x1,y1,x2,y2,... whose nearest nodes are fixed (FDEM)", "",
+                                  fix, &nFix, &fixSet));
+  PetscCall(PetscOptionsReal("-ramp_time", "Ramp every load from 0 to its value over this time [s], then hold (0: at once)",
+                             "", ramp, &ramp, &rampSet));
+  PetscCall(PetscOptionsRealArray("-schedule", "Load factor over time, t1,f1,t2,f2,... (linear between, held after)", "",
+                                  schedule, &nSchedule, &scheduleSet));
+  PetscCall(PetscOptionsBool("-staged",
+                             "Staged confinement (FDEM, the TWC procedure): ramp until production starts, hold until no "
+                             "element is removed for -load_stage_hold, raise by -load_stage_increase, ... up to "
+                             "-load_stage_max or collapse",
+                             "", staged, &staged, nullptr));
+  PetscCall(PetscOptionsReal("-stage_first", "Staged confinement: the first level [Pa] (0: ramp until the first removal)",
+                             "", o.stageFirst, &o.stageFirst, nullptr));
+  PetscCall(PetscOptionsReal("-stage_increase", "Staged confinement: relative raise per stage", "", o.stageIncrease,
+                             &o.stageIncrease, nullptr));
+  PetscCall(PetscOptionsReal("-stage_max", "Staged confinement: the last level [Pa] (0: -load_confinement)", "",
+                             o.stageMax, &o.stageMax, nullptr));
+  PetscCall(PetscOptionsReal("-stage_rate",
+                             "Staged confinement: ramp rate [Pa/s] (0: increase x max per 10 P-wave transits of the domain)",
+                             "", o.stageRate, &o.stageRate, nullptr));
+  PetscCall(PetscOptionsReal("-stage_hold",
+                             "Staged confinement: a stage ends after this time without removal [s] (0: 20 P-wave transits)",
+                             "", o.stageHold, &o.stageHold, nullptr));
+  PetscCall(PetscOptionsReal("-stage_kinetic_ratio",
+                             "Staged confinement: the ramp pauses while kinetic/strain energy exceeds this", "",
+                             o.stageKineticRatio, &o.stageKineticRatio, nullptr));
+  PetscBool transportPause = o.stageTransportPause ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-stage_transport_pause",
+                             "Staged confinement: the ramp also pauses while a fragment cut loose from the rock is on its "
+                             "way to the hole (the fragment census, physics/fdem/fragments.hpp), up to one hold time from "
+                             "its release: it travels at the confinement that cut it loose, as in the laboratory, whose "
+                             "ramp is slow against the travel",
+                             "", transportPause, &transportPause, nullptr));
+  o.stageTransportPause = transportPause;
+  PetscOptionsEnd();
+  o.kind = static_cast<MechKind>(kind);
+  o.feDegree = static_cast<int>(degree);
+  if (flowSet || o.flowGiven) o.flow = flows[flow];
+  o.flowGiven = flowSet || o.flowGiven;
+  o.conventionGiven = conventionSet;
+  p.convention = convention == 0 ? analytic::TractionConvention::Total : analytic::TractionConvention::Effective;
+  p.outerLoad = static_cast<ElasticityProblem::OuterLoad>(outer);
+
+  PetscCheck(p.material.E > 0, comm, PETSC_ERR_USER_INPUT, "-mech_E must be > 0, got %g", p.material.E);
+  PetscCheck(p.material.nu > -1 && p.material.nu < 0.5, comm, PETSC_ERR_USER_INPUT,
+             "-mech_nu must lie in (-1, 0.5), got %g", p.material.nu);
+  PetscCheck(p.rho > 0, comm, PETSC_ERR_USER_INPUT, "-mech_rho must be > 0, got %g", p.rho);
+  PetscCheck(p.alpha >= 0 && p.alpha <= 1, comm, PETSC_ERR_USER_INPUT, "-mech_alpha must lie in [0, 1], got %g", p.alpha);
+  PetscCheck(o.feDegree == 1 || o.feDegree == 2, comm, PETSC_ERR_USER_INPUT, "-mech_fe_degree must be 1 or 2, got %d",
+             o.feDegree);
+  p.rollers.clear();
+  for (const auto& item : Split(rollers, ',')) {
+    if (item.empty()) continue;
+    const auto parts = Split(item, ':');
+    PetscCheck(parts.size() == 2 && ComponentIndex(parts[1]) >= 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_rollers: '%s' is not label:x or label:y", item.c_str());
+    p.rollers.emplace_back(parts[0], ComponentIndex(parts[1]));
+  }
+  p.velocities.clear();
+  for (const auto& item : Split(velocity, ',')) {
+    if (item.empty()) continue;
+    const auto parts = Split(item, ':');
+    char* end = nullptr;
+    const double value = parts.size() == 3 ? std::strtod(parts[2].c_str(), &end) : 0.0;
+    PetscCheck(parts.size() == 3 && ComponentIndex(parts[1]) >= 0 && end && *end == 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_velocity: '%s' is not label:x:value or label:y:value", item.c_str());
+    p.velocities.push_back({parts[0], ComponentIndex(parts[1]), value});
+  }
+  p.fixedPoints.clear();
+  if (fixSet) {
+    PetscCheck(nFix % 2 == 0, comm, PETSC_ERR_USER_INPUT, "-load_fix_points takes x,y pairs, got %" PetscInt_FMT " numbers",
+               nFix);
+    for (PetscInt i = 0; i < nFix; i += 2) p.fixedPoints.push_back({fix[i], fix[i + 1]});
+  }
+  PetscCheck(!(scheduleSet && rampSet), comm, PETSC_ERR_USER_INPUT, "give -load_ramp_time or -load_schedule, not both");
+  PetscCheck(ramp >= 0, comm, PETSC_ERR_USER_INPUT, "-load_ramp_time must be >= 0, got %g", ramp);
+  o.scheduleTime = {ramp};
+  o.scheduleFactor = {1.0};
+  if (scheduleSet) {
+    PetscCheck(nSchedule >= 2 && nSchedule % 2 == 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_schedule takes t,factor pairs, got %" PetscInt_FMT " numbers", nSchedule);
+    o.scheduleTime.clear(), o.scheduleFactor.clear();
+    for (PetscInt i = 0; i < nSchedule; i += 2) {
+      PetscCheck(i == 0 ? schedule[i] >= 0 : schedule[i] > schedule[i - 2], comm, PETSC_ERR_USER_INPUT,
+                 "-load_schedule: times must start at >= 0 and increase, got %g after %g", schedule[i],
+                 i ? schedule[i - 2] : 0.0);
+      o.scheduleTime.push_back(schedule[i]);
+      o.scheduleFactor.push_back(schedule[i + 1]);
+    }
+  }
+  o.stagedLoading = staged;
+  if (o.staged()) {
+    if (o.stageMax == 0) o.stageMax = p.confinement;
+    PetscCheck(p.confinement > 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_staged needs -load_confinement > 0 (the unit the stages scale), got %g", p.confinement);
+    PetscCheck(o.stageFirst <= o.stageMax, comm, PETSC_ERR_USER_INPUT,
+               "-load_stage_first %g is above -load_stage_max %g", o.stageFirst, o.stageMax);
+    PetscCheck(o.stageIncrease > 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_increase must be > 0, got %g",
+               o.stageIncrease);
+    PetscCheck(o.stageRate >= 0 && o.stageHold >= 0, comm, PETSC_ERR_USER_INPUT,
+               "-load_stage_rate and -load_stage_hold must be >= 0, got %g and %g", o.stageRate, o.stageHold);
+    PetscCheck(o.stageKineticRatio > 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_kinetic_ratio must be > 0, got %g",
+               o.stageKineticRatio);
+    PetscCheck(!(scheduleSet || rampSet), comm, PETSC_ERR_USER_INPUT,
+               "give -load_staged or -load_ramp_time/-load_schedule, not both");
+  }
+  PetscCheck(o.stageFirst >= 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_first must be >= 0, got %g", o.stageFirst);
+  if (mesh && o.kind != MechKind::None) {
+    for (const auto& l : p.labels()) PetscCall(RequireLabel(*mesh, l, "a mechanical load or constraint"));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& o) {
+  const char* dampings[] = {"none", "viscous", "local"};
+  const char* tsTypes[] = {"cd", "basicsymplectic"};
+  const char* scopes[] = {"all", "bonded"};
+  PetscInt scope = o.dampingScope == "all" ? 0 : 1;
+  const char* initialStates[] = {"rest", "static_fe"};
+  PetscInt initial = o.initialState == "rest" ? 0 : 1;
+  PetscInt damping = o.damping == "none" ? 0 : o.damping == "viscous" ? 1 : 2, ts = o.tsType == "cd" ? 0 : 1;
+  PetscFunctionBeginUser;
+  PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE, stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
+  char law[64];
+  std::snprintf(law, sizeof law, "%s", o.jointLaw.c_str());
+  std::string lawHelp = "Joint law, by its registered name (";
+  for (const auto& n : fdem::JointLawNames()) lawHelp += (lawHelp.back() == '(' ? "" : ", ") + n;
+  lawHelp += "): elastic never breaks; munjiza-mixed softens and breaks";
+  const char* softenings[] = {"exact", "munjiza"};
+  PetscInt soft = o.softening == "exact" ? 0 : 1;
+  PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
+  static const char* producedNames[] = {"circle", "transport"};
+  PetscBool producedSet = PETSC_FALSE;
+  PetscInt produced = o.produced == FdemOptions::Produced::Transport ? 1 : 0;
+  PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
+  PetscCall(PetscOptionsReal("-pn", "Joint normal penalty p_n [Pa] (stiffness p_n/h)", "", o.pn, &o.pn, nullptr));
+  PetscCall(PetscOptionsReal("-pt", "Joint tangential penalty p_t [Pa]", "", o.pt, &o.pt, nullptr));
+  PetscCall(PetscOptionsReal("-ft", "Joint tensile strength f_t [Pa] (pre-peak law)", "", o.ft, &o.ft, nullptr));
+  PetscCall(PetscOptionsReal("-fracture_radius",
+                             "Cells with centroid within this radius get own nodes and joints (< 0: all, 0: none) [m]", "",
+                             o.fractureRadius, &o.fractureRadius, nullptr));
+  PetscCall(PetscOptionsReal("-zone_growth",
+                             "The fracture zone grows: a continuum element joins it when its stress reaches this fraction "
+                             "eta of the joints' Mohr-Coulomb envelope (with tension cut-off f_t), and the continuum "
+                             "neighbours of damage at the zone's edge join (0: the zone is fixed; docs/prediction.md)",
+                             "", o.zoneGrowth, &o.zoneGrowth, nullptr));
+  PetscCall(PetscOptionsInt("-zone_growth_relax_steps",
+                            "A joint inserted by the zone's growth starts with the rock's traction as offsets; from its "
+                            "damage onset they fall linearly to zero over this many steps, so that contact takes over "
+                            "a geometric closure when it breaks (0: they stay; docs/prediction.md)",
+                            "", o.zoneGrowthRelaxSteps, &o.zoneGrowthRelaxSteps, nullptr));
+  PetscCall(PetscOptionsEList("-damping", "Damping for quasi-static runs: none, viscous (report, 2 mu_d D) or local "
+                              "non-viscous (Cundall)",
+                              "", dampings, 3, dampings[damping], &damping, nullptr));
+  PetscCall(PetscOptionsReal("-local_damping", "Local damping coefficient (0..1)", "", o.localDamping, &o.localDamping,
+                             nullptr));
+  PetscCall(PetscOptionsEList("-damping_scope",
+                              "Local damping on all nodes, or only on bonded elements (bonded: an element with a fully "
+                              "broken joint moves undamped, so fragments are not held back)",
+                              "", scopes, 2, scopes[scope], &scope, nullptr));
+  PetscCall(PetscOptionsReal("-damping_ratio", "Viscous: fraction of critical damping at the highest frequency, sets mu_d",
+                             "", o.dampingRatio, &o.dampingRatio, nullptr));
+  PetscCall(PetscOptionsReal("-safety", "Time step as a fraction of the computed critical step", "", o.safety, &o.safety,
+                             nullptr));
+  PetscCall(PetscOptionsReal("-dt", "Time step [s] (0: safety x dt_crit); above dt_crit is refused", "", o.dt, &o.dt,
+                             nullptr));
+  PetscCall(PetscOptionsBool("-dt_override", "Accept a -fdem_dt above the computed critical step", "", dtOverride,
+                             &dtOverride, nullptr));
+  PetscCall(PetscOptionsEList("-ts", "Time stepper: cd (breakout's TS type, fused loop) or basicsymplectic (PETSc type 1)",
+                              "", tsTypes, 2, tsTypes[ts], &ts, nullptr));
+  PetscCall(PetscOptionsInt("-max_steps", "Largest number of steps", "", o.maxSteps, &o.maxSteps, nullptr));
+  PetscCall(PetscOptionsReal("-max_time", "End time [s] (0: until the stop rule)", "", o.maxTime, &o.maxTime, nullptr));
+  PetscCall(PetscOptionsBool("-stop", "Stop at equilibrium once the loads are held", "", stop, &stop, nullptr));
+  PetscCall(PetscOptionsReal("-stop_kinetic_ratio", "Stop rule: kinetic / strain energy below this", "",
+                             o.stopKineticRatio, &o.stopKineticRatio, nullptr));
+  PetscCall(PetscOptionsReal("-stop_residual", "Stop rule: |out-of-balance force| / |external force| below this", "",
+                             o.stopResidual, &o.stopResidual, nullptr));
+  PetscCall(PetscOptionsInt("-check_every", "Steps between stop-rule checks", "", o.checkEvery, &o.checkEvery, nullptr));
+  PetscCall(PetscOptionsReal("-monitor_seconds", "Wall time between monitor lines (0: none; -quiet: none)", "",
+                             o.monitorSeconds, &o.monitorSeconds, nullptr));
+  PetscCall(PetscOptionsReal("-mass_scaling", "Selective mass scaling to this dt [s] (quasi-static only; 0: off)", "",
+                             o.massScaling, &o.massScaling, nullptr));
+  PetscCall(PetscOptionsEList("-initial_state",
+                              "Start from rest (loads applied by the schedule) or from the static FE equilibrium of the "
+                              "full loads (static_fe: P1 on the same mesh, the joints unloaded; the far field needs no "
+                              "wave transits to load)",
+                              "", initialStates, 2, initialStates[initial], &initial, nullptr));
+  PetscCall(PetscOptionsString("-joint_law", lawHelp.c_str(), "", law, law, sizeof law, nullptr));
+  PetscCall(PetscOptionsReal("-GI", "Mode I fracture energy G_I [J/m^2]", "", o.GI, &o.GI, nullptr));
+  PetscCall(PetscOptionsReal("-GII", "Mode II fracture energy G_II [J/m^2]", "", o.GII, &o.GII, nullptr));
+  PetscCall(PetscOptionsReal("-cohesion", "Joint cohesion c [Pa] (shear strength c + sigma_n tan phi)", "", o.cohesion,
+                             &o.cohesion, nullptr));
+  PetscCall(PetscOptionsReal("-joint_friction", "Joint friction coefficient tan phi (the report's mu)", "",
+                             o.jointFriction, &o.jointFriction, nullptr));
+  PetscCall(PetscOptionsEList("-softening",
+                              "Softening length: exact (softening area = G) or munjiza (3 G / f, Munjiza's codes: 1.159 G)",
+                              "", softenings, 2, softenings[soft], &soft, nullptr));
+  PetscCall(PetscOptionsBool("-contact", "Contact between fragments once joints break (with a breaking law)", "", contact,
+                             &contact, nullptr));
+  PetscCall(PetscOptionsReal("-contact_penalty",
+                             "Contact penalty p_c [Pa] (0: p_n a/(6h), the joints' closing stiffness, a the altitude "
+                             "onto a joint, h the joint's size)",
+                             "", o.contactPenalty,
+                             &o.contactPenalty, nullptr));
+  PetscCall(PetscOptionsReal("-contact_friction", "Coulomb friction of contacts (< 0: -fdem_joint_friction)", "",
+                             o.contactFriction, &o.contactFriction, nullptr));
+  PetscCall(PetscOptionsReal("-removal_diameter",
+                             "Diameter d_r of the removal circle at the hole centre [m]: elements whose centroid enters "
+                             "it are removed, the solids production (report 5.2.4; 0: none)",
+                             "", o.removalDiameter, &o.removalDiameter, nullptr));
+  PetscCall(PetscOptionsEList("-produced",
+                              "What counts as produced and is removed: circle (an element whose centroid enters the "
+                              "removal circle, -fdem_removal_diameter; report 5.2.4) or transport (a fragment no longer "
+                              "held by the rock through unbroken joints, once half of its area is inside the hole: the "
+                              "seepage force carried it there; no element size enters)",
+                              "", producedNames, 2, producedNames[produced], &produced, &producedSet));
+  PetscCall(PetscOptionsReal("-collapse_solids", "Solids production [%] at which the run counts the sample as collapsed",
+                             "", o.collapseSolids, &o.collapseSolids, nullptr));
+  PetscCall(PetscOptionsBool("-stop_at_onset",
+                             "End the run at the onset of solids production, the first removal (for ensembles of the "
+                             "onset; needs a definition of produced: -fdem_removal_diameter or -fdem_produced transport)",
+                             "", stopAtOnset, &stopAtOnset, nullptr));
+  PetscCall(PetscOptionsInt("-perturb_seed",
+                            "Ensemble member: > 0 displaces every free node at t = 0 by a random vector from this seed, "
+                            "at most -fdem_perturb_size (0: the unperturbed run)",
+                            "", o.perturbSeed, &o.perturbSeed, nullptr));
+  PetscCall(PetscOptionsReal("-perturb_size", "Ensemble member: the largest displacement at t = 0, as a fraction of the "
+                             "shortest element edge", "", o.perturbSize, &o.perturbSize, nullptr));
+  PetscOptionsEnd();
+  if (mech.quiet) o.monitorSeconds = 0;
+  o.stopAtOnset = stopAtOnset;
+  o.produced = produced == 1 ? FdemOptions::Produced::Transport : FdemOptions::Produced::Circle;
+  o.jointLaw = law;
+  o.softening = softenings[soft];
+  o.contact = contact;
+  PetscCheck(fdem::FindJointLaw(o.jointLaw), comm, PETSC_ERR_USER_INPUT, "-fdem_joint_law %s is not a registered law (%s)",
+             o.jointLaw.c_str(), lawHelp.c_str());
+  PetscCheck(o.GI > 0 && o.GII > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_GI and -fdem_GII must be > 0, got %g and %g", o.GI,
+             o.GII);
+  PetscCheck(o.cohesion > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_cohesion must be > 0, got %g", o.cohesion);
+  PetscCheck(o.jointFriction >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_joint_friction must be >= 0, got %g",
+             o.jointFriction);
+  PetscCheck(o.contactPenalty >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_contact_penalty must be >= 0, got %g",
+             o.contactPenalty);
+  PetscCheck(o.removalDiameter >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_removal_diameter must be >= 0, got %g",
+             o.removalDiameter);
+  PetscCheck(o.collapseSolids > 0 && o.collapseSolids <= 100, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_collapse_solids must lie in (0, 100], got %g", o.collapseSolids);
+  PetscCheck(o.produced != FdemOptions::Produced::Transport || o.removalDiameter == 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_removal_diameter %g is the removal circle, the other definition of produced: -fdem_produced transport "
+             "does not use it (set it to 0, or choose -fdem_produced circle)",
+             o.removalDiameter);
+  PetscCheck(!producedSet || o.produced != FdemOptions::Produced::Circle || o.removalDiameter > 0, comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_produced circle needs the circle: -fdem_removal_diameter is %g (give its diameter, e.g. 16e-3 for the "
+             "TWC's 19 mm hole)",
+             o.removalDiameter);
+  PetscCheck(!o.stopAtOnset || o.removalDiameter > 0 || o.produced == FdemOptions::Produced::Transport, comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is %g and "
+             "-fdem_produced is circle (set the circle's diameter, or -fdem_produced transport)",
+             o.removalDiameter);
+  PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
+             o.zoneGrowth);
+  PetscCheck(o.zoneGrowth == 0 || o.jointLaw != "elastic", comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth %g needs a breaking joint law (-fdem_joint_law munjiza-mixed): the elastic law never "
+             "fails, so there is nothing to grow towards",
+             o.zoneGrowth);
+  if (o.zoneGrowth > 0 && o.fractureRadius < 0)  // said, not ignored: the case may set one, the user the other
+    PetscCall(PetscPrintf(comm, "fdem: -fdem_zone_growth %g has nothing to grow: -fdem_fracture_radius %g joints the "
+                                "whole mesh from the start\n",
+                          o.zoneGrowth, o.fractureRadius));
+  PetscCheck(o.zoneGrowthRelaxSteps >= 0, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth_relax_steps must be >= 0, got %" PetscInt_FMT, o.zoneGrowthRelaxSteps);
+  PetscCheck(o.perturbSeed >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_perturb_seed must be >= 0, got %" PetscInt_FMT,
+             o.perturbSeed);
+  PetscCheck(o.perturbSize > 0 && o.perturbSize < 1e-3, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_perturb_size must lie in (0, 1e-3) (a fraction of the shortest edge: a perturbation, not a load), "
+             "got %g", o.perturbSize);
+  o.dtOverride = dtOverride;
+  o.stop = stop;
+  o.damping = dampings[damping];
+  o.dampingScope = scopes[scope];
+  o.initialState = initialStates[initial];
+  o.tsType = tsTypes[ts];
+  PetscCheck(o.zoneGrowth == 0 || o.tsType == "cd", comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth %g runs with breakout's own time stepper (-fdem_ts cd): the tied copies and the "
+             "joints' relaxation are kept by its fused step, not by -fdem_ts %s",
+             o.zoneGrowth, o.tsType.c_str());
+  PetscCheck(o.pn > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pn must be > 0, got %g", o.pn);
+  PetscCheck(o.pt > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pt must be > 0, got %g", o.pt);
+  PetscCheck(o.ft > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_ft must be > 0, got %g", o.ft);
+  PetscCheck(o.safety > 0 && o.safety <= 1, comm, PETSC_ERR_USER_INPUT, "-fdem_safety must lie in (0, 1], got %g",
+             o.safety);
+  PetscCheck(o.dt >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_dt must be >= 0, got %g", o.dt);
+  PetscCheck(o.localDamping >= 0 && o.localDamping < 1, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_local_damping must lie in [0, 1), got %g", o.localDamping);
+  PetscCheck(o.dampingRatio >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_damping_ratio must be >= 0, got %g", o.dampingRatio);
+  PetscCheck(o.checkEvery > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_check_every must be > 0");
+  PetscCheck(o.massScaling >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_mass_scaling must be >= 0, got %g", o.massScaling);
+  PetscCheck(!mech.stageTransportPause || mech.staged(), comm, PETSC_ERR_USER_INPUT,
+             "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: it needs "
+             "-load_staged");
+  PetscFunctionReturn(0);
+}
+
+std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {
+  const auto& p = o.problem;
+  // The references are for a circular hole of radius R_w centred at the origin: a user's mesh is
+  // compared with them only if its 'well' is that circle (to 1e-3 of R_w, on its vertices).
+  if (mesh.geometry.kind == SceneKind::File) {
+    double rMin = 1, rMax = 0;
+    const double R = mesh.geometry.R_w;
+    if (LabelVertexRadii(mesh, "well", rMin, rMax) || rMin > rMax || std::fabs(rMin - R) > 1e-3 * R ||
+        std::fabs(rMax - R) > 1e-3 * R)
+      return "";
+  }
+  if (p.outerLoad != ElasticityProblem::OuterLoad::Pressure) return "kirsch";
+  if (mesh.geometry.circularOuter() && p.velocities.empty() && p.fixedPoints.empty()) return "poro_cylinder";
+  return "";
+}
+
+}  // namespace breakout
