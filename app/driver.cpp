@@ -76,25 +76,42 @@ PetscErrorCode OutputOptionsFromOptions(MPI_Comm comm, const std::string& option
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PrintHelp(MPI_Comm comm) {
-  PetscFunctionBeginUser;
+namespace {
+
+// Every option group of a run, read in one pass (each group registers its options once, with
+// PetscOptionsBegin and its prefix): -help prints them from here, and RunBreakout reads them here
+// before anything is computed.
+struct RunOptions {
   OutputOptions out;
   DarcyOptions darcy;
   MeshOptions mesh;
   PermeabilityOptions perm;
-  PetscCall(UnusedOptionsFromOptions(comm));
-  PetscCall(OutputOptionsFromOptions(comm, "", out));
-  PetscCall(DarcyOptionsFromOptions(comm, darcy));
-  PetscCall(MeshOptionsFromOptions(comm, darcy.degree, mesh));
-  PetscCall(PermeabilityOptionsFromOptions(comm, perm));
   MechanicsOptions mech;
   FdemOptions fdem;
-  PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mech));
-  PetscCall(FdemOptionsFromOptions(comm, mech, fdem));
   FdemCheckpoint checkpoint;
-  PetscCall(CheckpointOptionsFromOptions(comm, checkpoint));
   coupling::CouplingOptions couple;
-  PetscCall(coupling::CouplingOptionsFromOptions(comm, couple));
+};
+
+PetscErrorCode ReadRunOptions(MPI_Comm comm, const std::string& optionsFile, RunOptions& o) {
+  PetscFunctionBeginUser;
+  PetscCall(UnusedOptionsFromOptions(comm));
+  PetscCall(OutputOptionsFromOptions(comm, optionsFile, o.out));
+  PetscCall(DarcyOptionsFromOptions(comm, o.darcy));
+  PetscCall(MeshOptionsFromOptions(comm, o.darcy.degree, o.mesh));
+  PetscCall(PermeabilityOptionsFromOptions(comm, o.perm));
+  PetscCall(MechanicsOptionsFromOptions(comm, nullptr, o.mech));
+  PetscCall(FdemOptionsFromOptions(comm, o.mech, o.fdem));
+  PetscCall(CheckpointOptionsFromOptions(comm, o.checkpoint));
+  PetscCall(coupling::CouplingOptionsFromOptions(comm, o.couple));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode PrintHelp(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  RunOptions all;
+  PetscCall(ReadRunOptions(comm, "", all));
   PetscCall(PetscPrintf(comm,
                         "\nThe Darcy linear solver takes PETSc's options with the prefix darcy_, e.g.\n"
                         "  -darcy_ksp_type cg -darcy_pc_type gamg    (default: -darcy_ksp_type preonly -darcy_pc_type lu,\n"
@@ -267,23 +284,16 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   // Options, all read and checked before anything is computed or written; an option that no
   // reader asked for stops the run here (the PETSc objects' own options once they have read them).
   OptionsCapture capture;
-  PetscCall(UnusedOptionsFromOptions(comm));
-  OutputOptions out;
-  DarcyOptions darcyOpts;
-  MeshOptions meshOpts;
-  PermeabilityOptions permOpts;
-  PetscCall(OutputOptionsFromOptions(comm, optionsFile, out));
-  PetscCall(DarcyOptionsFromOptions(comm, darcyOpts));
-  PetscCall(MeshOptionsFromOptions(comm, darcyOpts.degree, meshOpts));
-  PetscCall(PermeabilityOptionsFromOptions(comm, permOpts));
-  MechanicsOptions mechOpts;
-  FdemOptions fdemOpts;
-  PetscCall(MechanicsOptionsFromOptions(comm, nullptr, mechOpts));
-  PetscCall(FdemOptionsFromOptions(comm, mechOpts, fdemOpts));
-  FdemCheckpoint checkpoint;
-  PetscCall(CheckpointOptionsFromOptions(comm, checkpoint));
-  coupling::CouplingOptions coupleOpts;
-  PetscCall(coupling::CouplingOptionsFromOptions(comm, coupleOpts));
+  RunOptions all;
+  PetscCall(ReadRunOptions(comm, optionsFile, all));
+  OutputOptions& out = all.out;
+  DarcyOptions& darcyOpts = all.darcy;
+  MeshOptions& meshOpts = all.mesh;
+  PermeabilityOptions& permOpts = all.perm;
+  MechanicsOptions& mechOpts = all.mech;
+  FdemOptions& fdemOpts = all.fdem;
+  FdemCheckpoint& checkpoint = all.checkpoint;
+  coupling::CouplingOptions& coupleOpts = all.couple;
   // A uniform pore pressure (P_w = P_o and no inflow: dry rock, a solid specimen) is the Darcy
   // solution itself: the default takes it as the (uniform) analytic field, with no solve.
   const bool uniformPressure = darcyOpts.P_w == darcyOpts.P_o && darcyOpts.fluxLabel.empty();

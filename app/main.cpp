@@ -12,7 +12,7 @@
 #include "breakout/util.hpp"
 
 static const char help[] =
-    "breakout: Darcy pore pressure (and, in later versions, FDEM fracture) around a borehole on a gmsh/DMPlex mesh.\n"
+    "breakout: solids production around boreholes: a Darcy pore-pressure solve and FDEM fracture on a gmsh/DMPlex mesh.\n"
     "Usage: breakout -options_file cases/<scene>/<scene>.yaml [-option value ...]; -help lists every option.\n\n";
 
 // PETSc's messages for a value that is not a number or a truth value ("Input string abc has no
