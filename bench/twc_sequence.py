@@ -173,6 +173,10 @@ def main():
     ap.add_argument("--paired", help="another root with runs of the same meshes (e.g. at half the ramp rate): the "
                     "member-by-member change of the onset, detachment and first break from this root to it, with its "
                     "95 %% interval (the mesh's own scatter cancels)")
+    ap.add_argument("--extrapolate", help="nominal sizes, e.g. 2e-3,1.5e-3,1e-3: per variant and quantity, the weighted "
+                    "least-squares fit of the ensemble means to a + b h (first-order convergence), with the limit a's "
+                    "95 %% interval, the error of the finest mesh against it, and the misfit (chi^2 on n - 2 degrees of "
+                    "freedom) that says whether first order describes the sequence")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
@@ -242,6 +246,8 @@ def main():
                 d = welch([m[key] for m in A], [m[key] for m in B])
                 if d:
                     print(f"  {variant} {label}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
+    if a.extrapolate:
+        extrapolate(members, [float(x) * 1e3 for x in a.extrapolate.split(",")])
     if a.paired:
         pattern2 = re.compile(r"^(transport|growth|whole|fixed)-([0-9.]+)mm-([0-9]+)$")
         pairs = []
@@ -293,6 +299,49 @@ def main():
         save_png(fig, os.path.dirname(os.path.abspath(a.plot)), os.path.basename(a.plot), 120)
     if a.speed_plot:
         speed_plot(members, a.speed_plot)
+
+
+CHI2_95 = {1: 3.841, 2: 5.991, 3: 7.815, 4: 9.488}  # the chi^2 distribution's 0.95 quantile
+
+
+def extrapolate(members, sizes):
+    """Richardson's extrapolation on intervals: the ensemble means y_i at sizes h_i, with standard
+    errors s_i = sd_i / sqrt(n_i), fitted to y = a + b h by weighted least squares (weights 1/s_i^2).
+    The limit a (h -> 0) has the variance [(X^T W X)^-1]_00; its 95 % interval uses Student's t on
+    the pooled members' degrees of freedom (conservative: the smallest ensemble's n - 1). The misfit
+    chi^2 = sum ((y_i - a - b h_i) / s_i)^2 on n - 2 degrees of freedom tests the first-order model:
+    above its 0.95 quantile the sequence is not (yet) in its asymptotic range."""
+    print("\nfirst-order extrapolation y = a + b h over " + ", ".join(f"{h:g}" for h in sizes) + " mm (weighted by the "
+          "ensembles' standard errors):")
+    print("| variant | quantity | a (h -> 0) [MPa] ± 95 % | b [MPa/mm] | finest mesh against a [%] | chi^2 (df) |")
+    print("|---|---|---|---|---|---|")
+    for variant in sorted({v for v, _ in members}):
+        for key, label, scale in (("first_break", "first broken joint", 1.0), ("first_loose", "first fragment loose", 1e-6),
+                                  ("onset", "onset", 1e-6)):
+            pts = []
+            for h in sizes:
+                ms = members.get((variant, h))
+                if not ms:
+                    continue
+                mean, sd, _, n = stats([m[key] for m in ms])
+                if mean is None or sd is None or n < 2:
+                    continue
+                pts.append((h, mean * scale, sd * scale / math.sqrt(n), n))
+            if len(pts) < 2:
+                continue
+            S = Sx = Sxx = Sy = Sxy = 0.0
+            for h, y, se, _ in pts:
+                w = 1 / (se * se)
+                S, Sx, Sxx, Sy, Sxy = S + w, Sx + w * h, Sxx + w * h * h, Sy + w * y, Sxy + w * h * y
+            det = S * Sxx - Sx * Sx
+            A, B = (Sxx * Sy - Sx * Sxy) / det, (S * Sxy - Sx * Sy) / det
+            varA = Sxx / det
+            chi2 = sum(((y - A - B * h) / se) ** 2 for h, y, se, _ in pts)
+            df = len(pts) - 2
+            half = t975(max(1, min(n for *_, n in pts) - 1)) * math.sqrt(varA)
+            finest = min(pts)
+            fit = f"{chi2:.2f} ({df})" + ("" if df == 0 else " ok" if chi2 <= CHI2_95.get(df, 2 * df + 3) else " poor")
+            print(f"| {variant} | {label} | {A:.2f} ± {half:.2f} | {B:.2f} | {100 * (finest[1] - A) / A:+.1f} | {fit} |")
 
 
 def speed_plot(members, path):
