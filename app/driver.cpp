@@ -220,10 +220,10 @@ PetscErrorCode CheckSolidSpecimen(MPI_Comm comm, const MeshOptions& mesh, const 
              "-darcy_flux_label %s: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it "
              "(its pore pressure is the uniform -darcy_P_o)",
              darcy.fluxLabel.c_str(), g);
-  PetscCheck(mech.kind == MechKind::None || mech.flow == "thiem", comm, PETSC_ERR_USER_INPUT,
+  PetscCheck(mech.kind == MechKind::None || mech.flow == coupling::PoreFlow::Thiem, comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s: -mesh_geometry %s is a solid specimen with no well, there is no Darcy solve on it; "
              "use -couple_flow thiem with -darcy_P_w = -darcy_P_o (a uniform pore pressure)",
-             mech.flow.c_str(), g);
+             coupling::PoreFlowName(mech.flow), g);
   PetscCheck(out.profile.empty(), comm, PETSC_ERR_USER_INPUT,
              "-output_profile %s: the profile ray runs from the hole wall (-mesh_R_w) outwards; -mesh_geometry %s is a "
              "solid specimen with no hole",
@@ -297,7 +297,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   // A uniform pore pressure (P_w = P_o and no inflow: dry rock, a solid specimen) is the Darcy
   // solution itself: the default takes it as the (uniform) analytic field, with no solve.
   const bool uniformPressure = darcyOpts.P_w == darcyOpts.P_o && darcyOpts.fluxLabel.empty();
-  if (!mechOpts.flowGiven && uniformPressure) mechOpts.flow = "thiem";
+  if (!mechOpts.flowGiven && uniformPressure) mechOpts.flow = coupling::PoreFlow::Thiem;
   coupleOpts.flow = mechOpts.flow;
   PetscCall(capture.finish());
   const bool mech = mechOpts.kind != MechKind::None;
@@ -305,14 +305,14 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   PetscCheck(!coupleOpts.twoWay() || mechOpts.kind == MechKind::Fdem, comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s is the two-way coupling of an FDEM run: it needs -mech fdem (-mech %s has no fracture or "
              "cavity for the flow to follow; use -couple_flow darcy_once)",
-             mechOpts.flow.c_str(), mechOpts.kind == MechKind::Fe ? "fe" : "none");
+             coupling::PoreFlowName(mechOpts.flow), mechOpts.kind == MechKind::Fe ? "fe" : "none");
   PetscCheck(!coupleOpts.twoWay() || darcyOpts.degree == 1, comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s needs -darcy_degree 1 (the seepage force and the cavity use the P1 vertex pressures), got %d",
-             mechOpts.flow.c_str(), darcyOpts.degree);
+             coupling::PoreFlowName(mechOpts.flow), darcyOpts.degree);
   PetscCheck(!coupleOpts.twoWay() || !coupleOpts.cavity || darcyOpts.fluxLabel != "well", comm, PETSC_ERR_USER_INPUT,
              "-couple_flow %s with -couple_cavity: the cavity joins the well's p = P_w boundary, but -darcy_flux_label "
              "well makes 'well' an inflow boundary; give -couple_cavity false or another flux label",
-             mechOpts.flow.c_str());
+             coupling::PoreFlowName(mechOpts.flow));
   {  // Checkpoint and restart: the FDEM state on one rank, Thiem or one Darcy solve (issue 17).
     const char* what = checkpoint.restartDir.empty() ? (checkpoint.every > 0 ? "-checkpoint_every" : "-checkpoint_wall")
                                                      : "-restart";
@@ -323,11 +323,11 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
                what, size);
     PetscCheck(!asked || !coupleOpts.twoWay(), comm, PETSC_ERR_USER_INPUT,
                "%s: the two-way flow coupling (-couple_flow %s) keeps a Darcy state that checkpoints do not hold yet",
-               what, mechOpts.flow.c_str());
+               what, coupling::PoreFlowName(mechOpts.flow));
   }
   PetscCheck(!coupleOpts.twoWay() || size == 1, comm, PETSC_ERR_USER_INPUT,
-             "-couple_flow %s: the FDEM runs on one rank in this version (%d ranks given)", mechOpts.flow.c_str(), size);
-  const bool darcyMechanics = mechOpts.flow != "thiem";
+             "-couple_flow %s: the FDEM runs on one rank in this version (%d ranks given)", coupling::PoreFlowName(mechOpts.flow), size);
+  const bool darcyMechanics = mechOpts.flow != coupling::PoreFlow::Thiem;
   const bool runDarcy = (!mech || darcyMechanics) && !IsSolidSpecimen(meshOpts.kind);
   // The PETSc objects this run will create read their options later; an option under another
   // object's prefix (-mech_ksp_rtol in an FDEM run) has no reader and stops the run now.
@@ -362,7 +362,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
              "inside the mesh); use -output_profile_angle on this one",
              out.profileAverage);
   PetscCall(PrintMeshStats(mesh));
-  if (mech && mechOpts.flow == "thiem" && !uniformPressure) PetscCall(CheckThiemApplies(mesh, mechOpts.flowGiven));
+  if (mech && mechOpts.flow == coupling::PoreFlow::Thiem && !uniformPressure) PetscCall(CheckThiemApplies(mesh, mechOpts.flowGiven));
   // The pore pressure decides whether 'well' and 'outer' carry loads (ElasticityProblem::labels).
   mechOpts.problem.flow.P_o = darcyOpts.P_o, mechOpts.problem.flow.P_w = darcyOpts.P_w;
   if (mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, mechOpts));  // the load labels exist
@@ -479,7 +479,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
                           mechOpts.kind == MechKind::Fe ? "static FE" : "explicit FDEM",
                           problem.convention == analytic::TractionConvention::Total ? "total" : "effective",
                           mechOpts.conventionGiven ? "" : " (default; state -load_convention in the case file)",
-                          mechOpts.flow == "thiem" ? (darcyOpts.P_o == 0 && darcyOpts.P_w == 0 ? "none (dry)" : "analytic Thiem")
+                          mechOpts.flow == coupling::PoreFlow::Thiem ? (darcyOpts.P_o == 0 && darcyOpts.P_w == 0 ? "none (dry)" : "analytic Thiem")
                                                    : coupleOpts.twoWay() ? (coupleOpts.tight() ? "Darcy (two-way, re-solved after every step that changed it)"
                                                                            : "Darcy (two-way, staggered)")
                                                    : "Darcy (one solve)"));
@@ -745,7 +745,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
       Json m = mechResult.json;
       const auto& pr = mechOpts.problem;
       m.set("convention", pr.convention == analytic::TractionConvention::Total ? "total" : "effective")
-          .set("pore_pressure", mechOpts.flow)
+          .set("pore_pressure", std::string(coupling::PoreFlowName(mechOpts.flow)))
           .set("E_Pa", pr.material.E)
           .set("nu", pr.material.nu)
           .set("rho_kg_m3", pr.rho)

@@ -13,6 +13,7 @@
 #include "breakout/mesh.hpp"
 #include "breakout/output.hpp"
 #include "breakout/util.hpp"
+#include "physics/coupling/pore_flow.hpp"
 
 namespace breakout {
 
@@ -24,7 +25,7 @@ struct MechanicsOptions {
   // -couple_flow thiem | darcy_once | darcy | darcy_tight. The default is the Darcy solve on the
   // run's own mesh; the analytic Thiem field only where it holds (a concentric annulus, or a
   // uniform pressure), see CheckThiemApplies in driver.cpp.
-  std::string flow = "darcy_once";
+  coupling::PoreFlow flow = coupling::PoreFlow::DarcyOnce;
   bool flowGiven = false;          // -couple_flow was stated
   bool quiet = false;              // -quiet: no progress lines
   ElasticityProblem problem;       // material (-mech_E, -mech_nu, -mech_rho, -mech_alpha), loads (-load_*)
@@ -90,6 +91,9 @@ struct FdemOptions {
 };
 
 PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& opts);
+// Whether an FDEM run counts fracture and solids: its joint law breaks, or a definition of
+// produced (the removal circle, transport) removes elements.
+bool CountsFracture(const FdemOptions& fdem);
 PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& opts);
 
 // What a mechanics solve hands to the output and to summary.json.

@@ -50,9 +50,7 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   const char* flows[] = {"thiem", "darcy_once", "darcy", "darcy_tight"};
   const char* conventions[] = {"total", "effective"};
   const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
-  PetscInt kind = static_cast<PetscInt>(o.kind), flow = 1;
-  for (PetscInt i = 0; i < 4; ++i)
-    if (o.flow == flows[i]) flow = i;
+  PetscInt kind = static_cast<PetscInt>(o.kind), flow = static_cast<PetscInt>(o.flow);  // flows[] in PoreFlow's order
   PetscBool flowSet = o.flowGiven ? PETSC_TRUE : PETSC_FALSE;
   ElasticityProblem& p = o.problem;
   PetscInt convention = p.convention == analytic::TractionConvention::Total ? 0 : 1;
@@ -142,7 +140,7 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscOptionsEnd();
   o.kind = static_cast<MechKind>(kind);
   o.feDegree = static_cast<int>(degree);
-  if (flowSet || o.flowGiven) o.flow = flows[flow];
+  if (flowSet || o.flowGiven) o.flow = static_cast<coupling::PoreFlow>(flow);
   o.flowGiven = flowSet || o.flowGiven;
   o.conventionGiven = conventionSet;
   p.convention = convention == 0 ? analytic::TractionConvention::Total : analytic::TractionConvention::Effective;
@@ -370,7 +368,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
              o.zoneGrowth);
-  PetscCheck(o.zoneGrowth == 0 || o.jointLaw != "elastic", comm, PETSC_ERR_USER_INPUT,
+  PetscCheck(o.zoneGrowth == 0 || fdem::JointLawBreaks(o.jointLaw), comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth %g needs a breaking joint law (-fdem_joint_law munjiza-mixed): the elastic law never "
              "fails, so there is nothing to grow towards",
              o.zoneGrowth);
@@ -410,6 +408,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
              "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: it needs "
              "-load_staged");
   PetscFunctionReturn(0);
+}
+
+bool CountsFracture(const FdemOptions& fo) {
+  return fdem::JointLawBreaks(fo.jointLaw) || fo.removalDiameter > 0 || fo.produced == FdemOptions::Produced::Transport;
 }
 
 std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {

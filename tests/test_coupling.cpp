@@ -47,7 +47,7 @@ struct CrackScene {
 };
 
 void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k, double wellPressure = 0,
-                     double anisotropy = 1.0, const std::string& flow = "darcy") {
+                     double anisotropy = 1.0, coupling::PoreFlow flow = coupling::PoreFlow::Darcy) {
   MeshOptions mo = Annulus(h, 0);
   mo.embedDiameter = true;
   s.mesh = MakeMesh(PETSC_COMM_WORLD, mo, name);
@@ -279,7 +279,7 @@ TEST(Coupling, ReSolveFollowsTheTensorChangeAndTheCapHolds) {
 TEST(Coupling, TightReSolvesAfterEveryChangeAndSkippingAnUnchangedStepIsExact) {
   const double k = 1e-13;
   CrackScene s;
-  BuildCrackScene(s, "tight", 0.25, k, 0, 0.1, "darcy_tight");
+  BuildCrackScene(s, "tight", 0.25, k, 0, 0.1, coupling::PoreFlow::DarcyTight);
   ASSERT_EQ(s.flow.afterStep(1), 0);
   EXPECT_EQ(s.flow.stats().solves, 0) << "nothing changed since the first solve";
   const double hMean = 0.25, area = 0.433 * hMean * hMean, L = hMean;

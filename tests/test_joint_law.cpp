@@ -641,10 +641,16 @@ TEST(JointLaw, RegistryFindsBuiltInAndUserLaws) {
   EXPECT_EQ(k(0, 1, &J, &v, st, x.data(), f.data(), 0.0), 1u);
   EXPECT_EQ(f[0], 2.5);
   EXPECT_EQ(f[4], -2.5);
-  RegisterJointLaw("test-constant", &ElasticJointLaw);  // replaces, does not duplicate
+  EXPECT_TRUE(JointLawBreaks("test-constant"));  // a registered law breaks unless it says otherwise
+  RegisterJointLaw("test-constant", &ElasticJointLaw, /*breaks=*/false);  // replaces, does not duplicate
   EXPECT_EQ(FindJointLaw("test-constant"), &ElasticJointLaw);
+  EXPECT_FALSE(JointLawBreaks("test-constant"));
   const auto names2 = JointLawNames();
   EXPECT_EQ(std::count(names2.begin(), names2.end(), "test-constant"), 1);
+  // What a run decides from the law (fracture, contact, solids, the elastic references):
+  EXPECT_TRUE(JointLawBreaks("munjiza-mixed"));
+  EXPECT_FALSE(JointLawBreaks("elastic"));
+  EXPECT_FALSE(JointLawBreaks("no-such-law"));
 }
 
 // The four nodal forces of a joint sum to zero in every regime: intact open, closed with slip,

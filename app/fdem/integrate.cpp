@@ -448,8 +448,7 @@ PetscErrorCode SetUpContext(fdem::FdemSystem& sys, const MechanicsOptions& o, co
   ctx.elementPressure = elementPressure;
   ctx.platens.platens = platens;
   ctx.flow = flow;
-  ctx.fracture = sys.parameters().jointLaw != "elastic" || fo.removalDiameter > 0 ||
-                 fo.produced == FdemOptions::Produced::Transport;  // a definition of produced: solids are counted
+  ctx.fracture = CountsFracture(fo);
   ctx.removalRadius = 0.5 * fo.removalDiameter;
   ctx.holeRadius = holeRadius;
   ctx.transport = fo.produced == FdemOptions::Produced::Transport;

@@ -83,7 +83,7 @@ fdem::FdemParameters FdemParametersFrom(const MechanicsOptions& o, const FdemOpt
   par.fracture.tanPhi = fo.jointFriction;
   par.fracture.softening = fo.softening == "munjiza" ? fdem::FractureMaterial::Softening::Munjiza
                                                      : fdem::FractureMaterial::Softening::Exact;
-  par.contact = fo.contact && fo.jointLaw != "elastic";
+  par.contact = fo.contact && fdem::JointLawBreaks(fo.jointLaw);
   // p_c = p_n <a/h> / 6: the hand-over from a joint to contact without a force jump (rules.hpp).
   par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fdem::JointMatchedContactPenalty(fm, fo.pn);
   par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : fo.jointFriction;
@@ -197,7 +197,7 @@ PetscErrorCode ReportCoupling(MPI_Comm comm, coupling::FlowCoupling* flow, const
                         cs.solves, cs.cavityUpdates, cs.cavityCells, cs.checks, cs.seconds, cs.solveSeconds,
                         run.wall > 0 ? 100 * cs.seconds / run.wall : 0.0, cs.kMaxCell, cs.cappedCells, cs.massBalance));
   Json cj;
-  cj.set("mode", flow->options().flow)
+  cj.set("mode", coupling::PoreFlowName(flow->options().flow))
       .set("k_law", coupling::FractureKLawName(flow->options().kLaw))
       .set("interval_steps", static_cast<long>(flow->options().interval))
       .set("k_change", flow->options().kChange)
@@ -254,7 +254,7 @@ void ResultsOnPlex(const Mesh& mesh, const fdem::FdemMesh& fm, const fdem::FdemS
 // reference says nothing about a run that fractures).
 void ErrorsAgainstReference(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo,
                             const fdem::FdemSystem& sys, MechanicsResult& r) {
-  r.reference = fo.jointLaw == "elastic" && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : "";
+  r.reference = !fdem::JointLawBreaks(fo.jointLaw) && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : "";
   if (r.reference == "poro_cylinder") {
     const analytic::PoroCylinder exact = PoroReference(o.problem);
     fdem::FdemErrors(
@@ -495,7 +495,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
   ResultsOnPlex(mesh, fm, sys, elementPressure, r);
   if (series) PetscCall(series->writer.close());
   ErrorsAgainstReference(mesh, o, fo, sys, r);
-  if (par.jointLaw != "elastic" || fo.removalDiameter > 0 || fo.produced == FdemOptions::Produced::Transport)
+  if (CountsFracture(fo))
     PetscCall(ReportFracture(mesh, o, fo, fm, sys, run, r));
   PetscCall(ReportEnergy(comm, sys, r));
   r.json.set("method", "fdem")

@@ -33,21 +33,22 @@
 #include "breakout/mesh.hpp"
 #include "breakout/permeability.hpp"
 #include "physics/coupling/fracture_permeability.hpp"
+#include "physics/coupling/pore_flow.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"
 
 namespace breakout::coupling {
 
 struct CouplingOptions {
-  std::string flow = "thiem";             // -couple_flow (registered with the mechanics options)
+  PoreFlow flow = PoreFlow::Thiem;        // -couple_flow (registered with the mechanics options)
   FractureKLaw kLaw = FractureKLaw::Cubic;  // -couple_k_law cubic | damage | none
   double kMax = 0;                        // -couple_k_max [m^2]; 0: 1e6 x the largest rock value
   double kChange = 0.1;                   // -couple_k_change: relative change that triggers a re-solve
   PetscInt interval = 50;                 // -couple_interval: steps between permeability checks
   double damageBeta = 6.907755278982137;  // -couple_k_damage_beta: ln(1000), k x 1000 when broken
   bool cavity = true;                     // -couple_cavity: removed cells join the well boundary
-  bool twoWay() const { return flow == "darcy" || flow == "darcy_tight"; }
-  bool tight() const { return flow == "darcy_tight"; }
+  bool twoWay() const { return flow == PoreFlow::Darcy || flow == PoreFlow::DarcyTight; }
+  bool tight() const { return flow == PoreFlow::DarcyTight; }
 };
 // Reads the -couple_ options besides -couple_flow (copied in by the caller).
 PetscErrorCode CouplingOptionsFromOptions(MPI_Comm comm, CouplingOptions& o);

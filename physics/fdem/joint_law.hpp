@@ -489,33 +489,47 @@ inline std::size_t ElasticJointLaw(std::size_t begin, std::size_t end, const Joi
 }
 
 namespace detail {
-inline std::vector<std::pair<std::string, JointLawKernel>>& JointLawRegistry() {
-  static std::vector<std::pair<std::string, JointLawKernel>> laws{{"munjiza-mixed", &MunjizaMixedJointLaw},
-                                                                  {"elastic", &ElasticJointLaw}};
+struct RegisteredJointLaw {
+  std::string name;
+  JointLawKernel kernel;
+  bool breaks;  // the law softens and breaks: the run counts fracture, contact and solids
+};
+inline std::vector<RegisteredJointLaw>& JointLawRegistry() {
+  static std::vector<RegisteredJointLaw> laws{{"munjiza-mixed", &MunjizaMixedJointLaw, true},
+                                              {"elastic", &ElasticJointLaw, false}};
   return laws;
 }
 }  // namespace detail
 
-// Registers (or replaces) a law. Not thread-safe: register at start-up, as with PETSc's XXXRegister.
-inline void RegisterJointLaw(const std::string& name, JointLawKernel kernel) {
+// Registers (or replaces) a law; `breaks`: whether it softens and breaks (a run with a law that
+// never breaks has no fracture, contact or solids to count, and compares with the elastic
+// references). Not thread-safe: register at start-up, as with PETSc's XXXRegister.
+inline void RegisterJointLaw(const std::string& name, JointLawKernel kernel, bool breaks = true) {
   auto& laws = detail::JointLawRegistry();
   for (auto& l : laws)
-    if (l.first == name) {
-      l.second = kernel;
+    if (l.name == name) {
+      l.kernel = kernel, l.breaks = breaks;
       return;
     }
-  laws.emplace_back(name, kernel);
+  laws.push_back({name, kernel, breaks});
 }
 
 inline JointLawKernel FindJointLaw(const std::string& name) {
   for (const auto& l : detail::JointLawRegistry())
-    if (l.first == name) return l.second;
+    if (l.name == name) return l.kernel;
   return nullptr;
+}
+
+// Whether the registered law `name` softens and breaks (false for an unknown name).
+inline bool JointLawBreaks(const std::string& name) {
+  for (const auto& l : detail::JointLawRegistry())
+    if (l.name == name) return l.breaks;
+  return false;
 }
 
 inline std::vector<std::string> JointLawNames() {
   std::vector<std::string> names;
-  for (const auto& l : detail::JointLawRegistry()) names.push_back(l.first);
+  for (const auto& l : detail::JointLawRegistry()) names.push_back(l.name);
   return names;
 }
 
