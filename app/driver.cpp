@@ -333,7 +333,7 @@ PetscErrorCode RunBreakout(MPI_Comm comm, const std::string& optionsFile) {
   // object's prefix (-mech_ksp_rtol in an FDEM run) has no reader and stops the run now.
   std::vector<PendingOptions> pending = {{"dm_"}, {"petscpartitioner_"}};
   const bool staticFe = mechOpts.kind == MechKind::Fe ||
-                        (mechOpts.kind == MechKind::Fdem && fdemOpts.initialState == "static_fe");
+                        (mechOpts.kind == MechKind::Fdem && fdemOpts.initialState == FdemOptions::InitialState::StaticFe);
   for (const char* solver : {"snes_", "ksp_", "pc_", "mat_"}) {
     if (runDarcy) pending.push_back({std::string("darcy_") + solver});
     if (staticFe) pending.push_back({std::string("mech_") + solver});

@@ -14,6 +14,8 @@
 #include "breakout/output.hpp"
 #include "breakout/util.hpp"
 #include "physics/coupling/pore_flow.hpp"
+#include "physics/fdem/damping.hpp"
+#include "physics/fdem/joint_law.hpp"
 
 namespace breakout {
 
@@ -54,14 +56,15 @@ struct FdemOptions {
   double fractureRadius = -1;  // -fdem_fracture_radius: < 0 all cells, 0 none, > 0 the radius [m]
   double zoneGrowth = 0;       // -fdem_zone_growth: eta at which a continuum element joins the zone (0: fixed)
   PetscInt zoneGrowthRelaxSteps = 200;  // -fdem_zone_growth_relax_steps (0: the inserted offsets stay)
-  std::string damping = "local";  // none | viscous | local
+  fdem::Damping damping = fdem::Damping::Local;  // -fdem_damping none | viscous | local
   double localDamping = 0.8;      // Cundall's coefficient
-  std::string dampingScope = "all";  // local damping on all nodes, or only on bonded elements
+  bool dampBondedOnly = false;    // -fdem_damping_scope all | bonded: local damping on bonded elements only
   double dampingRatio = 0.5;      // viscous: ratio of critical damping at the highest frequency
   double safety = 0.8;            // dt = safety * dt_crit
   double dt = 0;                  // requested step (0: safety * dt_crit)
   bool dtOverride = false;        // accept a dt above dt_crit
-  std::string tsType = "cd";      // cd (breakout's TS type) | basicsymplectic (PETSc, type 1)
+  enum class Ts { CentralDifference, BasicSymplectic };
+  Ts ts = Ts::CentralDifference;  // -fdem_ts cd (breakout's TS type) | basicsymplectic (PETSc, type 1)
   PetscInt maxSteps = 50000000;
   double maxTime = 0;             // 0: no limit
   double stopKineticRatio = 1e-10, stopResidual = 1e-6;  // the equilibrium stop rule
@@ -69,11 +72,12 @@ struct FdemOptions {
   PetscInt checkEvery = 50;       // steps between stop-rule checks
   double monitorSeconds = 2.0;    // wall time between monitor lines
   double massScaling = 0;         // target dt [s] for selective mass scaling (0: off)
-  std::string initialState = "rest";  // rest | static_fe (start from the static FE equilibrium, loaded)
+  enum class InitialState { Rest, StaticFe };
+  InitialState initialState = InitialState::Rest;  // -fdem_initial_state rest | static_fe (the static FE equilibrium, loaded)
   // Fracture (joint_law.hpp) and what follows it.
   std::string jointLaw = "elastic";  // -fdem_joint_law: a registered law ("elastic", "munjiza-mixed")
   double GI = 10, GII = 30, cohesion = 3.5e6, jointFriction = 0.39;  // Table 3.2.3.1 (TWC rock)
-  std::string softening = "exact";   // exact (area = G) | munjiza (3 G / f)
+  fdem::FractureMaterial::Softening softening = fdem::FractureMaterial::Softening::Exact;  // -fdem_softening exact (area = G) | munjiza (3 G / f)
   bool contact = true;               // contact between fragments once joints break
   double contactPenalty = 0;         // 0: p_n a/(6h) (JointMatchedContactPenalty, physics/fdem/rules.hpp)
   double contactFriction = -1;       // < 0: the joints' friction coefficient

@@ -220,10 +220,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   const char* dampings[] = {"none", "viscous", "local"};
   const char* tsTypes[] = {"cd", "basicsymplectic"};
   const char* scopes[] = {"all", "bonded"};
-  PetscInt scope = o.dampingScope == "all" ? 0 : 1;
+  PetscInt scope = o.dampBondedOnly ? 1 : 0;
   const char* initialStates[] = {"rest", "static_fe"};
-  PetscInt initial = o.initialState == "rest" ? 0 : 1;
-  PetscInt damping = o.damping == "none" ? 0 : o.damping == "viscous" ? 1 : 2, ts = o.tsType == "cd" ? 0 : 1;
+  PetscInt initial = static_cast<PetscInt>(o.initialState);  // the names in the enums' order
+  PetscInt damping = static_cast<PetscInt>(o.damping), ts = static_cast<PetscInt>(o.ts);
   PetscFunctionBeginUser;
   PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE, stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
   char law[64];
@@ -232,7 +232,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   for (const auto& n : fdem::JointLawNames()) lawHelp += (lawHelp.back() == '(' ? "" : ", ") + n;
   lawHelp += "): elastic never breaks; munjiza-mixed softens and breaks";
   const char* softenings[] = {"exact", "munjiza"};
-  PetscInt soft = o.softening == "exact" ? 0 : 1;
+  PetscInt soft = static_cast<PetscInt>(o.softening);
   PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
   static const char* producedNames[] = {"circle", "transport"};
   PetscBool producedSet = PETSC_FALSE;
@@ -336,7 +336,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   o.stopAtOnset = stopAtOnset;
   o.produced = produced == 1 ? FdemOptions::Produced::Transport : FdemOptions::Produced::Circle;
   o.jointLaw = law;
-  o.softening = softenings[soft];
+  o.softening = static_cast<fdem::FractureMaterial::Softening>(soft);
   o.contact = contact;
   PetscCheck(fdem::FindJointLaw(o.jointLaw), comm, PETSC_ERR_USER_INPUT, "-fdem_joint_law %s is not a registered law (%s)",
              o.jointLaw.c_str(), lawHelp.c_str());
@@ -385,14 +385,14 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
              "got %g", o.perturbSize);
   o.dtOverride = dtOverride;
   o.stop = stop;
-  o.damping = dampings[damping];
-  o.dampingScope = scopes[scope];
-  o.initialState = initialStates[initial];
-  o.tsType = tsTypes[ts];
-  PetscCheck(o.zoneGrowth == 0 || o.tsType == "cd", comm, PETSC_ERR_USER_INPUT,
+  o.damping = static_cast<fdem::Damping>(damping);
+  o.dampBondedOnly = scope == 1;
+  o.initialState = static_cast<FdemOptions::InitialState>(initial);
+  o.ts = static_cast<FdemOptions::Ts>(ts);
+  PetscCheck(o.zoneGrowth == 0 || o.ts == FdemOptions::Ts::CentralDifference, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth %g runs with breakout's own time stepper (-fdem_ts cd): the tied copies and the "
              "joints' relaxation are kept by its fused step, not by -fdem_ts %s",
-             o.zoneGrowth, o.tsType.c_str());
+             o.zoneGrowth, tsTypes[ts]);
   PetscCheck(o.pn > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pn must be > 0, got %g", o.pn);
   PetscCheck(o.pt > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pt must be > 0, got %g", o.pt);
   PetscCheck(o.ft > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_ft must be > 0, got %g", o.ft);

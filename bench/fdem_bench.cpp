@@ -139,7 +139,7 @@ void TimeIntegration(const Model& m, const CstMaterial& mat, const JointMaterial
       fo.stop = false;
       fo.monitorSeconds = 0;
       fo.maxSteps = steps;
-      fo.tsType = k == 0 ? "cd" : "basicsymplectic";
+      fo.ts = k == 0 ? FdemOptions::Ts::CentralDifference : FdemOptions::Ts::BasicSymplectic;
       FdemTsRun run;
       t0 = Now();
       IntegrateFdem(sys, mech, fo, dt, run);

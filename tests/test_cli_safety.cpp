@@ -163,13 +163,12 @@ TEST(CliOptions, ATypoStopsTheRunBeforeMeshingAndNamesTheClosestOption) {
   const std::string dir = TempDir() + "/safety-typo";
   for (const auto& [typo, expected] : {std::pair<std::string, std::string>{"-load_bogus 3", "-load_bogus 3: no such option (the nearest registered option is -load_"},
                                        {"-load_p_outer 1e6", "-load_p_outer 1e6: no such option, did you mean -load_outer?"}}) {
-    const auto t0 = std::chrono::steady_clock::now();
+    // Before meshing: no "mesh:" line (a wall-clock bound here failed on a loaded machine; speed is
+    // the benchmarks' business).
     const RunResult r = Breakout(ThiemRun(dir) + " " + typo);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("breakout: error: " + expected), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("mesh:"), std::string::npos) << "stopped before meshing:\n" << r.output;
-    EXPECT_LT(seconds, 1.0) << typo;
     ExpectNothingWritten(dir);
   }
   // The switch lets the run go on, and the option is still named.

@@ -367,7 +367,7 @@ TEST(FdemTs, BasicSymplecticAndOwnTypeGiveTheSameSteps) {
   f.maxSteps = 500;
   MechanicsResult a, b;
   ASSERT_PETSC(RunFdem(*mesh, o, f, a));
-  f.tsType = "basicsymplectic";
+  f.ts = FdemOptions::Ts::BasicSymplectic;
   ASSERT_PETSC(RunFdem(*mesh, o, f, b));
   double d = 0, n = 0;
   for (size_t i = 0; i < a.vertexDisplacement.size(); ++i)

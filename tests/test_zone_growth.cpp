@@ -422,7 +422,7 @@ TEST(ZoneGrowth, TwcFirstDamageMatchesTheWholeDiscJointedRun) {
     f.fractureRadius = radius;
     f.zoneGrowth = growth;
     f.jointLaw = "munjiza-mixed";
-    f.dampingScope = "bonded";
+    f.dampBondedOnly = true;
     f.monitorSeconds = 0;
     f.stop = false;
     f.maxTime = 0.8 * o.scheduleTime[0];  // to 6.4 MPa

@@ -476,7 +476,7 @@ PetscErrorCode SetUpContext(fdem::FdemSystem& sys, const MechanicsOptions& o, co
 PetscErrorCode SetUpTs(TS ts, Vec U, const FdemOptions& fo, double dt, FdemRunContext& ctx, IS& isq, IS& isp) {
   const PetscInt n = static_cast<PetscInt>(2 * ctx.sys->nodes());
   PetscFunctionBeginUser;
-  if (fo.tsType == "cd") {
+  if (fo.ts == FdemOptions::Ts::CentralDifference) {
     PetscCall(TSSetCentralDifference(ts, CdStep, &ctx));
     isq = isp = nullptr;
   } else {

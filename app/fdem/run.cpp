@@ -66,6 +66,8 @@ PetscErrorCode StartFromStaticFe(const Mesh& mesh, const MechanicsOptions& o, co
   PetscFunctionReturn(0);
 }
 
+const char* TsName(FdemOptions::Ts ts) { return ts == FdemOptions::Ts::CentralDifference ? "cd" : "basicsymplectic"; }
+
 // The system's parameters from the options: the triangle's elasticity, the joints' penalties and
 // fracture law, damping, and contact (the penalty p_n <a/h> / 6 of rules.hpp unless given).
 fdem::FdemParameters FdemParametersFrom(const MechanicsOptions& o, const FdemOptions& fo, const fdem::FdemMesh& fm) {
@@ -74,15 +76,13 @@ fdem::FdemParameters FdemParametersFrom(const MechanicsOptions& o, const FdemOpt
   par.cst.lambda = o.problem.material.lambda();
   par.joint = {fo.pn, fo.pt, fo.ft};
   par.rho = o.problem.rho;
-  par.damping = fo.damping == "local" ? fdem::Damping::Local : fo.damping == "viscous" ? fdem::Damping::Viscous
-                                                                                       : fdem::Damping::None;
+  par.damping = fo.damping;
   par.localDamping = fo.localDamping;
-  par.dampBondedOnly = fo.dampingScope == "bonded";
+  par.dampBondedOnly = fo.dampBondedOnly;
   par.jointLaw = fo.jointLaw;
   par.fracture.GI = fo.GI, par.fracture.GII = fo.GII, par.fracture.cohesion = fo.cohesion;
   par.fracture.tanPhi = fo.jointFriction;
-  par.fracture.softening = fo.softening == "munjiza" ? fdem::FractureMaterial::Softening::Munjiza
-                                                     : fdem::FractureMaterial::Softening::Exact;
+  par.fracture.softening = fo.softening;
   par.contact = fo.contact && fdem::JointLawBreaks(fo.jointLaw);
   // p_c = p_n <a/h> / 6: the hand-over from a joint to contact without a force jump (rules.hpp).
   par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fdem::JointMatchedContactPenalty(fm, fo.pn);
@@ -128,7 +128,7 @@ PetscErrorCode SetUpSystem(const Mesh& mesh, const MechanicsOptions& o, const Fd
   PetscCall(fdem::ApplyLoads(mesh, fm, o.problem, sys));
   if (o.problem.confinement != 0)  // a piece on the confined outer boundary is rock (fragments.hpp)
     sys.anchorNodes(fm.nodesOf("outer"));
-  if (fo.initialState == "static_fe") PetscCall(StartFromStaticFe(mesh, o, fm, sys));
+  if (fo.initialState == FdemOptions::InitialState::StaticFe) PetscCall(StartFromStaticFe(mesh, o, fm, sys));
   perturbation = 0;
   if (fo.perturbSeed > 0) {
     perturbation = fdem::PerturbNodePositions(sys.x(), sys.nodes(), static_cast<std::uint64_t>(fo.perturbSeed),
@@ -465,8 +465,10 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                         sys.elements(), static_cast<size_t>(std::count(fm.fractureZone.begin(), fm.fractureZone.end(), 1)),
                         sys.nodes(), sys.joints(), step.critical, step.omega, step.dt,
                         fo.dt > step.critical ? " (ABOVE dt_crit: override)" : "",
-                        (fo.damping + (fo.damping == "local" ? " (" + fo.dampingScope + ")" : "")).c_str(), scaling,
-                        fo.tsType.c_str()));
+                        (std::string(fdem::DampingName(fo.damping)) +
+                         (fo.damping == fdem::Damping::Local ? (fo.dampBondedOnly ? " (bonded)" : " (all)") : ""))
+                            .c_str(),
+                        scaling, TsName(fo.ts)));
   // 5. What the steps read beside the system: the pore pressure per element, the time series,
   //    the platens, the two-way coupling.
   std::vector<double> elementPressure(sys.elements());
@@ -506,13 +508,13 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
       .set("dt_crit_s", step.critical)
       .set("dt_s", step.dt)
       .set("omega_max_rad_per_s", step.omega)
-      .set("damping", fo.damping)
-      .set("damping_scope", fo.dampingScope)
-      .set("initial_state", fo.initialState)
+      .set("damping", fdem::DampingName(fo.damping))
+      .set("damping_scope", fo.dampBondedOnly ? "bonded" : "all")
+      .set("initial_state", fo.initialState == FdemOptions::InitialState::StaticFe ? "static_fe" : "rest")
       .set("perturb_seed", static_cast<long>(fo.perturbSeed))
       .set("perturbation_m", perturbation)
       .set("mass_scaling_added_fraction", step.addedMass)
-      .set("ts", fo.tsType)
+      .set("ts", TsName(fo.ts))
       .set("steps", static_cast<long>(run.steps))
       .set("time_s", static_cast<double>(run.time))
       .set("equilibrium", run.converged)

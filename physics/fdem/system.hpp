@@ -21,14 +21,13 @@
 
 #include "physics/fdem/contact.hpp"
 #include "physics/fdem/cst.hpp"
+#include "physics/fdem/damping.hpp"
 #include "physics/fdem/fragments.hpp"
 #include "physics/fdem/joint.hpp"
 #include "physics/fdem/joint_law.hpp"
 #include "physics/fdem/model.hpp"
 
 namespace breakout::fdem {
-
-enum class Damping { None, Viscous, Local };
 
 struct FdemParameters {
   CstMaterial cst;      // G, lambda, viscous damping mu_d
