@@ -4,7 +4,10 @@
 // on the time it still needs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "app/fdem/procedures.hpp"
 
@@ -195,4 +198,45 @@ TEST(StagedLoading, TimeLeftBoundsTheSchedule) {
   s.timeLeft(t, true, least, most, stagesLeft);
   EXPECT_EQ(least, 0);
   EXPECT_EQ(most, 0);
+}
+
+// The platens' meter on a given force field: two platens of a UCS-like specimen 0.1 m wide, the
+// top one moving down (-y) and the bottom one up; the reaction of a platen is minus the sum of
+// the forces on its nodes, its stress is compressive positive over its width.
+TEST(PlatenMeter, ReactionsStressesPeaksAndTheirMean) {
+  std::vector<FdemPlaten> platens(2);
+  platens[0].label = "top", platens[0].component = 1, platens[0].velocity = -0.01, platens[0].width = 0.1;
+  platens[0].nodes = {0, 1};
+  platens[1].label = "bottom", platens[1].component = 1, platens[1].velocity = 0.01, platens[1].width = 0.1;
+  platens[1].nodes = {2, 3};
+  PlatenMeter meter;
+  meter.platens = &platens;
+  // The rock pushes up on the top platen's nodes (+y) and down on the bottom's: compression.
+  std::vector<double> f = {0, 3e5, 0, 2e5, 0, -2e5, 0, -2e5};
+  std::string csv;
+  meter.measure(f.data(), 10, 1e-3, &csv);
+  ASSERT_EQ(meter.peakStress.size(), 2u);
+  EXPECT_DOUBLE_EQ(meter.peakStress[0], 5e6);  // reaction -5e5 N/m, the platen moves down
+  EXPECT_DOUBLE_EQ(meter.peakStress[1], 4e6);
+  EXPECT_DOUBLE_EQ(meter.peakForce[0], 5e5);
+  EXPECT_DOUBLE_EQ(meter.peakMeanStress, 4.5e6);
+  // A stress wave unloads the top while it loads the bottom: each peak keeps its own maximum, the
+  // mean's peak is that of the mean at one time.
+  f = {0, 1e5, 0, 1e5, 0, -3e5, 0, -3e5};
+  meter.measure(f.data(), 20, 2e-3, &csv);
+  EXPECT_DOUBLE_EQ(meter.peakStress[0], 5e6);
+  EXPECT_DOUBLE_EQ(meter.peakStress[1], 6e6);
+  EXPECT_DOUBLE_EQ(meter.peakMeanStress, 4.5e6);  // (2 + 6) / 2 = 4 < 4.5
+  // The CSV: a header, then one row per platen and call (time, step, label, displacement v t,
+  // reaction, stress).
+  EXPECT_EQ(csv.rfind("t_s,step,label,displacement_m,reaction_N_per_m,stress_Pa\n", 0), 0u);
+  EXPECT_NE(csv.find("0.001,10,top,-1e-05,-500000,5000000\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("0.002,20,bottom,2e-05,600000,6000000\n"), std::string::npos) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  // No platens: nothing measured, nothing written.
+  PlatenMeter none;
+  std::string empty;
+  none.measure(f.data(), 1, 0.0, &empty);
+  EXPECT_TRUE(empty.empty());
+  EXPECT_TRUE(none.peakStress.empty());
 }

@@ -367,7 +367,7 @@ PetscErrorCode PostStepRules(TS ts) {
   c->steps = step;
   const FdemOptions& o = *c->opts;
   // The platens read the step's forces; a snapshot's balance() overwrites them, so they go first.
-  if (step % o.checkEvery == 0) c->platens.measure(*c->sys, step, t, c->series ? &c->series->platensCsv : nullptr);
+  if (step % o.checkEvery == 0) c->platens.measure(c->sys->lastForces(), step, t, c->series ? &c->series->platensCsv : nullptr);
   if (c->series && c->series->every > 0 && step % c->series->every == 0) PetscCall(Snapshot(*c, step, t));
   PetscCall(WarnOfRotation(*c, step, t));
   const double now = WallTime();

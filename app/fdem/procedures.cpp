@@ -76,7 +76,7 @@ void StagedLoading::timeLeft(double t, bool collapsed, double& least, double& mo
   }
 }
 
-void PlatenMeter::measure(const fdem::FdemSystem& sys, PetscInt step, double t, std::string* csv) {
+void PlatenMeter::measure(const double* f, PetscInt step, double t, std::string* csv) {
   if (!platens || platens->empty()) return;
   if (peakStress.empty()) peakStress.assign(platens->size(), 0.0);
   if (peakForce.empty()) peakForce.assign(platens->size(), 0.0);
@@ -85,7 +85,9 @@ void PlatenMeter::measure(const fdem::FdemSystem& sys, PetscInt step, double t, 
   double meanStress = 0, meanForce = 0;
   for (size_t k = 0; k < platens->size(); ++k) {
     const FdemPlaten& p = (*platens)[k];
-    const double reaction = -sys.forceOn(p.nodes, p.component);  // what the platen applies [N/m]
+    double sum = 0;
+    for (std::int32_t n : p.nodes) sum += f[2 * n + p.component];
+    const double reaction = -sum;  // what the platen applies [N/m]
     // Compressive positive: the platen pushes against its direction of motion's opposite side.
     const double stress = (p.velocity < 0 ? -reaction : reaction) / p.width;
     peakStress[k] = std::max(peakStress[k], stress);

@@ -77,8 +77,10 @@ struct PlatenMeter {
   const std::vector<FdemPlaten>* platens = nullptr;
   std::vector<double> peakStress, peakForce;  // [Pa], [N/m] per platen
   double peakMeanStress = 0, peakMeanForce = 0;
-  // Reads the reactions from the system's last force evaluation; appends rows to csv (if given).
-  void measure(const fdem::FdemSystem& sys, PetscInt step, double t, std::string* csv);
+  // Reads the reactions from the forces of the last step f (2 per node: internal, contact and
+  // constant, what a driven boundary balances; FdemSystem::lastForces); appends rows to csv (if
+  // given).
+  void measure(const double* f, PetscInt step, double t, std::string* csv);
   template <class Ar>
   void archive(Ar& ar) {
     ar(peakStress, peakForce, peakMeanStress, peakMeanForce);

@@ -138,6 +138,7 @@ class FdemSystem {
   const JointState& jointState() const { return jointState_; }
   // Sum of component `comp` of the forces of the last step (internal, contact and constant: what
   // a driven boundary must balance) over `nodes`; the platen's reaction is minus this.
+  const double* lastForces() const { return f_.data(); }  // 2 per node: those forceOn sums
   double forceOn(const std::vector<std::int32_t>& nodes, int comp) const {
     double F = 0;
     for (std::int32_t n : nodes) F += f_[2 * n + comp];
