@@ -246,8 +246,9 @@ def main():
                 d = welch([m[key] for m in A], [m[key] for m in B])
                 if d:
                     print(f"  {variant} {label}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
+    limits = {}
     if a.extrapolate:
-        extrapolate(members, [float(x) * 1e3 for x in a.extrapolate.split(",")])
+        limits = extrapolate(members, [float(x) * 1e3 for x in a.extrapolate.split(",")])
     if a.paired:
         pattern2 = re.compile(r"^(transport|growth|whole|fixed)-([0-9.]+)mm-([0-9]+)$")
         pairs = []
@@ -298,13 +299,13 @@ def main():
         right.set_title("onset: ensemble mean and 95 % interval")
         save_png(fig, os.path.dirname(os.path.abspath(a.plot)), os.path.basename(a.plot), 120)
     if a.speed_plot:
-        speed_plot(members, a.speed_plot)
+        speed_plot(members, a.speed_plot, limits)
 
 
 CHI2_95 = {1: 3.841, 2: 5.991, 3: 7.815, 4: 9.488}  # the chi^2 distribution's 0.95 quantile
 
 
-def extrapolate(members, sizes):
+def extrapolate(members, sizes):  # returns {(variant, quantity): (a, 95 % half-width)}
     """Richardson's extrapolation on intervals: the ensemble means y_i at sizes h_i, with standard
     errors s_i = sd_i / sqrt(n_i), fitted to y = a + b h by weighted least squares (weights 1/s_i^2).
     The limit a (h -> 0) has the variance [(X^T W X)^-1]_00; its 95 % interval uses Student's t on
@@ -315,6 +316,7 @@ def extrapolate(members, sizes):
           "ensembles' standard errors):")
     print("| variant | quantity | a (h -> 0) [MPa] ± 95 % | b [MPa/mm] | finest mesh against a [%] | chi^2 (df) |")
     print("|---|---|---|---|---|---|")
+    limits = {}
     for variant in sorted({v for v, _ in members}):
         for key, label, scale in (("first_break", "first broken joint", 1.0), ("first_loose", "first fragment loose", 1e-6),
                                   ("onset", "onset", 1e-6)):
@@ -342,9 +344,11 @@ def extrapolate(members, sizes):
             finest = min(pts)
             fit = f"{chi2:.2f} ({df})" + ("" if df == 0 else " ok" if chi2 <= CHI2_95.get(df, 2 * df + 3) else " poor")
             print(f"| {variant} | {label} | {A:.2f} ± {half:.2f} | {B:.2f} | {100 * (finest[1] - A) / A:+.1f} | {fit} |")
+            limits[(variant, key)] = (A, half)
+    return limits
 
 
-def speed_plot(members, path):
+def speed_plot(members, path, limits=None):
     """Speed against error for the main job: per variant, the onset's mean and 95 % interval against
     the mean wall time of its members, each point labelled with its mesh; the finest mesh's value
     of each variant a dotted line (the best estimate there is while the sequence has not converged).
@@ -374,6 +378,10 @@ def speed_plot(members, path):
             ax.annotate(f"{h:g} mm ({n})", (w, on), textcoords="offset points", xytext=(5, 5), fontsize=8, color=colour)
         finest = min(pts, key=lambda p: p[0])
         ax.axhline(finest[2], color=colour, ls=":", lw=1)
+        if limits and (variant, "onset") in limits:  # --extrapolate: the first-order limit and its interval
+            A, half = limits[(variant, "onset")]
+            ax.axhspan(A - half, A + half, color=colour, alpha=0.12,  # [MPa]
+                       label=f"first-order limit h -> 0: {A:.2f} ± {half:.2f} MPa")
     ax.set_xscale("log")
     ax.set_xlabel("wall time of one run [s] (one core)")
     ax.set_ylabel("onset of solids [MPa]")
