@@ -59,11 +59,11 @@ struct FdemRunContext {
   // The run's own state for a checkpoint (its pointers and wall-clock figures are not state).
   template <class Ar>
   void archive(Ar& ar) {
-    ar(lastSnapshot, fragments, staged, collapsed, stoppedAtOnset, lastCheckTime, onsetConfinement, onsetTime, collapseConfinement, firstBreakLoadFactor,
-       firstBreakTime, onsetLoadFactor, firstDamageLoadFactor, firstDamageTime, firstDamageRadius, zoneEdgeLoadFactor,
-       zoneEdgeTime, zoneEdgeRadius, zoneEdgeInterface, rotationWarned, onsetsAtEdgeLook, collapseReason,
-       lastSolidsRow, platens, residualRatio, kineticRatio, steps, converged, stagnated, bestResidual,
-       checksSinceBest);
+    ar(lastSnapshot, fragments, staged, collapsed, stoppedAtOnset, lastCheckTime, onsetConfinement, onsetTime,
+       collapseConfinement, firstBreakLoadFactor, firstBreakTime, onsetLoadFactor, firstDamageLoadFactor,
+       firstDamageTime, firstDamageRadius, zoneEdgeLoadFactor, zoneEdgeTime, zoneEdgeRadius, zoneEdgeInterface,
+       rotationWarned, onsetsAtEdgeLook, collapseReason, lastSolidsRow, platens, residualRatio, kineticRatio, steps,
+       converged, stagnated, bestResidual, checksSinceBest);
   }
 };
 

@@ -136,14 +136,9 @@ class FdemSystem {
   double time() const { return time_; }
   // Fracture: joints' state, counters, the fracture energy dissipated so far [J/m].
   const JointState& jointState() const { return jointState_; }
-  // Sum of component `comp` of the forces of the last step (internal, contact and constant: what
-  // a driven boundary must balance) over `nodes`; the platen's reaction is minus this.
-  const double* lastForces() const { return f_.data(); }  // 2 per node: those forceOn sums
-  double forceOn(const std::vector<std::int32_t>& nodes, int comp) const {
-    double F = 0;
-    for (std::int32_t n : nodes) F += f_[2 * n + comp];
-    return F;
-  }
+  // The forces of the last step, 2 per node (internal, contact and constant: what a driven
+  // boundary must balance; a platen's reaction is minus their sum over its nodes, PlatenMeter).
+  const double* lastForces() const { return f_.data(); }
   const FractureCounters& fracture() const { return counters_; }
   void trackEnergy(bool on) { trackEnergy_ = on; }
   // A joint broken from the start (a pre-existing crack; benchmarks and tests): both ends broken,
