@@ -41,6 +41,8 @@ add_library(breakout_core
   src/scene.cpp
   src/output.cpp
   app/driver.cpp
+  app/run_checks.cpp
+  app/run_output.cpp
   src/util.cpp
   src/output_stage.cpp
   src/options_check.cpp

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "breakout/checkpoint.hpp"
-#include "breakout/elasticity.hpp"
+#include "physics/elasticity/static_fe.hpp"
 #include "breakout/mesh.hpp"
 #include "breakout/output.hpp"
 #include "breakout/util.hpp"

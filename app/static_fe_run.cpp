@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "app/references.hpp"
-#include "breakout/elasticity.hpp"
+#include "physics/elasticity/static_fe.hpp"
 
 namespace breakout {
 

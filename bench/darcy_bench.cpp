@@ -9,7 +9,7 @@
 
 #include <cstdio>
 
-#include "breakout/darcy.hpp"
+#include "physics/darcy/darcy.hpp"
 #include "breakout/output.hpp"
 #include "breakout/util.hpp"
 #include "physics/analytic/thiem.hpp"

@@ -73,3 +73,7 @@ add_test(NAME Tutorial.UserMeshCommandsRunAsWritten
                  --source ${CMAKE_SOURCE_DIR})
 set_tests_properties(Tutorial.UserMeshCommandsRunAsWritten PROPERTIES TIMEOUT 180
                      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+
+# The folders are the layers: no #include points up (helpers <- physics <- app; docs/design.md).
+add_test(NAME Layers.IncludesPointDownOrSideways
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR})

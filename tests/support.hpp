@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "breakout/darcy.hpp"
+#include "physics/darcy/darcy.hpp"
 #include "breakout/mesh.hpp"
-#include "breakout/permeability.hpp"
+#include "physics/darcy/permeability.hpp"
 #include "breakout/util.hpp"
 
 namespace breakout::test {

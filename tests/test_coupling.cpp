@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "breakout/darcy.hpp"
+#include "physics/darcy/darcy.hpp"
 #include "physics/analytic/thiem.hpp"
 #include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/loads.hpp"

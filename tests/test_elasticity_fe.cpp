@@ -3,7 +3,7 @@
 // seepage force, cases a and c under both traction conventions. Expected L2 orders on uniform
 // refinement: displacement 2 (P1) and 3 (P2, curved cells), P1 stress 1.
 #include "physics/analytic/elasticity.hpp"
-#include "breakout/elasticity.hpp"
+#include "physics/elasticity/static_fe.hpp"
 #include "support.hpp"
 
 using namespace breakout;

@@ -7,7 +7,7 @@
 #include <map>
 #include <set>
 
-#include "breakout/darcy.hpp"
+#include "physics/darcy/darcy.hpp"
 #include "app/mechanics.hpp"
 #include "physics/fdem/rigid_motion.hpp"
 #include "physics/fdem/loads.hpp"

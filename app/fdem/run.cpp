@@ -12,7 +12,7 @@
 #include "app/mechanics.hpp"
 #include "app/references.hpp"
 #include "breakout/archive.hpp"
-#include "breakout/elasticity.hpp"
+#include "physics/elasticity/static_fe.hpp"
 #include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"

@@ -1,5 +1,5 @@
 // Small utilities shared by the driver, the physics and the tests: wall-clock stage timing,
-// the output folder (output_stage.hpp), a tiny JSON writer, string helpers.
+// files and folders, a tiny JSON writer, string helpers.
 #pragma once
 #include <petscsys.h>
 
@@ -9,7 +9,6 @@
 #include <utility>
 #include <vector>
 
-#include "breakout/output_stage.hpp"
 
 namespace breakout {
 

@@ -28,10 +28,10 @@
 #include <string>
 #include <vector>
 
-#include "breakout/darcy.hpp"
-#include "breakout/elasticity.hpp"
+#include "physics/darcy/darcy.hpp"
+#include "physics/elasticity/static_fe.hpp"
 #include "breakout/mesh.hpp"
-#include "breakout/permeability.hpp"
+#include "physics/darcy/permeability.hpp"
 #include "physics/coupling/fracture_permeability.hpp"
 #include "physics/coupling/pore_flow.hpp"
 #include "physics/fdem/model.hpp"

@@ -1,6 +1,6 @@
 // The Darcy solve: PetscFE discretisation (snes ex12 style), permeability as a P0 auxiliary
 // field, consistent boundary fluxes from the residual of the unconstrained problem.
-#include "breakout/darcy.hpp"
+#include "physics/darcy/darcy.hpp"
 
 #include <petscdmplex.h>
 #include <petscsf.h>

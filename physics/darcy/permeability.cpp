@@ -1,4 +1,4 @@
-#include "breakout/permeability.hpp"
+#include "physics/darcy/permeability.hpp"
 
 #include <hdf5.h>
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "breakout/elasticity.hpp"
+#include "physics/elasticity/static_fe.hpp"
 #include "breakout/linear_solver.hpp"
 #include "physics/elasticity/kernels.hpp"
 

@@ -1,5 +1,5 @@
 // Loads and constraints of the FDEM system, from the same problem description as the static FE
-// path (breakout/elasticity.hpp), so both solve the same boundary-value problem:
+// path (physics/elasticity/static_fe.hpp), so both solve the same boundary-value problem:
 //  * boundary tractions, integrated with 2-point Gauss on each boundary segment (consistent nodal
 //    forces, in the reference configuration): the pressures on 'well' and 'outer' under the
 //    traction convention, or on 'outer' the exact Kirsch traction or the far-field sigma . n;
@@ -16,7 +16,7 @@
 #include <functional>
 #include <vector>
 
-#include "breakout/elasticity.hpp"
+#include "physics/elasticity/static_fe.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/system.hpp"
 

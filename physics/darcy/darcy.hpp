@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "breakout/mesh.hpp"
-#include "breakout/permeability.hpp"
+#include "physics/darcy/permeability.hpp"
 
 namespace breakout {
 
