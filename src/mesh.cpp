@@ -14,25 +14,31 @@
 
 namespace breakout {
 
-const char* SceneKindName(SceneKind k) {
-  switch (k) {
-    case SceneKind::Disc: return "disc";
-    case SceneKind::Square: return "square";
-    case SceneKind::QuarterDisc: return "quarter_disc";
-    case SceneKind::QuarterSquare: return "quarter_square";
-    case SceneKind::Rectangle: return "rectangle";
-    case SceneKind::SolidDisc: return "solid_disc";
-    case SceneKind::File: return "file";
-  }
-  return "?";
+const std::vector<SceneTraits>& Scenes() {
+  using O = SceneTraits::Outer;
+  static const std::vector<SceneTraits> table = {
+      // kind                    name              outer           solid  quarter
+      {SceneKind::Disc,          "disc",           O::Circle,      false, false},  // a disc with a centred hole
+      {SceneKind::Square,        "square",         O::Square,      false, false},  // a square with a centred hole
+      {SceneKind::QuarterDisc,   "quarter_disc",   O::Circle,      false, true},
+      {SceneKind::QuarterSquare, "quarter_square", O::Square,      false, true},
+      {SceneKind::Rectangle,     "rectangle",      O::Rectangle,   true,  false},  // the UCS specimen
+      {SceneKind::SolidDisc,     "solid_disc",     O::Circle,      true,  false},  // the Brazilian disc
+      {SceneKind::File,          "file",           O::FromOptions, false, false},  // -mesh_file (.geo, .msh)
+  };
+  return table;
 }
 
 double SceneGeometry::outerDistance(double theta) const {
-  if (circularOuter() || kind == SceneKind::SolidDisc || kind == SceneKind::File) return R_o;
-  if (kind == SceneKind::Rectangle)
-    return 1.0 / std::max(std::fabs(std::cos(theta)) / (0.5 * width), std::fabs(std::sin(theta)) / (0.5 * height));
-  const double a = 0.5 * L;
-  return a / std::max(std::fabs(std::cos(theta)), std::fabs(std::sin(theta)));
+  switch (Scene(kind).outer) {
+    case SceneTraits::Outer::Rectangle:
+      return 1.0 / std::max(std::fabs(std::cos(theta)) / (0.5 * width), std::fabs(std::sin(theta)) / (0.5 * height));
+    case SceneTraits::Outer::Square:
+      return 0.5 * L / std::max(std::fabs(std::cos(theta)), std::fabs(std::sin(theta)));
+    case SceneTraits::Outer::Circle:
+    case SceneTraits::Outer::FromOptions: break;
+  }
+  return R_o;
 }
 
 void SetGeometryJson(const SceneGeometry& g, Json& j) {
@@ -52,8 +58,10 @@ Mesh::~Mesh() {
 }
 
 PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptions& o) {
-  static const char* kinds[] = {"disc", "square", "quarter_disc", "quarter_square", "rectangle", "solid_disc"};
-  constexpr PetscInt nKinds = sizeof kinds / sizeof kinds[0];
+  std::vector<const char*> kinds;  // the parametric scenes, in the table's order
+  for (const auto& s : Scenes())
+    if (s.kind != SceneKind::File) kinds.push_back(s.name);
+  const PetscInt nKinds = static_cast<PetscInt>(kinds.size());
   static const char* formats[] = {"msh41", "msh22"};
   char buf[PETSC_MAX_PATH_LEN] = "";
   PetscBool set = PETSC_FALSE;
@@ -64,7 +72,7 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCall(PetscOptionsEList("-geometry",
                               "Parametric scene: a disc or a square with a centred hole, or a quarter of either; or a "
                               "solid specimen with no hole (no 'well'): rectangle (UCS) or solid_disc (Brazilian)",
-                              "", kinds, nKinds, kinds[0], &kind, nullptr));
+                              "", kinds.data(), nKinds, kinds[0], &kind, nullptr));
   PetscCall(PetscOptionsString("-file", "Mesh a user .geo with gmsh, or read a .msh (2.2 or 4.1); overrides -mesh_geometry",
                                "", buf, buf, sizeof buf, &set));
   PetscCall(PetscOptionsReal("-R_w", "Hole (well) radius [m]", "", o.R_w, &o.R_w, nullptr));
@@ -122,11 +130,12 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   o.order = static_cast<int>(order);
   o.format = formats[format];
   o.binary = binary;
-  const bool solid = IsSolidSpecimen(o.kind);
+  const SceneTraits& scene = Scene(o.kind);
+  const bool solid = scene.solid;
+  using Outer = SceneTraits::Outer;
   PetscCheck(solid || o.R_w > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_R_w must be > 0, got %g", o.R_w);
-  PetscCheck(solid || o.kind == SceneKind::File || o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare ||
-                 o.R_o > o.R_w,
-             comm, PETSC_ERR_USER_INPUT, "-mesh_R_o (%g) must exceed -mesh_R_w (%g)", o.R_o, o.R_w);
+  PetscCheck(solid || scene.outer != Outer::Circle || o.R_o > o.R_w, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_R_o (%g) must exceed -mesh_R_w (%g)", o.R_o, o.R_w);
   PetscCheck(o.kind != SceneKind::SolidDisc || o.R_o > 0, comm, PETSC_ERR_USER_INPUT,
              "-mesh_R_o must be > 0 for -mesh_geometry solid_disc, got %g", o.R_o);
   // The solid specimens' values are checked whatever the scene: their defaults are valid.
@@ -135,7 +144,7 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   PetscCheck(o.platenAngleDeg > 0 && o.platenAngleDeg < 90, comm, PETSC_ERR_USER_INPUT,
              "-mesh_platen_angle must lie in (0, 90) degrees, got %g", o.platenAngleDeg);
   PetscCheck(o.h >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h must be >= 0 (0: the specimen height / 40), got %g", o.h);
-  PetscCheck(!(o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare) || 0.5 * o.L > o.R_w, comm,
+  PetscCheck(scene.outer != Outer::Square || 0.5 * o.L > o.R_w, comm,
              PETSC_ERR_USER_INPUT, "-mesh_L (%g) must exceed the hole diameter 2*-mesh_R_w (%g)", o.L, 2 * o.R_w);
   PetscCheck(o.h_radius >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h_radius must be >= 0, got %g", o.h_radius);
   PetscCheck(o.h_well > 0 && o.h_outer > 0, comm, PETSC_ERR_USER_INPUT,
@@ -153,9 +162,9 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   for (const auto& [name, value] : lengths)
     PetscCheck(std::isfinite(value), comm, PETSC_ERR_USER_INPUT, "%s must be a finite length, got %g", name, value);
   if (o.kind != SceneKind::File) {
-    const double area = solid ? (o.kind == SceneKind::Rectangle ? o.width * o.height : M_PI * o.R_o * o.R_o)
-                              : (o.kind == SceneKind::Square || o.kind == SceneKind::QuarterSquare ? o.L * o.L
-                                                                                                     : M_PI * o.R_o * o.R_o);
+    const double area = scene.outer == Outer::Rectangle ? o.width * o.height
+                        : scene.outer == Outer::Square  ? o.L * o.L
+                                                        : M_PI * o.R_o * o.R_o;
     const char* smallest = solid ? "-mesh_h" : o.h_well <= o.h_outer ? "-mesh_h_well" : "-mesh_h_outer";
     const double h = solid ? o.specimenSize() : std::min(o.h_well, o.h_outer);
     // At most this many triangles at the smallest size everywhere: the upper bound of a graded mesh.
@@ -416,7 +425,7 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   mesh.geometry.height = o.height;
   mesh.geometry.platenAngleDeg = o.platenAngleDeg;
   mesh.geometry.h = IsSolidSpecimen(o.kind) ? o.specimenSize() : 0.0;
-  mesh.geometry.sector = (o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare) ? 0.25 : 1.0;
+  mesh.geometry.sector = Scene(o.kind).quarter ? 0.25 : 1.0;
 
   // 1. gmsh on rank 0 (scene or .geo), or the user's .msh as it is.
   std::string error, readPath = mshPath;

@@ -147,8 +147,8 @@ std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
     namespace geo = gmsh::model::geo;
     auto P = [](double x, double y) { return geo::addPoint(x, y, 0.0); };
     const int centre = P(0, 0);
-    const bool quarter = o.kind == SceneKind::QuarterDisc || o.kind == SceneKind::QuarterSquare;
-    const bool disc = o.kind == SceneKind::Disc || o.kind == SceneKind::QuarterDisc;
+    const bool quarter = Scene(o.kind).quarter;
+    const bool disc = Scene(o.kind).outer == SceneTraits::Outer::Circle;  // (the solid disc is built below)
     const double a = 0.5 * o.L;  // half edge of the square
     std::vector<int> well, outer, left, right, top, bottom, sides, diameter;
     int surface = -1;

@@ -3,6 +3,8 @@
 #include <gmsh.h>
 
 #include <array>
+#include <set>
+#include <string>
 
 #include "support.hpp"
 
@@ -94,6 +96,35 @@ TEST(GmshRoundTrip, SceneLabelsMatchGmshPhysicalGroups) {
     EXPECT_EQ(StratumSize(*mesh, name.c_str(), 1), static_cast<PetscInt>(nodes.size())) << name << ": closed curve";
   }
   gmsh::clear();
+}
+
+// The scene table (mesh.cpp, Scenes()) is indexed by SceneKind: one row per kind, in its order, the
+// names unique; each built scene's geometry says what its row says (a quarter covers a quarter
+// of the circle, a scene with a hole is not solid, a circular outer boundary is at R_o).
+TEST(Scenes, TheTableHasOneRowPerKindInItsOrder) {
+  const auto& table = Scenes();
+  ASSERT_EQ(table.size(), static_cast<size_t>(SceneKind::File) + 1);
+  std::set<std::string> names;
+  for (size_t i = 0; i < table.size(); ++i) {
+    EXPECT_EQ(static_cast<size_t>(table[i].kind), i) << table[i].name;
+    EXPECT_TRUE(names.insert(table[i].name).second) << "duplicate name " << table[i].name;
+    EXPECT_STREQ(SceneKindName(table[i].kind), table[i].name);
+  }
+  EXPECT_STREQ(SceneKindName(SceneKind::File), "file");
+  for (const SceneKind k : {SceneKind::QuarterDisc, SceneKind::Disc, SceneKind::Rectangle}) {
+    MeshOptions o;
+    o.kind = k;
+    o.h_well = 0.1, o.h_outer = 0.6, o.h = 0.02;
+    auto mesh = MakeMesh(PETSC_COMM_SELF, o, SceneKindName(k));
+    ASSERT_TRUE(mesh) << SceneKindName(k);
+    const SceneGeometry& g = mesh->geometry;
+    EXPECT_EQ(g.sector, Scene(k).quarter ? 0.25 : 1.0) << SceneKindName(k);
+    EXPECT_EQ(g.hasHole(), !Scene(k).solid) << SceneKindName(k);
+    EXPECT_EQ(HasLabel(*mesh, "well"), !Scene(k).solid) << SceneKindName(k);
+    if (g.circularOuter()) {
+      EXPECT_EQ(g.outerDistance(0.3), g.R_o) << SceneKindName(k);
+    }
+  }
 }
 
 TEST(Scenes, EachSceneHasItsLabelsAndArea) {

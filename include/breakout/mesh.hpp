@@ -11,11 +11,24 @@
 
 namespace breakout {
 
-// The order of the parametric kinds is the order of -mesh_geometry's choices.
+// The order of the parametric kinds is the order of -mesh_geometry's choices (and of the table).
 enum class SceneKind { Disc, Square, QuarterDisc, QuarterSquare, Rectangle, SolidDisc, File };
-const char* SceneKindName(SceneKind k);
+
+// The scenes, one row each (Scenes() in mesh.cpp): the name -mesh_geometry takes and what the rest
+// of the code asks of a scene. A new parametric scene is a row there, its gmsh builder
+// (GmshBuildScene, scene.cpp) and the checks of its own options.
+struct SceneTraits {
+  SceneKind kind;
+  const char* name;  // -mesh_geometry's value ("file": -mesh_file)
+  enum class Outer { Circle, Square, Rectangle, FromOptions } outer;  // the outer boundary (a file: -mesh_R_o)
+  bool solid;    // a specimen with no hole: no 'well', no R_w (UCS rectangle, Brazilian disc)
+  bool quarter;  // a quarter of the scene with symmetry lines (sector 0.25)
+};
+const std::vector<SceneTraits>& Scenes();  // in SceneKind's order
+inline const SceneTraits& Scene(SceneKind k) { return Scenes()[static_cast<int>(k)]; }
+inline const char* SceneKindName(SceneKind k) { return Scene(k).name; }
 // Solid specimens have no hole: no 'well' label, no R_w (the rectangle and the solid disc).
-inline bool IsSolidSpecimen(SceneKind k) { return k == SceneKind::Rectangle || k == SceneKind::SolidDisc; }
+inline bool IsSolidSpecimen(SceneKind k) { return Scene(k).solid; }
 
 // The labels breakout knows. A scene creates them under these names; a user file may use other
 // physical names, mapped with -mesh_label_<canonical> NAME.
@@ -67,7 +80,7 @@ struct SceneGeometry {
   double outerDistance(double theta) const;
   // An annulus or a quarter of one: circles r = const between R_w and R_o lie inside the mesh
   // (the azimuthal profile average, the Thiem and thick-walled-cylinder references).
-  bool circularOuter() const { return kind == SceneKind::Disc || kind == SceneKind::QuarterDisc; }
+  bool circularOuter() const { return Scene(kind).outer == SceneTraits::Outer::Circle && !Scene(kind).solid; }
   bool hasHole() const { return !IsSolidSpecimen(kind); }
 };
 
