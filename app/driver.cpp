@@ -249,6 +249,10 @@ PetscErrorCode FdemPhase(const Mesh& mesh, RunOptions& o, const OutputStage& sta
     PetscCall(WriteTextFileAtomic(stage.path("solids.csv"), series.solidsCsv));
     files.push_back("solids.csv");
   }
+  if (!series.speedCsv.empty()) {  // -fdem_speed_log (its rows start again at a restart)
+    PetscCall(WriteTextFileAtomic(stage.path("speed.csv"), series.speedCsv));
+    files.push_back("speed.csv");
+  }
   if (o.out.seriesEvery > 0) {
     PetscCall(PetscPrintf(PetscObjectComm((PetscObject)mesh.dm),
                           "fdem: time series of %d snapshots in series.xmf (FDEM mesh), energies in series.csv\n",

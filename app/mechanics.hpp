@@ -92,6 +92,10 @@ struct FdemOptions {
   // Ensemble members (physics/fdem/perturb.hpp): seed 0 is the unperturbed run.
   PetscInt perturbSeed = 0;
   double perturbSize = 1e-9;         // largest node displacement at t = 0 / the shortest edge
+  // speed.csv beside solids.csv: the wall time and the contact's work at each of its rows, for
+  // the throughput per phase of a scene (bench/scene_bench.py). Off by default: wall times differ
+  // from run to run, the other files do not.
+  bool speedLog = false;
 };
 
 PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& opts);
@@ -124,6 +128,7 @@ struct FdemSeries {
   std::string csv;                           // step,t_s,load,kinetic_J,strain_J,out_of_balance (with header)
   std::string solidsCsv;                     // fracture runs: the solids production over time (see RunFdem)
   std::string platensCsv;                    // driven labels (-load_velocity): force and stress over time
+  std::string speedCsv;                      // -fdem_speed_log: wall time and contact work per solids row
   TimeSeriesWriter writer;
   FdemCheckpoint checkpoint;                 // -checkpoint_every, -checkpoint_wall, -restart (empty path: none)
 };

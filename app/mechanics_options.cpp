@@ -234,6 +234,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   const char* softenings[] = {"exact", "munjiza"};
   PetscInt soft = static_cast<PetscInt>(o.softening);
   PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
+  PetscBool speedLog = o.speedLog ? PETSC_TRUE : PETSC_FALSE;
   static const char* producedNames[] = {"circle", "transport"};
   PetscBool producedSet = PETSC_FALSE;
   PetscInt produced = o.produced == FdemOptions::Produced::Transport ? 1 : 0;
@@ -331,9 +332,15 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                             "", o.perturbSeed, &o.perturbSeed, nullptr));
   PetscCall(PetscOptionsReal("-perturb_size", "Ensemble member: the largest displacement at t = 0, as a fraction of the "
                              "shortest element edge", "", o.perturbSize, &o.perturbSize, nullptr));
+  PetscCall(PetscOptionsBool("-speed_log",
+                             "Write speed.csv beside solids.csv: at each of its rows the wall time since the integration "
+                             "started, the broken joints and the contact's pairs, touching pairs and searches (the "
+                             "throughput per phase of a scene: bench/scene_bench.py)",
+                             "", speedLog, &speedLog, nullptr));
   PetscOptionsEnd();
   if (mech.quiet) o.monitorSeconds = 0;
   o.stopAtOnset = stopAtOnset;
+  o.speedLog = speedLog;
   o.produced = produced == 1 ? FdemOptions::Produced::Transport : FdemOptions::Produced::Circle;
   o.jointLaw = law;
   o.softening = static_cast<fdem::FractureMaterial::Softening>(soft);
@@ -407,6 +414,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCheck(!mech.stageTransportPause || mech.staged(), comm, PETSC_ERR_USER_INPUT,
              "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: it needs "
              "-load_staged");
+  PetscCheck(!o.speedLog || CountsFracture(o), comm, PETSC_ERR_USER_INPUT,
+             "-fdem_speed_log writes a row per row of solids.csv, which only a run that counts fracture writes (a "
+             "breaking -fdem_joint_law, not %s, or a definition of produced)",
+             o.jointLaw.c_str());
   PetscFunctionReturn(0);
 }
 

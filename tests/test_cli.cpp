@@ -268,6 +268,8 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_produced transport",
                 "-fdem_produced transport needs a hole \\(-mesh_geometry rectangle has none\\)");
   ExpectFailure("bad-seed", kFdem + "-fdem_perturb_seed -3", "-fdem_perturb_seed must be >= 0, got -3");
+  ExpectFailure("speed-log-without-fracture", kFdem + "-fdem_speed_log",
+                "-fdem_speed_log writes a row per row of solids.csv, which only a run that counts fracture writes");
   ExpectFailure("bad-growth", kFdem + "-fdem_joint_law munjiza-mixed -fdem_fracture_radius 0 -fdem_zone_growth 1.5",
                 "-fdem_zone_growth must lie in \\[0, 1\\) .*got 1.5");
   ExpectFailure("growth-elastic", kFdem + "-fdem_fracture_radius 0 -fdem_zone_growth 0.3",

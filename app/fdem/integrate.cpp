@@ -176,6 +176,7 @@ void SolidsRow(FdemRunContext& c, PetscInt step, double t) {
   c.lastSolidsRow = step;
   AppendSolidsRow(c.series->solidsCsv, *c.sys, c.fragments, t, c.loadFactor(t) * c.mech->problem.confinement, step,
                   c.staged.stage);
+  if (c.opts->speedLog) AppendSpeedRow(c.series->speedCsv, *c.sys, step, t, WallTime() - c.wallStart);
 }
 
 // Every check: the failure's milestones (first joint past its peak, the zone's growth, damage at

@@ -121,6 +121,16 @@ void AppendSolidsRow(std::string& csv, const fdem::FdemSystem& sys, const FdemTs
   csv += row;
 }
 
+void AppendSpeedRow(std::string& csv, const fdem::FdemSystem& sys, PetscInt step, double t, double wall) {
+  const fdem::FractureCounters& f = sys.fracture();
+  if (csv.empty())
+    csv = "step,t_s,wall_s,elements,joints,broken_joints,contact_pairs,contact_touching,contact_searches\n";
+  char row[256];
+  std::snprintf(row, sizeof row, "%" PetscInt_FMT ",%.9g,%.6f,%zu,%zu,%zu,%zu,%zu,%zu\n", step, t, wall, sys.elements(),
+                sys.joints(), f.brokenJoints, f.contactPairs, f.contactTouching, f.contactSearches);
+  csv += row;
+}
+
 PetscErrorCode CensusFragments(fdem::FdemSystem& sys, fdem::FragmentCensus& census, FdemTsRun::Fragments& s, double t,
                                double loadFactor, double holeRadius, bool transport, std::size_t& removed) {
   PetscFunctionBeginUser;

@@ -89,6 +89,10 @@ struct PlatenMeter {
 
 // A row of solids.csv (the header on the first): removal, broken joints, energies and the
 // fragments of the last census, at confinement [Pa].
+// A row of speed.csv (-fdem_speed_log): step, t_s, wall_s (since the integration started), the
+// elements and joints in the system, broken joints, and the contact's pairs in the list, pairs
+// touching at the last step, and searches so far (the header on the first row).
+void AppendSpeedRow(std::string& csv, const fdem::FdemSystem& sys, PetscInt step, double t, double wall);
 void AppendSolidsRow(std::string& csv, const fdem::FdemSystem& sys, const FdemTsRun::Fragments& fragments, double t,
                      double confinement, PetscInt step, int stage);
 
