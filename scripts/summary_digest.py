@@ -64,19 +64,19 @@ SKIP_KEYS = {"wall_time_s", "files", "versions", "setup_s", "run_s", "solve_s", 
              "coupling_seconds", "solve_seconds", "share_of_run", "source", "output_dir", "options_file"}
 
 
-def canonical(x):
-    """The summary without what changes from run to run of one binary."""
+def canonical(x, skip=SKIP_KEYS):
+    """The summary without what changes from run to run of one binary (and the keys in skip)."""
     if isinstance(x, dict):
-        return {k: canonical(v) for k, v in x.items() if k not in SKIP_KEYS}
+        return {k: canonical(v, skip) for k, v in x.items() if k not in skip}
     if isinstance(x, list):
-        return [canonical(v) for v in x]
+        return [canonical(v, skip) for v in x]
     return x
 
 
-def digest(folder):
+def digest(folder, ignore=()):
     with open(os.path.join(folder, "summary.json")) as f:
         summary = json.load(f)
-    h = hashlib.sha256(json.dumps(canonical(summary), sort_keys=True).encode())
+    h = hashlib.sha256(json.dumps(canonical(summary, SKIP_KEYS | set(ignore)), sort_keys=True).encode())
     for name in sorted(os.listdir(folder)):
         if name.endswith(".csv"):
             with open(os.path.join(folder, name), "rb") as f:
@@ -90,6 +90,8 @@ def main():
     ap.add_argument("--save", help="write the digests to this file")
     ap.add_argument("--check", help="compare with the digests saved in this file; non-zero exit on a difference")
     ap.add_argument("--only", help="comma-separated run names")
+    ap.add_argument("--ignore", default="", help="comma-separated summary keys left out of the digest (a counter a "
+                    "change is meant to change, e.g. contact_searches); give the same to --save and --check")
     args = ap.parse_args()
     if not os.path.isfile("cases/twc/twc.yaml"):
         sys.exit("summary_digest.py: run it from the source folder (cases/ not found here)")
@@ -108,7 +110,7 @@ def main():
                 print(f"{name}: exit {r.returncode}\n{r.stdout[-2000:]}", file=sys.stderr)
                 lines.append(f"{name} FAILED")
                 continue
-            d, _ = digest(folder)
+            d, _ = digest(folder, [k for k in args.ignore.split(",") if k])
             lines.append(f"{name} {d}")
             print(f"{name:24s} {d}  ({time.time() - t0:.1f} s)", flush=True)
     finally:

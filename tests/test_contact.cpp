@@ -346,6 +346,59 @@ TEST(ContactSearch, FindsEveryPairOfTheBruteForceBoxTest) {
   }
 }
 
+// Exclusions that change only for some elements (joints that broke): readmit asks the predicate
+// again for the excluded pairs with a marked element, and the list becomes exactly what a search
+// at the same positions with the new predicate gives; pairs of unmarked elements stay excluded,
+// and the friction history of the pairs already listed moves with them (ContactModel::readmit).
+std::set<int> gFreed;  // elements whose exclusions are lifted
+bool ExcludeSomeUnlessFreed(std::int32_t a, std::int32_t b, const void*) {
+  return ExcludeSome(a, b, nullptr) && !gFreed.count(a) && !gFreed.count(b);
+}
+TEST(ContactSearch, ReadmitGivesTheListOfASearchWithTheNewExclusions) {
+  Soup s = RandomSoup(3000, 11, 0.01, 0.03);
+  std::vector<std::int32_t> cand(s.elements());
+  for (std::size_t e = 0; e < cand.size(); ++e) cand[e] = static_cast<std::int32_t>(e);
+  const double buffer = 0.004;
+  gFreed.clear();
+  ContactSearch search(buffer);
+  search.search(cand.data(), cand.size(), s.conn.data(), s.x.data(), ExcludeSomeUnlessFreed, nullptr);
+  const std::size_t before = search.pairs().size();
+  // Lift the exclusions of every 7th element, but mark only half of those: the other half stays out.
+  std::vector<std::uint8_t> marked(s.elements(), 0);
+  std::set<int> freedMarked;
+  for (int e = 0; e < static_cast<int>(s.elements()); e += 7) {
+    gFreed.insert(e);
+    if (e % 14 == 0) marked[e] = 1, freedMarked.insert(e);
+  }
+  std::vector<std::uint8_t> isNew;
+  const std::size_t added = search.readmit(marked.data(), ExcludeSomeUnlessFreed, nullptr, isNew);
+  EXPECT_GT(added, 10u);
+  EXPECT_EQ(search.pairs().size(), before + added);
+  ASSERT_EQ(isNew.size(), search.pairs().size());
+  // The reference: a search at the same positions where only the marked elements are freed.
+  gFreed = freedMarked;
+  const auto ref = BruteForce(s, cand, 0.5 * buffer, ExcludeSomeUnlessFreed);
+  std::set<std::pair<int, int>> got;
+  std::size_t fresh = 0;
+  for (std::size_t k = 0; k < search.pairs().size(); ++k) {
+    const auto& p = search.pairs()[k];
+    got.insert({p.a, p.b});
+    fresh += isNew[k];
+    if (isNew[k]) {
+      EXPECT_TRUE(ExcludeSome(p.a, p.b, nullptr) && (marked[p.a] || marked[p.b])) << p.a << " " << p.b;
+    }
+    if (k) {
+      ASSERT_TRUE(search.pairs()[k - 1] < p);
+    }
+  }
+  EXPECT_EQ(fresh, added);
+  EXPECT_TRUE(got == ref) << got.size() << " vs " << ref.size();
+  // Asked again with nothing marked: nothing joins.
+  std::fill(marked.begin(), marked.end(), 0);
+  EXPECT_EQ(search.readmit(marked.data(), ExcludeSomeUnlessFreed, nullptr, isNew), 0u);
+  gFreed.clear();
+}
+
 // A large list goes through the counting sort by element (>= 4096 pairs; the candidates in
 // reversed order, so the scatter runs against the sweep): still sorted, equal to brute force.
 TEST(ContactSearch, CountingSortedListOfAManyPairSearch) {

@@ -78,7 +78,11 @@
 // or grows per axis by no more than its nodes' largest displacement component, so the list stays
 // complete (no overlapping pair missing) until some candidate node has moved by b/2 in x or y since
 // the search: needsSearch(x) checks exactly that, O(candidate nodes). Call invalidate() when the
-// candidate list or the exclusions change (a joint broke).
+// candidate list changes. When only the exclusions change (a joint broke or was damaged), readmit()
+// re-asks the caller's predicate for the pairs it excluded at the search, only for those with an
+// element the caller marks, and merges the pairs no longer excluded into the list: the list a
+// search at the same positions would give, without the search (a fracturing UCS re-searched every
+// 5 steps when every break invalidated the list).
 // Buffer rule: b = 0.2 h (h the mean element size, DefaultContactBuffer). An explicit step moves a
 // node by v dt, typically < 1e-3 h (v well below the P-wave speed, dt ~ 0.2 h/c), so a search comes
 // at most every ~100 steps; the grid cell grows to (D_max + 0.2 h) and the pair list by about
@@ -409,7 +413,40 @@ class ContactSearch {
   template <class Ar>
   void archive(Ar& ar) {  // checkpoint and restart (breakout/archive.hpp): the search's whole state
     ar(buffer_, valid_, searches_, box_, sbox_, xs_, cellOf_, start_, cursor_, selem_, snode_, tracked_, members_,
-       stamp_, count_, stampId_, maxMember_, keys_, tmp_, pairs_);
+       stamp_, count_, stampId_, maxMember_, keys_, tmp_, pairs_, heldKeys_);
+  }
+  bool valid() const { return valid_; }
+
+  // The pairs the last search found but the predicate excluded: those with an element e marked
+  // (marked[e] != 0; marked covers every candidate index) are asked again, and the ones no longer
+  // excluded join the list, in its (a, b) order. isNew[k] (resized to the list) says which entries
+  // of the merged list are new. Returns how many joined. The list is then what search() at the
+  // last search's positions would have returned with the predicate as it is now, provided that the
+  // predicate changed only for pairs with a marked element and only from excluded to not (joints
+  // break, they do not heal).
+  std::size_t readmit(const std::uint8_t* marked, ContactExcludedFn excluded, const void* ctx,
+                      std::vector<std::uint8_t>& isNew) {
+    admitted_.clear();
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < heldKeys_.size(); ++k) {
+      const std::uint64_t key = heldKeys_[k];
+      const std::int32_t a = static_cast<std::int32_t>(key >> 32), b = static_cast<std::int32_t>(key & 0xffffffffu);
+      if ((marked[a] || marked[b]) && !(excluded && excluded(a, b, ctx))) admitted_.push_back({a, b});
+      else heldKeys_[kept++] = key;
+    }
+    heldKeys_.resize(kept);
+    isNew.assign(pairs_.size() + admitted_.size(), 0);
+    if (admitted_.empty()) return 0;
+    std::sort(admitted_.begin(), admitted_.end());
+    merged_.resize(pairs_.size() + admitted_.size());
+    std::size_t i = 0, j = 0, m = 0;
+    while (i < pairs_.size() || j < admitted_.size()) {
+      const bool takeNew = i == pairs_.size() || (j < admitted_.size() && admitted_[j] < pairs_[i]);
+      if (takeNew) isNew[m] = 1, merged_[m++] = admitted_[j++];
+      else merged_[m++] = pairs_[i++];
+    }
+    pairs_.swap(merged_);
+    return admitted_.size();
   }
 
   // True if the list may be incomplete: never searched, invalidated, or a candidate node moved by
@@ -441,6 +478,7 @@ class ContactSearch {
     valid_ = true;
     pairs_.clear();
     keys_.clear();
+    heldKeys_.clear();
     members_.assign(candidates, candidates + nc);
     maxMember_ = nc ? *std::max_element(candidates, candidates + nc) : -1;
     trackNodes(candidates, nc, conn, x);
@@ -513,6 +551,7 @@ class ContactSearch {
         }
       }
     sortKeys();
+    std::sort(heldKeys_.begin(), heldKeys_.end());  // (any order would do: readmit sorts what it admits)
     pairs_.resize(keys_.size());
     for (std::size_t k = 0; k < keys_.size(); ++k)
       pairs_[k] = {static_cast<std::int32_t>(keys_[k] >> 32), static_cast<std::int32_t>(keys_[k] & 0xffffffffu)};
@@ -542,8 +581,12 @@ class ContactSearch {
       if (ni[p] == nj[0] || ni[p] == nj[1] || ni[p] == nj[2]) return;
     std::int32_t a = selem_[i], b = selem_[j];
     if (a > b) std::swap(a, b);
-    if (excluded && excluded(a, b, ctx)) return;
-    keys_.push_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b));
+    const std::uint64_t key = (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+    if (excluded && excluded(a, b, ctx)) {
+      heldKeys_.push_back(key);  // may join later (readmit)
+      return;
+    }
+    keys_.push_back(key);
   }
   // Sorted by (a, b) in one scatter: a counting sort by a (one bucket per element index, the
   // buckets in a's order), then an insertion sort by b inside each bucket (a handful of pairs per
@@ -588,7 +631,9 @@ class ContactSearch {
   std::uint32_t stampId_ = 0;
   std::int32_t maxMember_ = -1;
   std::vector<std::uint64_t> keys_, tmp_;
+  std::vector<std::uint64_t> heldKeys_;  // the last search's pairs that the predicate excluded
   std::vector<ContactPair> pairs_;
+  std::vector<ContactPair> admitted_, merged_;  // readmit's scratch (not state)
 };
 
 // ------------------------------------------------------------------------------- the contact model
@@ -613,7 +658,25 @@ class ContactModel {
   void setParameters(const ContactParameters& p) { par_ = p; }
   const ContactParameters& parameters() const { return par_; }
   void setBuffer(double b) { search_.setBuffer(b); }
-  void invalidate() { search_.invalidate(); }  // candidate list or exclusions changed
+  void invalidate() { search_.invalidate(); }  // the candidate list changed
+
+  // Only the exclusions changed, for pairs with an element marked (ContactSearch::readmit): the
+  // pairs they no longer exclude join the list, with no friction history and no separating axis.
+  // Without a valid list (never searched, invalidated) nothing is done: the next update searches.
+  std::size_t readmit(const std::uint8_t* marked, ContactExcludedFn excluded, const void* ctx) {
+    if (!search_.valid()) return 0;
+    const std::size_t added = search_.readmit(marked, excluded, ctx, isNew_);
+    if (!added) return 0;
+    const std::size_t n = search_.pairs().size();
+    hist_.resize(n - added), axis_.resize(n - added, 6);
+    newHist_.resize(n), newAxis_.resize(n);
+    for (std::size_t k = 0, old = 0; k < n; ++k) {
+      if (isNew_[k]) newHist_[k] = Spring{}, newAxis_[k] = 6;
+      else newHist_[k] = hist_[old], newAxis_[k] = axis_[old], ++old;
+    }
+    hist_.swap(newHist_), axis_.swap(newAxis_);
+    return added;
+  }
   const ContactSearch& search() const { return search_; }
   const std::vector<ContactPair>& pairs() const { return search_.pairs(); }
   template <class Ar>
@@ -784,6 +847,7 @@ class ContactModel {
   std::vector<double> box_;   // per element index: the exact box at the last forces() call
   std::vector<double> area_;  // per element index: twice its area there, and the inverse (0 if <= 0)
   std::vector<std::uint8_t> axis_;  // per pair: the separating axis of its last test (PairForces)
+  std::vector<std::uint8_t> isNew_, newAxis_;  // readmit's scratch
 };
 
 }  // namespace breakout::fdem

@@ -119,7 +119,9 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   }
   rebuildZoneMaps();
   rebuildTies();
-  contactDirty_ = par_.contact;  // the candidates are built before the first step
+  contactDirty_ = candidatesDirty_ = par_.contact;  // the candidates are built before the first step
+  exclusionVertex_.assign(vertexDamaged_.size(), 0);
+  exclusionElement_.assign(ref_.size(), 0);
   nodeDamping_.clear();
   if (par_.damping == Damping::Local && par_.dampBondedOnly) refreshNodeDamping();
   return "";
@@ -432,7 +434,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
   if (!elasticLaw_) energy_.inserted += JointStrainEnergyFracture(first, nj, joints_.data(), par_.fracture, jointState_, X);
   rebuildZoneMaps();
   rebuildTies();
-  contactDirty_ = par_.contact;
+  contactDirty_ = candidatesDirty_ = par_.contact;
   if (!nodeDamping_.empty()) refreshNodeDamping();
 }
 
@@ -553,6 +555,10 @@ bool FdemSystem::heldAround(std::int32_t v, std::int32_t a, std::int32_t b) cons
 }
 
 void FdemSystem::refreshContactCandidates() {
+  // Only the exclusions changed: the face pairs whose joint broke since (they leave bondedPairs_)
+  // and the elements at the vertices whose joints changed are asked again, without a search.
+  const bool readmit = !candidatesDirty_ && contact_.search().valid();
+  if (readmit) previousBonded_.assign(bondedPairs_.begin(), bondedPairs_.end());
   bondedPairs_.clear();
   std::size_t broken = 0;
   for (std::size_t j = 0; j < joints_.size(); ++j) {
@@ -570,8 +576,28 @@ void FdemSystem::refreshContactCandidates() {
   contactCandidates_.clear();
   for (std::size_t e = 0; e < ref_.size(); ++e)
     if (contactRegion_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
-  contact_.invalidate();
-  contactDirty_ = false;
+  if (readmit) {
+    exclusionElement_.resize(ref_.size(), 0);
+    marked_.clear();
+    auto mark = [&](std::int32_t e) {
+      if (!exclusionElement_[e]) exclusionElement_[e] = 1, marked_.push_back(e);
+    };
+    // previousBonded_ minus bondedPairs_ (both sorted; joints do not heal, so the new is a subset).
+    for (std::size_t i = 0, k = 0; i < previousBonded_.size(); ++i) {
+      while (k < bondedPairs_.size() && bondedPairs_[k] < previousBonded_[i]) ++k;
+      if (k < bondedPairs_.size() && bondedPairs_[k] == previousBonded_[i]) continue;
+      mark(static_cast<std::int32_t>(previousBonded_[i] >> 32)), mark(static_cast<std::int32_t>(previousBonded_[i] & 0xffffffffu));
+    }
+    for (std::size_t v = 0; v < exclusionVertex_.size(); ++v)
+      if (exclusionVertex_[v])
+        for (std::int32_t k = vertexElementStart_[v]; k < vertexElementStart_[v + 1]; ++k) mark(vertexElements_[k]);
+    contact_.readmit(exclusionElement_.data(), HeldByJoint, this);
+    for (const std::int32_t e : marked_) exclusionElement_[e] = 0;
+  } else {
+    contact_.invalidate();
+  }
+  std::fill(exclusionVertex_.begin(), exclusionVertex_.end(), 0);
+  candidatesDirty_ = contactDirty_ = false;
 }
 
 // Books the damage onset of joint ends (once each): their vertices and pairs join contact.
@@ -586,6 +612,8 @@ bool FdemSystem::noteDamageOnset() {
       if (!(jointDamagedSeen_[j] >> k & 1) && (D[2 * j + k] > 0 || (jointState_.broken[j] >> k & 1))) {
         jointDamagedSeen_[j] |= static_cast<std::uint8_t>(1u << k);
         vertexDamaged_[nodeVertex_[ends[k]]] = 1;
+        // A damaged joint no longer links the node copies at either of its vertices (heldAround).
+        exclusionVertex_[nodeVertex_[J.a1]] = exclusionVertex_[nodeVertex_[J.b1]] = 1;
         any = true;
       }
   }
@@ -678,7 +706,7 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
         jointState_.broken[j] = 3;
       }
     rebuildActive();
-    contactDirty_ = true;
+    contactDirty_ = candidatesDirty_ = true;
     if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   return count;

@@ -258,7 +258,8 @@ class FdemSystem {
        insertStep_, time_, dt_, x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_, constrained_,
        constrainedList_, conn_, ref_, joints_, jointState_, jointElements_, zoneEdgeJoints_, zone_, removed_,
        contactRegion_, activeConn_, activeIds_, activeRef_, contact_, contactCandidates_, bondedPairs_, nodeVertex_,
-       elementVertex_, vertexDamaged_, jointDamagedSeen_, contactDirty_, onsetsSeen_, fanStart_, fanJoints_,
+       elementVertex_, vertexDamaged_, jointDamagedSeen_, exclusionVertex_, candidatesDirty_, contactDirty_,
+       onsetsSeen_, fanStart_, fanJoints_,
        counters_, trackEnergy_, energy_, freeDof_, nodeDamping_, par_.cst.damping);
   }
 
@@ -327,6 +328,14 @@ class FdemSystem {
   std::vector<std::int32_t> elementVertex_;      // 3 per element: the mesh vertex of each node
   std::vector<std::uint8_t> vertexDamaged_;      // a joint end at this vertex has damage > 0
   std::vector<std::uint8_t> jointDamagedSeen_;   // per joint: its damage onset has been booked
+  // Since the last refresh of the contact candidates: the vertices whose joints changed (a damage
+  // onset or a break: corner pairs there may no longer be held), and whether the candidates
+  // themselves changed (removal, the zone's growth: a new search) or only the exclusions
+  // (ContactModel::readmit, for the elements at those vertices and of the joints that broke).
+  std::vector<std::uint8_t> exclusionVertex_, exclusionElement_;
+  std::vector<std::int32_t> marked_;           // (scratch)
+  std::vector<std::uint64_t> previousBonded_;  // (scratch)
+  bool candidatesDirty_ = false;
   bool contactDirty_ = false;
   std::size_t onsetsSeen_ = 0;                   // jointState_.onsets at the last scan
  public:
