@@ -177,6 +177,10 @@ def main():
                     "least-squares fit of the ensemble means to a + b h (first-order convergence), with the limit a's "
                     "95 %% interval, the error of the finest mesh against it, and the misfit (chi^2 on n - 2 degrees of "
                     "freedom) that says whether first order describes the sequence")
+    ap.add_argument("--zero-rate", help="two more roots, the same meshes at 1/2 and 1/4 of this root's ramp rate: per "
+                    "member, the first-order limit at zero rate from the two slowest, y(0) = 2 y(1/4) - y(1/2), its "
+                    "mean and 95 %% interval, and the ratio of the two halvings' changes (0.5 if the lag is first "
+                    "order in the rate)")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
@@ -261,6 +265,27 @@ def main():
             mean, sd, ci, n = stats(d)
             if n >= 2:
                 print(f"  {label}: {mean:+.2f} % ± {ci:.2f} % (sd {sd:.2f} %, {n} pairs)")
+    if a.zero_rate:
+        half, quarter = a.zero_rate.split(",")
+        names = [n for n in sorted(os.listdir(quarter)) if pattern.match(n) and
+                 all(os.path.exists(os.path.join(r, n, "summary.json")) for r in (a.root, half, quarter))]
+        trios = [(read(os.path.join(a.root, n)), read(os.path.join(half, n)), read(os.path.join(quarter, n))) for n in names]
+        print(f"\nzero-rate limit ({len(trios)} members at 1, 1/2, 1/4 of the rate), MPa:")
+        for key, label, scale in (("onset", "onset", 1e-6), ("first_loose", "first fragment loose", 1e-6),
+                                  ("first_break", "first broken joint", 1.0)):
+            t = [(f[key] * scale, h[key] * scale, q[key] * scale) for f, h, q in trios
+                 if None not in (f[key], h[key], q[key])]
+            if len(t) < 2:
+                continue
+            cols = [stats([x[i] for x in t]) for i in range(3)]
+            limit = stats([2 * q - h for _, h, q in t])
+            d1 = stats([f - h for f, h, _ in t])
+            d2 = stats([h - q for _, h, q in t])
+            ratio = d2[0] / d1[0] if d1[0] else float("nan")
+            print(f"  {label}: 1: {cols[0][0]:.3f} ± {cols[0][2]:.3f}, 1/2: {cols[1][0]:.3f} ± {cols[1][2]:.3f}, "
+                  f"1/4: {cols[2][0]:.3f} ± {cols[2][2]:.3f}; limit {limit[0]:.3f} ± {limit[2]:.3f} "
+                  f"(rule's rate against it {100 * (cols[0][0] - limit[0]) / limit[0]:+.1f} %); "
+                  f"halvings' ratio {ratio:.2f}")
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))
