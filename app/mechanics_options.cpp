@@ -45,21 +45,26 @@ std::vector<std::string> ElasticityProblem::labels() const {
   return l;
 }
 
-PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& o) {
-  const char* kinds[] = {"none", "fe", "fdem"};
-  const char* flows[] = {"thiem", "darcy_once", "darcy", "darcy_tight"};
-  const char* conventions[] = {"total", "effective"};
-  const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
-  PetscInt kind = static_cast<PetscInt>(o.kind), flow = static_cast<PetscInt>(o.flow);  // flows[] in PoreFlow's order
-  PetscBool flowSet = o.flowGiven ? PETSC_TRUE : PETSC_FALSE;
-  ElasticityProblem& p = o.problem;
-  PetscInt convention = p.convention == analytic::TractionConvention::Total ? 0 : 1;
-  PetscInt outer = static_cast<PetscInt>(p.outerLoad), degree = o.feDegree;
-  PetscBool conventionSet = PETSC_FALSE;
+namespace {
+
+// The option values of the -load_ group as given, before they are parsed and checked.
+struct LoadInput {
+  PetscInt convention = 1, outer = 0;
+  PetscBool conventionSet = PETSC_FALSE, staged = PETSC_FALSE;
   char rollers[PETSC_MAX_PATH_LEN] = "", velocity[PETSC_MAX_PATH_LEN] = "";
   PetscReal fix[64] = {0}, schedule[256] = {0}, ramp = 0;
   PetscInt nFix = 64, nSchedule = 256;
   PetscBool fixSet = PETSC_FALSE, scheduleSet = PETSC_FALSE, rampSet = PETSC_FALSE;
+};
+
+// -mech and -quiet, the rock (-mech_), the pore pressure the mechanics takes (-couple_flow).
+PetscErrorCode ReadModeRockAndFlow(MPI_Comm comm, MechanicsOptions& o) {
+  const char* kinds[] = {"none", "fe", "fdem"};
+  const char* flows[] = {"thiem", "darcy_once", "darcy", "darcy_tight"};
+  PetscInt kind = static_cast<PetscInt>(o.kind), flow = static_cast<PetscInt>(o.flow);  // flows[] in PoreFlow's order
+  PetscBool flowSet = o.flowGiven ? PETSC_TRUE : PETSC_FALSE;
+  ElasticityProblem& p = o.problem;
+  PetscInt degree = o.feDegree;
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, "", "Mechanics", "breakout");
   PetscCall(PetscOptionsEList("-mech", "Mechanics: none, static FE (SNES) or explicit FDEM (TS)", "", kinds, 3,
@@ -85,7 +90,33 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
                               "the tightly coupled reference)",
                               "", flows, 4, flows[flow], &flow, &flowSet));
   PetscOptionsEnd();
-  PetscBool staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;
+  o.kind = static_cast<MechKind>(kind);
+  o.feDegree = static_cast<int>(degree);
+  if (flowSet || o.flowGiven) o.flow = static_cast<coupling::PoreFlow>(flow);
+  o.flowGiven = flowSet || o.flowGiven;
+  PetscFunctionReturn(0);
+}
+
+// The -load_ group: boundary loads, kinematic loads, the schedule, the staged confinement.
+PetscErrorCode ReadLoads(MPI_Comm comm, MechanicsOptions& o, LoadInput& in) {
+  const char* conventions[] = {"total", "effective"};
+  const char* outers[] = {"pressure", "kirsch_exact", "far_field"};
+  ElasticityProblem& p = o.problem;
+  in.convention = p.convention == analytic::TractionConvention::Total ? 0 : 1;
+  in.outer = static_cast<PetscInt>(p.outerLoad);
+  in.staged = o.stagedLoading ? PETSC_TRUE : PETSC_FALSE;
+  PetscInt& convention = in.convention;
+  PetscInt& outer = in.outer;
+  PetscBool& conventionSet = in.conventionSet;
+  PetscBool& staged = in.staged;
+  char* rollers = in.rollers;
+  char* velocity = in.velocity;
+  PetscReal* fix = in.fix;
+  PetscReal* schedule = in.schedule;
+  PetscReal& ramp = in.ramp;
+  PetscInt &nFix = in.nFix, &nSchedule = in.nSchedule;
+  PetscBool &fixSet = in.fixSet, &scheduleSet = in.scheduleSet, &rampSet = in.rampSet;
+  PetscFunctionBeginUser;
   PetscOptionsBegin(comm, "load_", "Mechanical loads", "breakout");
   PetscCall(PetscOptionsEList("-convention",
                               "Which stress the boundary pressures act on: total (Biot) or effective (the report's)",
@@ -100,9 +131,9 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscCall(PetscOptionsReal("-sx", "Far-field stress sigma_x [Pa], tension positive", "", p.S_x, &p.S_x, nullptr));
   PetscCall(PetscOptionsReal("-sy", "Far-field stress sigma_y [Pa], tension positive", "", p.S_y, &p.S_y, nullptr));
   PetscCall(PetscOptionsString("-rollers", "Symmetry rollers, label:component pairs, e.g. bottom:y,left:x", "",
-                               rollers, rollers, sizeof rollers, nullptr));
+                               rollers, rollers, sizeof in.rollers, nullptr));
   PetscCall(PetscOptionsString("-velocity", "Driven components (FDEM), label:component:value [m/s], e.g. top:y:-0.01",
-                               "", velocity, velocity, sizeof velocity, nullptr));
+                               "", velocity, velocity, sizeof in.velocity, nullptr));
   PetscCall(PetscOptionsRealArray("-fix_points", "Points x1,y1,x2,y2,... whose nearest nodes are fixed (FDEM)", "",
                                   fix, &nFix, &fixSet));
   PetscCall(PetscOptionsReal("-ramp_time", "Ramp every load from 0 to its value over this time [s], then hold (0: at once)",
@@ -138,21 +169,24 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
                              "", transportPause, &transportPause, nullptr));
   o.stageTransportPause = transportPause;
   PetscOptionsEnd();
-  o.kind = static_cast<MechKind>(kind);
-  o.feDegree = static_cast<int>(degree);
-  if (flowSet || o.flowGiven) o.flow = static_cast<coupling::PoreFlow>(flow);
-  o.flowGiven = flowSet || o.flowGiven;
   o.conventionGiven = conventionSet;
   p.convention = convention == 0 ? analytic::TractionConvention::Total : analytic::TractionConvention::Effective;
   p.outerLoad = static_cast<ElasticityProblem::OuterLoad>(outer);
+  o.stagedLoading = staged;
+  PetscFunctionReturn(0);
+}
 
-  PetscCheck(p.material.E > 0, comm, PETSC_ERR_USER_INPUT, "-mech_E must be > 0, got %g", p.material.E);
-  PetscCheck(p.material.nu > -1 && p.material.nu < 0.5, comm, PETSC_ERR_USER_INPUT,
-             "-mech_nu must lie in (-1, 0.5), got %g", p.material.nu);
-  PetscCheck(p.rho > 0, comm, PETSC_ERR_USER_INPUT, "-mech_rho must be > 0, got %g", p.rho);
-  PetscCheck(p.alpha >= 0 && p.alpha <= 1, comm, PETSC_ERR_USER_INPUT, "-mech_alpha must lie in [0, 1], got %g", p.alpha);
-  PetscCheck(o.feDegree == 1 || o.feDegree == 2, comm, PETSC_ERR_USER_INPUT, "-mech_fe_degree must be 1 or 2, got %d",
-             o.feDegree);
+// label:component lists, the fixed points and the schedule, from their option strings and arrays.
+PetscErrorCode ParseLoads(MPI_Comm comm, MechanicsOptions& o, const LoadInput& in) {
+  ElasticityProblem& p = o.problem;
+  const char* rollers = in.rollers;
+  const char* velocity = in.velocity;
+  const PetscReal* fix = in.fix;
+  const PetscReal* schedule = in.schedule;
+  const PetscInt nFix = in.nFix, nSchedule = in.nSchedule;
+  const PetscBool fixSet = in.fixSet, scheduleSet = in.scheduleSet, rampSet = in.rampSet;
+  const PetscReal ramp = in.ramp;
+  PetscFunctionBeginUser;
   p.rollers.clear();
   for (const auto& item : Split(rollers, ',')) {
     if (item.empty()) continue;
@@ -193,7 +227,26 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
       o.scheduleFactor.push_back(schedule[i + 1]);
     }
   }
-  o.stagedLoading = staged;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& o) {
+  ElasticityProblem& p = o.problem;
+  LoadInput in;
+  PetscFunctionBeginUser;
+  PetscCall(ReadModeRockAndFlow(comm, o));
+  PetscCall(ReadLoads(comm, o, in));
+  PetscCheck(p.material.E > 0, comm, PETSC_ERR_USER_INPUT, "-mech_E must be > 0, got %g", p.material.E);
+  PetscCheck(p.material.nu > -1 && p.material.nu < 0.5, comm, PETSC_ERR_USER_INPUT,
+             "-mech_nu must lie in (-1, 0.5), got %g", p.material.nu);
+  PetscCheck(p.rho > 0, comm, PETSC_ERR_USER_INPUT, "-mech_rho must be > 0, got %g", p.rho);
+  PetscCheck(p.alpha >= 0 && p.alpha <= 1, comm, PETSC_ERR_USER_INPUT, "-mech_alpha must lie in [0, 1], got %g", p.alpha);
+  PetscCheck(o.feDegree == 1 || o.feDegree == 2, comm, PETSC_ERR_USER_INPUT, "-mech_fe_degree must be 1 or 2, got %d",
+             o.feDegree);
+  PetscCall(ParseLoads(comm, o, in));
+  const PetscBool scheduleSet = in.scheduleSet, rampSet = in.rampSet;
   if (o.staged()) {
     if (o.stageMax == 0) o.stageMax = p.confinement;
     PetscCheck(p.confinement > 0, comm, PETSC_ERR_USER_INPUT,
@@ -216,32 +269,22 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& o) {
-  const char* dampings[] = {"none", "viscous", "local"};
-  const char* tsTypes[] = {"cd", "basicsymplectic"};
-  const char* scopes[] = {"all", "bonded"};
-  PetscInt scope = o.dampBondedOnly ? 1 : 0;
-  const char* initialStates[] = {"rest", "static_fe"};
-  PetscInt initial = static_cast<PetscInt>(o.initialState);  // the names in the enums' order
-  PetscInt damping = static_cast<PetscInt>(o.damping), ts = static_cast<PetscInt>(o.ts);
+namespace {
+
+// The -fdem_ options in groups, each a function inside FdemOptionsFromOptions' one
+// PetscOptionsBegin block (PETSc's macros reach the block's items through PetscOptionsObject, as
+// in its own XXXSetFromOptions_Private functions), in the order -help lists them.
+
+PetscErrorCode ReadJointPenalties(PetscOptionItems* PetscOptionsObject, FdemOptions& o) {
   PetscFunctionBeginUser;
-  PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE, stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
-  char law[64];
-  std::snprintf(law, sizeof law, "%s", o.jointLaw.c_str());
-  std::string lawHelp = "Joint law, by its registered name (";
-  for (const auto& n : fdem::JointLawNames()) lawHelp += (lawHelp.back() == '(' ? "" : ", ") + n;
-  lawHelp += "): elastic never breaks; munjiza-mixed softens and breaks";
-  const char* softenings[] = {"exact", "munjiza"};
-  PetscInt soft = static_cast<PetscInt>(o.softening);
-  PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
-  PetscBool speedLog = o.speedLog ? PETSC_TRUE : PETSC_FALSE;
-  static const char* producedNames[] = {"circle", "transport"};
-  PetscBool producedSet = PETSC_FALSE;
-  PetscInt produced = o.produced == FdemOptions::Produced::Transport ? 1 : 0;
-  PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
   PetscCall(PetscOptionsReal("-pn", "Joint normal penalty p_n [Pa] (stiffness p_n/h)", "", o.pn, &o.pn, nullptr));
   PetscCall(PetscOptionsReal("-pt", "Joint tangential penalty p_t [Pa]", "", o.pt, &o.pt, nullptr));
   PetscCall(PetscOptionsReal("-ft", "Joint tensile strength f_t [Pa] (pre-peak law)", "", o.ft, &o.ft, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ReadFractureZone(PetscOptionItems* PetscOptionsObject, FdemOptions& o) {
+  PetscFunctionBeginUser;
   PetscCall(PetscOptionsReal("-fracture_radius",
                              "Cells with centroid within this radius get own nodes and joints (< 0: all, 0: none) [m]", "",
                              o.fractureRadius, &o.fractureRadius, nullptr));
@@ -255,6 +298,17 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                             "damage onset they fall linearly to zero over this many steps, so that contact takes over "
                             "a geometric closure when it breaks (0: they stay; docs/prediction.md)",
                             "", o.zoneGrowthRelaxSteps, &o.zoneGrowthRelaxSteps, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ReadDampingAndStep(PetscOptionItems* PetscOptionsObject, FdemOptions& o) {
+  const char* dampings[] = {"none", "viscous", "local"};
+  const char* tsTypes[] = {"cd", "basicsymplectic"};
+  const char* scopes[] = {"all", "bonded"};
+  PetscInt scope = o.dampBondedOnly ? 1 : 0;
+  PetscInt damping = static_cast<PetscInt>(o.damping), ts = static_cast<PetscInt>(o.ts);
+  PetscBool dtOverride = o.dtOverride ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionBeginUser;
   PetscCall(PetscOptionsEList("-damping", "Damping for quasi-static runs: none, viscous (report, 2 mu_d D) or local "
                               "non-viscous (Cundall)",
                               "", dampings, 3, dampings[damping], &damping, nullptr));
@@ -274,6 +328,18 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                              &dtOverride, nullptr));
   PetscCall(PetscOptionsEList("-ts", "Time stepper: cd (breakout's TS type, fused loop) or basicsymplectic (PETSc type 1)",
                               "", tsTypes, 2, tsTypes[ts], &ts, nullptr));
+  o.dtOverride = dtOverride;
+  o.damping = static_cast<fdem::Damping>(damping);
+  o.dampBondedOnly = scope == 1;
+  o.ts = static_cast<FdemOptions::Ts>(ts);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ReadStopAndStart(PetscOptionItems* PetscOptionsObject, FdemOptions& o) {
+  const char* initialStates[] = {"rest", "static_fe"};
+  PetscInt initial = static_cast<PetscInt>(o.initialState);  // the names in the enum's order
+  PetscBool stop = o.stop ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionBeginUser;
   PetscCall(PetscOptionsInt("-max_steps", "Largest number of steps", "", o.maxSteps, &o.maxSteps, nullptr));
   PetscCall(PetscOptionsReal("-max_time", "End time [s] (0: until the stop rule)", "", o.maxTime, &o.maxTime, nullptr));
   PetscCall(PetscOptionsBool("-stop", "Stop at equilibrium once the loads are held", "", stop, &stop, nullptr));
@@ -291,6 +357,25 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                               "full loads (static_fe: P1 on the same mesh, the joints unloaded; the far field needs no "
                               "wave transits to load)",
                               "", initialStates, 2, initialStates[initial], &initial, nullptr));
+  o.stop = stop;
+  o.initialState = static_cast<FdemOptions::InitialState>(initial);
+  PetscFunctionReturn(0);
+}
+
+// The joint law by its registered name, and the fracture parameters of munjiza-mixed.
+std::string JointLawHelp() {
+  std::string lawHelp = "Joint law, by its registered name (";
+  for (const auto& n : fdem::JointLawNames()) lawHelp += (lawHelp.back() == '(' ? "" : ", ") + n;
+  return lawHelp + "): elastic never breaks; munjiza-mixed softens and breaks";
+}
+
+PetscErrorCode ReadJointLaw(PetscOptionItems* PetscOptionsObject, FdemOptions& o) {
+  char law[64];
+  std::snprintf(law, sizeof law, "%s", o.jointLaw.c_str());
+  const std::string lawHelp = JointLawHelp();
+  const char* softenings[] = {"exact", "munjiza"};
+  PetscInt soft = static_cast<PetscInt>(o.softening);
+  PetscFunctionBeginUser;
   PetscCall(PetscOptionsString("-joint_law", lawHelp.c_str(), "", law, law, sizeof law, nullptr));
   PetscCall(PetscOptionsReal("-GI", "Mode I fracture energy G_I [J/m^2]", "", o.GI, &o.GI, nullptr));
   PetscCall(PetscOptionsReal("-GII", "Mode II fracture energy G_II [J/m^2]", "", o.GII, &o.GII, nullptr));
@@ -301,6 +386,19 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCall(PetscOptionsEList("-softening",
                               "Softening length: exact (softening area = G) or munjiza (3 G / f, Munjiza's codes: 1.159 G)",
                               "", softenings, 2, softenings[soft], &soft, nullptr));
+  o.jointLaw = law;
+  o.softening = static_cast<fdem::FractureMaterial::Softening>(soft);
+  PetscFunctionReturn(0);
+}
+
+// Contact, what counts as produced, the ensemble's perturbation, the speed log. producedSet: the
+// run named -fdem_produced.
+PetscErrorCode ReadContactAndProduction(PetscOptionItems* PetscOptionsObject, FdemOptions& o, PetscBool& producedSet) {
+  PetscBool contact = o.contact ? PETSC_TRUE : PETSC_FALSE, stopAtOnset = o.stopAtOnset ? PETSC_TRUE : PETSC_FALSE;
+  PetscBool speedLog = o.speedLog ? PETSC_TRUE : PETSC_FALSE;
+  static const char* producedNames[] = {"circle", "transport"};
+  PetscInt produced = o.produced == FdemOptions::Produced::Transport ? 1 : 0;
+  PetscFunctionBeginUser;
   PetscCall(PetscOptionsBool("-contact", "Contact between fragments once joints break (with a breaking law)", "", contact,
                              &contact, nullptr));
   PetscCall(PetscOptionsReal("-contact_penalty",
@@ -337,16 +435,19 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
                              "started, the broken joints and the contact's pairs, touching pairs and searches (the "
                              "throughput per phase of a scene: bench/scene_bench.py)",
                              "", speedLog, &speedLog, nullptr));
-  PetscOptionsEnd();
-  if (mech.quiet) o.monitorSeconds = 0;
+  o.contact = contact;
   o.stopAtOnset = stopAtOnset;
   o.speedLog = speedLog;
   o.produced = produced == 1 ? FdemOptions::Produced::Transport : FdemOptions::Produced::Circle;
-  o.jointLaw = law;
-  o.softening = static_cast<fdem::FractureMaterial::Softening>(soft);
-  o.contact = contact;
+  PetscFunctionReturn(0);
+}
+
+// The values and their combinations, each message naming the option and its value.
+PetscErrorCode CheckFdemOptions(MPI_Comm comm, const MechanicsOptions& mech, const FdemOptions& o, bool producedSet) {
+  const char* tsTypes[] = {"cd", "basicsymplectic"};
+  PetscFunctionBeginUser;
   PetscCheck(fdem::FindJointLaw(o.jointLaw), comm, PETSC_ERR_USER_INPUT, "-fdem_joint_law %s is not a registered law (%s)",
-             o.jointLaw.c_str(), lawHelp.c_str());
+             o.jointLaw.c_str(), JointLawHelp().c_str());
   PetscCheck(o.GI > 0 && o.GII > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_GI and -fdem_GII must be > 0, got %g and %g", o.GI,
              o.GII);
   PetscCheck(o.cohesion > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_cohesion must be > 0, got %g", o.cohesion);
@@ -390,16 +491,10 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
   PetscCheck(o.perturbSize > 0 && o.perturbSize < 1e-3, comm, PETSC_ERR_USER_INPUT,
              "-fdem_perturb_size must lie in (0, 1e-3) (a fraction of the shortest edge: a perturbation, not a load), "
              "got %g", o.perturbSize);
-  o.dtOverride = dtOverride;
-  o.stop = stop;
-  o.damping = static_cast<fdem::Damping>(damping);
-  o.dampBondedOnly = scope == 1;
-  o.initialState = static_cast<FdemOptions::InitialState>(initial);
-  o.ts = static_cast<FdemOptions::Ts>(ts);
   PetscCheck(o.zoneGrowth == 0 || o.ts == FdemOptions::Ts::CentralDifference, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth %g runs with breakout's own time stepper (-fdem_ts cd): the tied copies and the "
              "joints' relaxation are kept by its fused step, not by -fdem_ts %s",
-             o.zoneGrowth, tsTypes[ts]);
+             o.zoneGrowth, tsTypes[static_cast<int>(o.ts)]);
   PetscCheck(o.pn > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pn must be > 0, got %g", o.pn);
   PetscCheck(o.pt > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_pt must be > 0, got %g", o.pt);
   PetscCheck(o.ft > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_ft must be > 0, got %g", o.ft);
@@ -418,6 +513,24 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
              "-fdem_speed_log writes a row per row of solids.csv, which only a run that counts fracture writes (a "
              "breaking -fdem_joint_law, not %s, or a definition of produced)",
              o.jointLaw.c_str());
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& o) {
+  PetscBool producedSet = PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, "fdem_", "Explicit FDEM", "breakout");
+  PetscCall(ReadJointPenalties(PetscOptionsObject, o));
+  PetscCall(ReadFractureZone(PetscOptionsObject, o));
+  PetscCall(ReadDampingAndStep(PetscOptionsObject, o));
+  PetscCall(ReadStopAndStart(PetscOptionsObject, o));
+  PetscCall(ReadJointLaw(PetscOptionsObject, o));
+  PetscCall(ReadContactAndProduction(PetscOptionsObject, o, producedSet));
+  PetscOptionsEnd();
+  if (mech.quiet) o.monitorSeconds = 0;
+  PetscCall(CheckFdemOptions(comm, mech, o, producedSet));
   PetscFunctionReturn(0);
 }
 
