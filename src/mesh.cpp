@@ -413,21 +413,14 @@ PetscErrorCode RequireLabel(const Mesh& mesh, const std::string& label, const st
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string& mshPath, Mesh& mesh) {
+namespace {
+
+// 1. gmsh on rank 0 (scene or .geo), or the user's .msh as it is: mesh.mshPath is the file PETSc
+// reads, mesh.source what it came from.
+PetscErrorCode WriteMeshFile(MPI_Comm comm, const MeshOptions& o, const std::string& mshPath, Mesh& mesh) {
   PetscMPIInt rank;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  mesh.geometry.kind = o.kind;
-  mesh.geometry.R_w = o.R_w;
-  mesh.geometry.R_o = o.R_o;
-  mesh.geometry.L = o.L;
-  mesh.geometry.width = o.width;
-  mesh.geometry.height = o.height;
-  mesh.geometry.platenAngleDeg = o.platenAngleDeg;
-  mesh.geometry.h = IsSolidSpecimen(o.kind) ? o.specimenSize() : 0.0;
-  mesh.geometry.sector = Scene(o.kind).quarter ? 0.25 : 1.0;
-
-  // 1. gmsh on rank 0 (scene or .geo), or the user's .msh as it is.
   std::string error, readPath = mshPath;
   PetscCall(PetscLogEventBegin(Events().gmsh, 0, 0, 0, 0));
   if (rank == 0) {
@@ -464,11 +457,17 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   PetscCall(BroadcastString(comm, mesh.source));
   mesh.mshPath = readPath;
 
-  // 2. PETSc reads the .msh on rank 0: one label per physical name (its edges or cells; the
-  // vertices are added below, which also works for second-order meshes).
+  PetscFunctionReturn(0);
+}
+
+// 2. PETSc reads the .msh on rank 0: one label per physical name (its edges or cells; the
+// vertices are added below, which also works for second-order meshes).
+PetscErrorCode ReadSerialPlex(MPI_Comm comm, const MeshOptions& o, Mesh& mesh, DM& serial) {
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  const std::string& readPath = mesh.mshPath;
   PetscCall(DefaultOption("-dm_plex_gmsh_use_regions", "true"));
-  DM serial = nullptr;
-  PetscCall(PetscLogEventBegin(Events().meshLoad, 0, 0, 0, 0));
   PetscCall(DMPlexCreateGmshFromFile(comm, readPath.c_str(), PETSC_TRUE, &serial));
   PetscCall(PetscObjectSetName((PetscObject)serial, "mesh"));
   {
@@ -493,7 +492,12 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
     for (const auto& n : mesh.labelNames) PetscCall(DMCreateLabel(serial, n.c_str()));  // no-op where it exists
   }
 
-  // 3. Physical names of a user file mapped onto breakout's labels.
+  PetscFunctionReturn(0);
+}
+
+// 3. Physical names of a user file mapped onto breakout's labels, and every label completed.
+PetscErrorCode MapAndCompleteLabels(MPI_Comm comm, const MeshOptions& o, const Mesh& mesh, DM serial) {
+  PetscFunctionBeginUser;
   for (const auto& [canonical, name] : o.labelMap) {
     const bool has = std::find(mesh.labelNames.begin(), mesh.labelNames.end(), name) != mesh.labelNames.end();
     PetscCheck(has, comm, PETSC_ERR_USER_INPUT,
@@ -516,7 +520,13 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
     PetscCall(DMPlexLabelComplete(serial, label));
   }
 
-  // 4. Natural numbering on the serial mesh (cells first, then vertices, in file order).
+  PetscFunctionReturn(0);
+}
+
+// 4-5. The natural (file) numbering on the serial mesh, then the distribution: the migration SF
+// carries every point's serial number to its new place.
+PetscErrorCode DistributeWithNaturalNumbering(MPI_Comm comm, DM serial, Mesh& mesh) {
+  PetscFunctionBeginUser;
   PetscInt counts[3] = {0, 0, 0}, cS, cE, vS, vE, pS, pE;
   PetscCall(DMPlexGetHeightStratum(serial, 0, &cS, &cE));
   PetscCall(DMPlexGetDepthStratum(serial, 0, &vS, &vE));
@@ -562,6 +572,29 @@ PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string
   for (PetscInt v = vS; v < vE; ++v) mesh.naturalVertex[v - vS] = serialId[v] - counts[2];
   PetscCall(DMViewFromOptions(mesh.dm, nullptr, "-dm_view"));
 
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode CreateMesh(MPI_Comm comm, const MeshOptions& o, const std::string& mshPath, Mesh& mesh) {
+  PetscFunctionBeginUser;
+  mesh.geometry.kind = o.kind;
+  mesh.geometry.R_w = o.R_w;
+  mesh.geometry.R_o = o.R_o;
+  mesh.geometry.L = o.L;
+  mesh.geometry.width = o.width;
+  mesh.geometry.height = o.height;
+  mesh.geometry.platenAngleDeg = o.platenAngleDeg;
+  mesh.geometry.h = IsSolidSpecimen(o.kind) ? o.specimenSize() : 0.0;
+  mesh.geometry.sector = Scene(o.kind).quarter ? 0.25 : 1.0;
+
+  PetscCall(WriteMeshFile(comm, o, mshPath, mesh));
+  DM serial = nullptr;
+  PetscCall(PetscLogEventBegin(Events().meshLoad, 0, 0, 0, 0));
+  PetscCall(ReadSerialPlex(comm, o, mesh, serial));
+  PetscCall(MapAndCompleteLabels(comm, o, mesh, serial));
+  PetscCall(DistributeWithNaturalNumbering(comm, serial, mesh));
   PetscCall(ComputeCellVertices(mesh));
   PetscCall(ComputeVertexCoordinates(mesh));
   PetscCall(ComputeStats(mesh));
