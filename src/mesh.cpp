@@ -52,9 +52,7 @@ void SetGeometryJson(const SceneGeometry& g, Json& j) {
 }
 
 Mesh::~Mesh() {
-  int finalized = 0;
-  MPI_Finalized(&finalized);
-  if (dm && !finalized) DMDestroy(&dm);
+  if (dm && !MpiFinalized()) DMDestroy(&dm);
 }
 
 PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptions& o) {

@@ -379,9 +379,8 @@ PetscErrorCode OutputStage::commit() {
 
 void OutputStage::abort() {
   if (staging_.empty()) return;
-  int rank = 0, finalized = 0;
-  MPI_Finalized(&finalized);
-  if (!finalized) MPI_Comm_rank(comm_, &rank);
+  int rank = 0;
+  if (!MpiFinalized()) MPI_Comm_rank(comm_, &rank);
   if (rank == 0) RemoveTree(staging_);
   staging_.clear();
 }

@@ -15,6 +15,14 @@ namespace breakout {
 // Wall-clock seconds since an arbitrary origin.
 double WallTime();
 
+// True once MPI is finalized: destructors of objects holding PETSc handles then leave them (a
+// static or an object that outlives PetscFinalize must not call into PETSc).
+inline bool MpiFinalized() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  return finalized != 0;
+}
+
 // Accumulates wall time per named stage, in insertion order (written to summary.json).
 class StageClock {
  public:

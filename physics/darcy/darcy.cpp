@@ -87,10 +87,7 @@ PetscErrorCode ReferenceCoordinates(DM dm, PetscInt cell, const PetscReal x[2], 
 }  // namespace
 
 DarcySolver::~DarcySolver() {
-  int finalized = 0;
-  MPI_Finalized(&finalized);
-  if (finalized) return;
-  destroy();
+  if (!MpiFinalized()) destroy();
 }
 
 PetscErrorCode DarcySolver::destroy() {

@@ -4,6 +4,7 @@
 
 #include "physics/elasticity/static_fe.hpp"
 #include "breakout/linear_solver.hpp"
+#include "breakout/util.hpp"
 #include "physics/elasticity/kernels.hpp"
 
 namespace breakout {
@@ -81,9 +82,7 @@ PetscErrorCode PinRigidModes(DM dm, const char* name) {
 }  // namespace
 
 StaticElasticity::~StaticElasticity() {
-  int finalized = 0;
-  MPI_Finalized(&finalized);
-  if (finalized) return;
+  if (MpiFinalized()) return;
   SNESDestroy(&snes_);
   VecDestroy(&solution_);
   VecDestroy(&pressure_);
