@@ -16,6 +16,11 @@ share of each kernel, perf record), where perf is installed.
 
     python3 bench/scene_bench.py                      # ucs, ucs-fast, twc-3mm
     python3 bench/scene_bench.py --scenes ucs-fast --perf
+    python3 bench/scene_bench.py --baseline /tmp/breakout-before   # and the whole run against another binary
+
+--baseline runs each scene with the other binary and with --exe back to back, both without the
+speed log (a binary from before -fdem_speed_log runs too), and prints their run times (run_s of
+summary.json) and the speed-up; the state must come out the same (the broken joints are compared).
 
 Scenes (from the source folder):
   ucs        cases/ucs/ucs.yaml as it is: through the peak and the post-peak (0.44 mm of platen travel)
@@ -25,6 +30,7 @@ Quiet the machine first: the figures are wall-clock rates.
 """
 import argparse
 import csv
+import json
 import os
 import re
 import shutil
@@ -128,6 +134,8 @@ def main():
     ap.add_argument("--perf", action="store_true", help="also profile each scene (a second run under perf record)")
     ap.add_argument("--top", type=int, default=12, help="symbols in the profile")
     ap.add_argument("--extra", default="", help="more options for every run")
+    ap.add_argument("--baseline", help="another breakout binary: the whole run of each scene with it and with --exe, "
+                    "back to back, and the speed-up")
     args = ap.parse_args()
     if not os.path.isfile("cases/ucs/ucs.yaml"):
         sys.exit("scene_bench.py: run it from the source folder (cases/ not found here)")
@@ -160,6 +168,25 @@ def main():
             print(f"| {ph} | {f['steps']} | {f['wall']:.1f} | {f['rate']:.3g} | {ratio} | {f['searches_per_1000']:.2f} | "
                   f"{f['pairs']:.0f} | {f['touching']:.0f} | {f['broken'][0]} → {f['broken'][1]} |")
         shutil.rmtree(folder, ignore_errors=True)
+        if args.baseline:
+            plain = f"{SCENES[name]} {COMMON.replace(' -fdem_speed_log', '')} {args.extra}".strip()
+            times = {}
+            for label, exe in (("baseline", args.baseline), ("this", args.exe)):
+                out = os.path.join(folder + "-" + label)
+                r = subprocess.run([exe] + plain.split() + ["-output_dir", out], env=env, stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, text=True)
+                if r.returncode != 0:
+                    print(r.stdout[-3000:])
+                    sys.exit(f"scene {name} ({label}): exit {r.returncode}")
+                with open(os.path.join(out, "summary.json")) as f:
+                    summary = json.load(f)
+                mech = summary["mechanics"]
+                times[label] = (mech["run_s"], mech.get("fracture", {}).get("broken_joints"))
+                shutil.rmtree(out, ignore_errors=True)
+            (tb, jb), (tt, jt) = times["baseline"], times["this"]
+            same = "same broken joints" if jb == jt else f"broken joints differ: {jb} against {jt}"
+            print(f"\nwhole run, back to back: {args.baseline} {tb:.1f} s, {args.exe} {tt:.1f} s: "
+                  f"{tb / tt:.2f}x ({same})")
         if args.perf:
             print(f"\nprofile of {name} (self time, symbols above 1 %):")
             for line in profile(args.exe, options, env, args.top):
