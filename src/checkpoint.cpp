@@ -30,7 +30,9 @@ const char* const kRestartMayChange[] = {"restart", "checkpoint_every", "checkpo
 namespace {
 
 constexpr char kMagic[8] = {'B', 'R', 'K', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kFormat = 1, kByteOrder = 0x01020304u;
+// The state's layout: 2 since the contact list keeps the pairs its last search excluded and the
+// system its exclusion marks (ContactSearch::readmit); a format-1 file is refused by name.
+constexpr std::uint32_t kFormat = 2, kByteOrder = 0x01020304u;
 const char* const kFileName = "checkpoint.bin";
 
 bool MayChange(const std::string& name) {
