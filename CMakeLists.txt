@@ -61,6 +61,7 @@ add_library(breakout_core
   app/fdem/central_difference.cpp
   app/fdem/procedures.cpp
   app/fdem/integrate.cpp
+  app/fdem/monitor.cpp
   app/fdem/run.cpp
 )
 target_include_directories(breakout_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR})

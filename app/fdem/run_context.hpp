@@ -67,4 +67,8 @@ struct FdemRunContext {
   }
 };
 
+// The progress line of a step (app/fdem/monitor.cpp): `now` the wall time, lambda the load factor,
+// K and W the kinetic and strain energies.
+PetscErrorCode Monitor(FdemRunContext& c, PetscInt step, double t, double now, double lambda, double K, double W);
+
 }  // namespace breakout
