@@ -278,6 +278,76 @@ void ErrorsAgainstReference(const Mesh& mesh, const MechanicsOptions& o, const F
   }
 }
 
+// The run's milestones into summary.json's "fracture": onset, first loose and in-the-hole
+// fragment, collapse, stages, first broken and damaged joint, the zone's growth and its edge.
+void SetFractureMilestones(Json& fr, const MechanicsOptions& o, const FdemOptions& fo, const fdem::FdemSystem& sys,
+                           const FdemTsRun& run) {
+  if (!std::isnan(run.onsetConfinement))
+    fr.set("onset_confinement_Pa", run.onsetConfinement)
+        .set("onset_load_factor", run.onsetLoadFactor)
+        .set("onset_time_s", run.onsetTime);
+  if (!std::isnan(run.fragments.firstLooseTime))
+    fr.set("first_loose_time_s", run.fragments.firstLooseTime)
+        .set("first_loose_confinement_Pa", run.fragments.firstLooseLoadFactor * o.problem.confinement);
+  if (!std::isnan(run.fragments.firstInHoleTime))
+    fr.set("first_in_hole_time_s", run.fragments.firstInHoleTime)
+        .set("first_in_hole_confinement_Pa", run.fragments.firstInHoleLoadFactor * o.problem.confinement);
+  if (!std::isnan(run.collapseConfinement))
+    fr.set("collapse_confinement_Pa", run.collapseConfinement).set("collapse_reason", run.collapseReason);
+  if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);
+  if (!std::isnan(run.firstBreakTime))
+    fr.set("first_break_time_s", run.firstBreakTime).set("first_break_load_factor", run.firstBreakLoadFactor);
+  if (!std::isnan(run.firstDamageTime))
+    fr.set("first_damage_time_s", run.firstDamageTime)
+        .set("first_damage_load_factor", run.firstDamageLoadFactor)
+        .set("first_damage_radius_m", run.firstDamageRadius);
+  fr.set("zone_edge_joints", static_cast<long>(sys.zoneEdgeJoints().size()));
+  if (fo.zoneGrowth > 0)
+    fr.set("zone_growth_threshold", fo.zoneGrowth)
+        .set("zone_growth_relax_steps", static_cast<long>(fo.zoneGrowthRelaxSteps))
+        .set("zone_elements_final", static_cast<long>(sys.zoneElements()))
+        .set("zone_elements_joined", static_cast<long>(sys.zoneGrowth().converted))
+        .set("zone_growth_events", static_cast<long>(sys.zoneGrowth().events))
+        .set("zone_growth_clipped_ends", static_cast<long>(sys.zoneGrowth().clippedEnds))
+        .set("zone_growth_inserted_ends", static_cast<long>(sys.zoneGrowth().insertedEnds))
+        .set("zone_growth_near_peak_ends", static_cast<long>(sys.zoneGrowth().nearPeakEnds))
+        .set("inserted_energy_J_per_m", sys.energy().inserted);
+  if (!std::isnan(run.zoneEdgeTime))
+    fr.set("zone_edge_damage_time_s", run.zoneEdgeTime)
+        .set("zone_edge_damage_load_factor", run.zoneEdgeLoadFactor)
+        .set("zone_edge_damage_radius_m", run.zoneEdgeRadius)
+        .set("zone_edge_damage_on_interface", run.zoneEdgeInterface);
+}
+
+// Scenes with a hole: the broken fraction of the ring at the wall against the ring at the zone's
+// edge (a warning where the edge broke more), and the breakout's azimuth, spread and depth.
+PetscErrorCode ReportWallAndBreakout(MPI_Comm comm, const Mesh& mesh, const fdem::FdemMesh& fm,
+                                     const fdem::FdemSystem& sys, Json& fr) {
+  PetscFunctionBeginUser;
+  if (!(mesh.geometry.R_w > 0 && !IsSolidSpecimen(mesh.geometry.kind))) PetscFunctionReturn(0);
+  const RingFractions rings = WallAndZoneEdgeRings(sys, fm, mesh.geometry.R_w);
+  if (rings.wallElements) fr.set("wall_ring_broken_fraction", rings.wall);
+  if (rings.edgeElements) fr.set("zone_edge_ring_broken_fraction", rings.edge);
+  if (rings.wallElements && rings.edgeElements && rings.edge > rings.wall)
+    PetscCall(PetscPrintf(comm,
+                          "fdem: warning: the ring at the fracture zone's edge broke more (%.3g %% of %zu elements) "
+                          "than the ring at the hole's wall (%.3g %% of %zu): the fixed zone, not the rock, shapes "
+                          "the failure (docs/prediction.md); compare with -fdem_fracture_radius -1\n",
+                          100 * rings.edge, rings.edgeElements, 100 * rings.wall, rings.wallElements));
+  const Breakout b = MeasureBreakout(sys, fm, mesh.geometry.R_w);
+  if (b.elements > 0) {
+    fr.set("breakout_elements", static_cast<long>(b.elements))
+        .set("breakout_azimuth_deg", b.azimuthDeg)
+        .set("breakout_spread_deg", b.spreadDeg)
+        .set("breakout_depth_m", b.depth);
+    PetscCall(PetscPrintf(comm,
+                          "fdem: breakout: %zu elements with a broken joint, centred on azimuth %.1f deg (mod 180, "
+                          "from +x; spread %.1f deg), reaching %.4g m beyond the wall (%.2f R)\n",
+                          b.elements, b.azimuthDeg, b.spreadDeg, b.depth, b.depth / mesh.geometry.R_w));
+  }
+  PetscFunctionReturn(0);
+}
+
 // The fracture's figures: joints broken and how, removal and the fragments, onset and collapse,
 // the failure's milestones, the zone's growth, the rings at the wall and the zone's edge, the
 // breakout's shape; printed and in summary.json.
@@ -316,63 +386,8 @@ PetscErrorCode ReportFracture(const Mesh& mesh, const MechanicsOptions& o, const
       .set("final_confinement_Pa", run.loadFactor * o.problem.confinement)
       .set("collapsed", run.collapsed)
       .set("stopped_at_onset", run.stoppedAtOnset);
-  if (!std::isnan(run.onsetConfinement))
-    fr.set("onset_confinement_Pa", run.onsetConfinement)
-        .set("onset_load_factor", run.onsetLoadFactor)
-        .set("onset_time_s", run.onsetTime);
-  if (!std::isnan(run.fragments.firstLooseTime))
-    fr.set("first_loose_time_s", run.fragments.firstLooseTime)
-        .set("first_loose_confinement_Pa", run.fragments.firstLooseLoadFactor * o.problem.confinement);
-  if (!std::isnan(run.fragments.firstInHoleTime))
-    fr.set("first_in_hole_time_s", run.fragments.firstInHoleTime)
-        .set("first_in_hole_confinement_Pa", run.fragments.firstInHoleLoadFactor * o.problem.confinement);
-  if (!std::isnan(run.collapseConfinement))
-    fr.set("collapse_confinement_Pa", run.collapseConfinement).set("collapse_reason", run.collapseReason);
-  if (o.staged()) fr.set("stages", run.stage + 1).set("stages_done", run.stagesDone);
-  if (!std::isnan(run.firstBreakTime))
-    fr.set("first_break_time_s", run.firstBreakTime).set("first_break_load_factor", run.firstBreakLoadFactor);
-  if (!std::isnan(run.firstDamageTime))
-    fr.set("first_damage_time_s", run.firstDamageTime)
-        .set("first_damage_load_factor", run.firstDamageLoadFactor)
-        .set("first_damage_radius_m", run.firstDamageRadius);
-  fr.set("zone_edge_joints", static_cast<long>(sys.zoneEdgeJoints().size()));
-  if (fo.zoneGrowth > 0)
-    fr.set("zone_growth_threshold", fo.zoneGrowth)
-        .set("zone_growth_relax_steps", static_cast<long>(fo.zoneGrowthRelaxSteps))
-        .set("zone_elements_final", static_cast<long>(sys.zoneElements()))
-        .set("zone_elements_joined", static_cast<long>(sys.zoneGrowth().converted))
-        .set("zone_growth_events", static_cast<long>(sys.zoneGrowth().events))
-        .set("zone_growth_clipped_ends", static_cast<long>(sys.zoneGrowth().clippedEnds))
-        .set("zone_growth_inserted_ends", static_cast<long>(sys.zoneGrowth().insertedEnds))
-        .set("zone_growth_near_peak_ends", static_cast<long>(sys.zoneGrowth().nearPeakEnds))
-        .set("inserted_energy_J_per_m", sys.energy().inserted);
-  if (!std::isnan(run.zoneEdgeTime))
-    fr.set("zone_edge_damage_time_s", run.zoneEdgeTime)
-        .set("zone_edge_damage_load_factor", run.zoneEdgeLoadFactor)
-        .set("zone_edge_damage_radius_m", run.zoneEdgeRadius)
-        .set("zone_edge_damage_on_interface", run.zoneEdgeInterface);
-  if (mesh.geometry.R_w > 0 && !IsSolidSpecimen(mesh.geometry.kind)) {
-    const RingFractions rings = WallAndZoneEdgeRings(sys, fm, mesh.geometry.R_w);
-    if (rings.wallElements) fr.set("wall_ring_broken_fraction", rings.wall);
-    if (rings.edgeElements) fr.set("zone_edge_ring_broken_fraction", rings.edge);
-    if (rings.wallElements && rings.edgeElements && rings.edge > rings.wall)
-      PetscCall(PetscPrintf(comm,
-                            "fdem: warning: the ring at the fracture zone's edge broke more (%.3g %% of %zu elements) "
-                            "than the ring at the hole's wall (%.3g %% of %zu): the fixed zone, not the rock, shapes "
-                            "the failure (docs/prediction.md); compare with -fdem_fracture_radius -1\n",
-                            100 * rings.edge, rings.edgeElements, 100 * rings.wall, rings.wallElements));
-    const Breakout b = MeasureBreakout(sys, fm, mesh.geometry.R_w);
-    if (b.elements > 0) {
-      fr.set("breakout_elements", static_cast<long>(b.elements))
-          .set("breakout_azimuth_deg", b.azimuthDeg)
-          .set("breakout_spread_deg", b.spreadDeg)
-          .set("breakout_depth_m", b.depth);
-      PetscCall(PetscPrintf(comm,
-                            "fdem: breakout: %zu elements with a broken joint, centred on azimuth %.1f deg (mod 180, "
-                            "from +x; spread %.1f deg), reaching %.4g m beyond the wall (%.2f R)\n",
-                            b.elements, b.azimuthDeg, b.spreadDeg, b.depth, b.depth / mesh.geometry.R_w));
-    }
-  }
+  SetFractureMilestones(fr, o, fo, sys, run);
+  PetscCall(ReportWallAndBreakout(comm, mesh, fm, sys, fr));
   r.json.set("fracture", fr);
   PetscCall(PetscPrintf(comm,
                         "fdem: fracture: %zu joints broken, %zu elements removed, solids %.4g %%; onset %s, collapse "
