@@ -172,7 +172,7 @@ def main():
             plain = f"{SCENES[name]} {COMMON.replace(' -fdem_speed_log', '')} {args.extra}".strip()
             times = {}
             for label, exe in (("baseline", args.baseline), ("this", args.exe)):
-                out = os.path.join(folder + "-" + label)
+                out = f"{folder}-{label}"
                 r = subprocess.run([exe] + plain.split() + ["-output_dir", out], env=env, stdout=subprocess.PIPE,
                                    stderr=subprocess.STDOUT, text=True)
                 if r.returncode != 0:

@@ -550,8 +550,7 @@ class ContactSearch {
             for (std::int32_t j = e0; j < e1; ++j) test(i, j, excluded, ctx);
         }
       }
-    sortKeys();
-    std::sort(heldKeys_.begin(), heldKeys_.end());  // (any order would do: readmit sorts what it admits)
+    sortKeys();  // (heldKeys_ stays in sweep order: readmit sorts what it admits)
     pairs_.resize(keys_.size());
     for (std::size_t k = 0; k < keys_.size(); ++k)
       pairs_[k] = {static_cast<std::int32_t>(keys_[k] >> 32), static_cast<std::int32_t>(keys_[k] & 0xffffffffu)};
