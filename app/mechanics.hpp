@@ -89,6 +89,9 @@ struct FdemOptions {
   Produced produced = Produced::Circle;
   double collapseSolids = 20;        // [%] solids production at which the sample counts as collapsed
   bool stopAtOnset = false;          // end the run at the first removal (ensembles of the onset)
+  // [%] end the run once the solids produced reach this share of the sample (0: never): the onset
+  // read at a produced mass, not at the first fragment, whose size follows the element's.
+  double stopAtSolids = 0;
   // Ensemble members (physics/fdem/perturb.hpp): seed 0 is the unperturbed run.
   PetscInt perturbSeed = 0;
   double perturbSize = 1e-9;         // largest node displacement at t = 0 / the shortest edge
@@ -161,7 +164,8 @@ struct FdemTsRun {
   double zoneEdgeLoadFactor = NAN, zoneEdgeTime = NAN, zoneEdgeRadius = NAN;
   bool zoneEdgeInterface = false;  // that first damaged edge joint joins the zone to the continuum
   double onsetLoadFactor = NAN;                              // the load factor at the first removal
-  bool collapsed = false, stagesDone = false, stoppedAtOnset = false;
+  bool collapsed = false, stagesDone = false, stoppedAtOnset = false, stoppedAtSolids = false;
+  double stopSolidsConfinement = NAN;  // the confinement at which the solids reached -fdem_stop_at_solids
   int stage = 0;
   std::string collapseReason;
   double loadFactor = 1;  // at the end

@@ -424,6 +424,11 @@ PetscErrorCode ReadContactAndProduction(PetscOptionItems* PetscOptionsObject, Fd
                              "End the run at the onset of solids production, the first removal (for ensembles of the "
                              "onset; needs a definition of produced: -fdem_removal_diameter or -fdem_produced transport)",
                              "", stopAtOnset, &stopAtOnset, nullptr));
+  PetscCall(PetscOptionsReal("-stop_at_solids",
+                             "End the run once the solids produced reach this share of the sample [%] (0: never): the "
+                             "onset read at a produced mass rather than at the first fragment, whose size follows the "
+                             "element's (summary: stop_solids_confinement_Pa)",
+                             "", o.stopAtSolids, &o.stopAtSolids, nullptr));
   PetscCall(PetscOptionsInt("-perturb_seed",
                             "Ensemble member: > 0 displaces every free node at t = 0 by a random vector from this seed, "
                             "at most -fdem_perturb_size (0: the unperturbed run)",
@@ -473,6 +478,13 @@ PetscErrorCode CheckFdemOptions(MPI_Comm comm, const MechanicsOptions& mech, con
              "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is %g and "
              "-fdem_produced is circle (set the circle's diameter, or -fdem_produced transport)",
              o.removalDiameter);
+  PetscCheck(o.stopAtSolids >= 0 && o.stopAtSolids <= 100, comm, PETSC_ERR_USER_INPUT,
+             "-fdem_stop_at_solids must lie in [0, 100] (a share of the sample [%%]; 0: never), got %g", o.stopAtSolids);
+  PetscCheck(o.stopAtSolids == 0 || o.removalDiameter > 0 || o.produced == FdemOptions::Produced::Transport, comm,
+             PETSC_ERR_USER_INPUT,
+             "-fdem_stop_at_solids %g needs a definition of produced: -fdem_removal_diameter is %g and -fdem_produced is "
+             "circle (set the circle's diameter, or -fdem_produced transport)",
+             o.stopAtSolids, o.removalDiameter);
   PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
              o.zoneGrowth);

@@ -253,6 +253,11 @@ TEST(CliBadInput, FractureAndStagedLoading) {
                 "-fdem_stop_at_onset needs a definition of produced to define the onset: -fdem_removal_diameter is 0\\.? "
                 "and -fdem_produced is circle");
   ExpectFailure("bad-produced", kFdem + "-fdem_produced washed", "washed for -fdem_produced");
+  ExpectFailure("solids-without-removal", kFdem + "-fdem_stop_at_solids 0.1",
+                "-fdem_stop_at_solids 0.1 needs a definition of produced: -fdem_removal_diameter is 0\\.? and "
+                "-fdem_produced is circle");
+  ExpectFailure("bad-stop-solids", kFdem + "-fdem_produced transport -fdem_stop_at_solids -1",
+                "-fdem_stop_at_solids must lie in \\[0, 100\\] \\(a share of the sample \\[%\\]; 0: never\\), got -1");
   ExpectFailure("pause-without-stages", kFdem + "-load_stage_transport_pause",
                 "-load_stage_transport_pause pauses the staged ramp while a fragment travels to the hole: it needs "
                 "-load_staged");
@@ -810,8 +815,38 @@ TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
   ASSERT_TRUE(std::getline(csv, line));
   ASSERT_NE(line.find(",loose_fragments,loose_area_m2,in_hole_area_m2,produced_fragments"), std::string::npos) << line;
   long last = 0;
-  while (std::getline(csv, line)) last = std::stol(line.substr(line.rfind(',') + 1));
+  std::vector<std::pair<double, double>> produced;  // (confinement, solids %) row by row
+  while (std::getline(csv, line)) {
+    last = std::stol(line.substr(line.rfind(',') + 1));
+    std::istringstream row(line);
+    std::vector<double> v;
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    produced.emplace_back(v.at(1), v.at(4));
+  }
   EXPECT_EQ(last, fragments) << "the last row of solids.csv and summary.json disagree";
+
+  // The same run ended once the solids reach half of its final share (-fdem_stop_at_solids, the
+  // onset read at a produced mass): the trajectory up to there is the same, so it stops at the
+  // confinement of the first row of solids.csv at or above that share, to the printed digit.
+  const double share = 0.5 * std::stod(JsonValue(summary, "solids_percent"));
+  double expected = NAN;
+  for (const auto& [confinement, solids] : produced)
+    if (solids >= share) { expected = confinement; break; }
+  ASSERT_FALSE(std::isnan(expected));
+  char shareText[32];
+  std::snprintf(shareText, sizeof shareText, "%.17g", share);
+  const RunResult stop = Breakout("-options_file " + Source("cases/twc/twc.yaml") +
+                                  " -mesh_h_well 4e-3 -mesh_h_outer 8e-3 -fdem_max_time 1.2e-2 -output_series_every 0"
+                                  " -fdem_monitor_seconds 0 -fdem_stop_at_solids " + std::string(shareText) + " -output_dir " +
+                                  dir + "-solids");
+  ASSERT_EQ(stop.exitCode, 0) << stop.output;
+  const std::string stopped = ReadFile(dir + "-solids/summary.json");
+  EXPECT_EQ(JsonValue(stopped, "stopped_at_solids"), "true");
+  EXPECT_EQ(JsonValue(summary, "stopped_at_solids"), "false");
+  EXPECT_GE(std::stod(JsonValue(stopped, "solids_percent")), share);
+  EXPECT_NEAR(std::stod(JsonValue(stopped, "stop_solids_confinement_Pa")), expected, 1e-9 * expected);
+  EXPECT_EQ(JsonValue(stopped, "onset_confinement_Pa"), JsonValue(summary, "onset_confinement_Pa"));
+  EXPECT_LT(std::stod(JsonValue(stopped, "time_s")), std::stod(JsonValue(summary, "time_s")));
   PetscPrintf(PETSC_COMM_WORLD, "TWC small by transport: onset %.4g MPa, %ld fragments (%ld elements) produced, %s "
               "loose at the end\n", std::stod(JsonValue(summary, "onset_confinement_Pa")) / 1e6, fragments, removed,
               JsonValue(summary, "loose_fragments").c_str());

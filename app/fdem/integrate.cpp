@@ -253,6 +253,15 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
     }
   }
   const double solids = 100.0 * sys.fracture().removedArea / sys.fracture().intactArea;
+  if (c.opts->stopAtSolids > 0 && solids >= c.opts->stopAtSolids) {
+    c.stoppedAtSolids = true, c.stopSolidsConfinement = c.loadFactor(t) * P;
+    SolidsRow(c, step, t);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "fdem: solids %.4g %% reached -fdem_stop_at_solids %g at confinement %.4g MPa: stopping\n",
+                          solids, c.opts->stopAtSolids, c.stopSolidsConfinement / 1e6));
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    PetscFunctionReturn(0);
+  }
   if (!c.collapsed && solids >= c.opts->collapseSolids) c.collapsed = true, c.collapseReason = "solids production";
   if (m.staged() && !c.collapsed && !c.staged.done) {
     const bool ramping = c.staged.ramping();  // the energies are read while ramping only
@@ -469,6 +478,7 @@ PetscErrorCode RunOutcome(TS ts, const FdemRunContext& ctx, const std::vector<Fd
   run.onsetLoadFactor = ctx.onsetLoadFactor;
   run.collapseConfinement = ctx.collapseConfinement, run.collapsed = ctx.collapsed, run.collapseReason = ctx.collapseReason;
   run.stagesDone = ctx.staged.done, run.stage = ctx.staged.stage, run.stoppedAtOnset = ctx.stoppedAtOnset;
+  run.stoppedAtSolids = ctx.stoppedAtSolids, run.stopSolidsConfinement = ctx.stopSolidsConfinement;
   run.loadFactor = ctx.loadFactor(run.time);
   if (platens)
     for (size_t k = 0; k < platens->size() && k < ctx.platens.peakStress.size(); ++k)

@@ -385,7 +385,10 @@ PetscErrorCode ReportFracture(const Mesh& mesh, const MechanicsOptions& o, const
       .set("contact_searches", static_cast<long>(f.contactSearches))
       .set("final_confinement_Pa", run.loadFactor * o.problem.confinement)
       .set("collapsed", run.collapsed)
-      .set("stopped_at_onset", run.stoppedAtOnset);
+      .set("stopped_at_onset", run.stoppedAtOnset)
+      .set("stop_at_solids_percent", fo.stopAtSolids)
+      .set("stopped_at_solids", run.stoppedAtSolids)
+      .set("stop_solids_confinement_Pa", run.stopSolidsConfinement);
   SetFractureMilestones(fr, o, fo, sys, run);
   PetscCall(ReportWallAndBreakout(comm, mesh, fm, sys, fr));
   r.json.set("fracture", fr);

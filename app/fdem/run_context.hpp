@@ -30,6 +30,9 @@ struct FdemRunContext {
   FdemTsRun::Fragments fragments;
   StagedLoading staged;                   // -load_staged: the confinement's stages (procedures.hpp)
   bool collapsed = false, stoppedAtOnset = false;
+  // -fdem_stop_at_solids: set only on the step that ends the run, so not in the checkpoint.
+  bool stoppedAtSolids = false;
+  double stopSolidsConfinement = NAN;
   double lastCheckTime = 0;
   double onsetConfinement = NAN, onsetTime = NAN, collapseConfinement = NAN;
   double firstBreakLoadFactor = NAN, firstBreakTime = NAN, onsetLoadFactor = NAN;
