@@ -45,6 +45,8 @@ VARIANTS = {
     "transport": ["-fdem_zone_growth", "0.3", "-fdem_fracture_radius", "0", "-fdem_produced", "transport"],
 }
 STAGE_MAX = 11.5e6
+# --thresholds: the produced shares [%] at which the onset is also read (solids@P)
+THRESHOLDS = []
 LABELS = {"growth": "removal circle (growing zone)", "transport": "transport (growing zone)", "whole": "circle, whole disc",
           "fixed": "circle, fixed 25 mm zone"}
 
@@ -107,7 +109,27 @@ def read(out):
         "steps": m.get("steps"),
         "wall": wall,
         "curve": curve,
+        "solids_at": {p: next((c for c, v in curve if v >= p), None) for p in THRESHOLDS},
+        "stopped_at_solids": f.get("stopped_at_solids"),
     }
+
+
+def quantity(m, key):
+    """A member's value of a quantity: a summary field, or solids@P (the confinement at which the
+    solids produced first reached P % of the sample, read off solids.csv)."""
+    if key.startswith("solids@"):
+        return m["solids_at"].get(float(key[7:]))
+    return m[key]
+
+
+def quantity_label(key):
+    return f"solids reach {key[7:]} %" if key.startswith("solids@") else {
+        "first_damage": "first damage", "first_break": "first broken joint", "first_loose": "first fragment loose",
+        "onset": "onset"}[key]
+
+
+def threshold_keys():
+    return [f"solids@{p:g}" for p in THRESHOLDS]
 
 
 def pooled_columns(ms):
@@ -181,10 +203,17 @@ def main():
                     "member, the first-order limit at zero rate from the two slowest, y(0) = 2 y(1/4) - y(1/2), its "
                     "mean and 95 %% interval, and the ratio of the two halvings' changes (0.5 if the lag is first "
                     "order in the rate)")
+    ap.add_argument("--thresholds", help="produced shares [%%], e.g. 0.05,0.1,0.2: the onset also read where the "
+                    "solids first reach each (solids@P, from solids.csv; members need -fdem_stop_at_solids at least "
+                    "the largest), in the tables, --compare, --paired and --extrapolate beside the first removal's")
+    ap.add_argument("--members-csv", help="one row per member (folder, mesh, milestones, thresholds, wall time): the "
+                    "ensemble's raw data, to pool with later members")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
     a = ap.parse_args()
+    if a.thresholds:
+        THRESHOLDS.extend(float(x) for x in a.thresholds.split(","))
     sizes = [float(x) for x in a.sizes.split(",")]
     variants = a.variants.split(",")
     if a.run:
@@ -205,7 +234,9 @@ def main():
                 if abs(nominal - h) > 0.06 * nominal:
                     continue
                 h = nominal
-            members.setdefault((mt.group(1), h), []).append(read(os.path.join(a.root, name)))
+            m = read(os.path.join(a.root, name))
+            m["folder"], m["h_run_mm"] = name, float(mt.group(2))
+            members.setdefault((mt.group(1), h), []).append(m)
     if not members:
         sys.exit(f"no runs under {a.root}")
     rows = []
@@ -245,11 +276,10 @@ def main():
             A, B = members.get((variant, coarse)), members.get((variant, fine))
             if not A or not B:
                 continue
-            for key, label in (("first_damage", "first damage"), ("first_break", "first broken joint"),
-                               ("first_loose", "first fragment loose"), ("onset", "onset")):
-                d = welch([m[key] for m in A], [m[key] for m in B])
+            for key in ["first_damage", "first_break", "first_loose", "onset"] + threshold_keys():
+                d = welch([quantity(m, key) for m in A], [quantity(m, key) for m in B])
                 if d:
-                    print(f"  {variant} {label}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
+                    print(f"  {variant} {quantity_label(key)}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
     limits = {}
     if a.extrapolate:
         limits = extrapolate(members, [float(x) * 1e3 for x in a.extrapolate.split(",")])
@@ -260,8 +290,10 @@ def main():
             if pattern2.match(name) and all(os.path.exists(os.path.join(r, name, "summary.json")) for r in (a.root, a.paired)):
                 pairs.append((name, read(os.path.join(a.root, name)), read(os.path.join(a.paired, name))))
         print(f"\npaired members ({len(pairs)}): {a.root} -> {a.paired}, change in % of the first")
-        for key, label in (("onset", "onset"), ("first_loose", "first fragment loose"), ("first_break", "first broken joint")):
-            d = [100 * (q[key] - p[key]) / p[key] for _, p, q in pairs if p[key] is not None and q[key] is not None]
+        for key in ["onset", "first_loose", "first_break"] + threshold_keys():
+            label = quantity_label(key)
+            d = [100 * (quantity(q, key) - quantity(p, key)) / quantity(p, key) for _, p, q in pairs
+                 if quantity(p, key) is not None and quantity(q, key) is not None]
             mean, sd, ci, n = stats(d)
             if n >= 2:
                 print(f"  {label}: {mean:+.2f} % ± {ci:.2f} % (sd {sd:.2f} %, {n} pairs)")
@@ -286,6 +318,32 @@ def main():
                   f"1/4: {cols[2][0]:.3f} ± {cols[2][2]:.3f}; limit {limit[0]:.3f} ± {limit[2]:.3f} "
                   f"(rule's rate against it {100 * (cols[0][0] - limit[0]) / limit[0]:+.1f} %); "
                   f"halvings' ratio {ratio:.2f}")
+    if THRESHOLDS:
+        print("\n| variant | h [mm] | members | onset, first removal [MPa] | " +
+              " | ".join(f"solids reach {p:g} % [MPa] (members)" for p in THRESHOLDS) + " |")
+        print("|---|---|---|---|" + "---|" * len(THRESHOLDS))
+        for (variant, h), ms in sorted(members.items(), key=lambda kv: (kv[0][0], -kv[0][1])):
+            cells = []
+            for key in ["onset"] + threshold_keys():
+                mean, sd, ci, n = stats([quantity(m, key) for m in ms])
+                cells.append("–" if mean is None else f"{mean / 1e6:.3f}" + (f" ± {ci / 1e6:.3f}" if ci else "") +
+                             (f" ({n})" if key != "onset" else "") + (f", sd {sd / 1e6:.3f}" if sd else ""))
+            print(f"| {variant} | {h:g} | {len(ms)} | " + " | ".join(cells) + " |")
+    if a.members_csv:
+        with open(a.members_csv, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["folder", "variant", "h_nominal_mm", "h_mm", "triangles", "steps", "wall_s", "first_damage_MPa",
+                        "first_break_MPa", "first_loose_MPa", "onset_MPa", "solids_end_percent", "collapse_MPa",
+                        "stopped_at_solids"] + [f"solids_{p:g}_percent_MPa" for p in THRESHOLDS])
+            mpa = lambda v, scale=1e-6: "" if v is None else f"{v * scale:.6f}"
+            for (variant, h), ms in sorted(members.items(), key=lambda kv: (kv[0][0], -kv[0][1])):
+                for m in ms:
+                    w.writerow([m["folder"], variant, f"{h:g}", f"{m['h_run_mm']:g}", m["triangles"], m["steps"],
+                                "" if m["wall"] is None else f"{m['wall']:.1f}", mpa(m["first_damage"], 1),
+                                mpa(m["first_break"], 1), mpa(m["first_loose"]), mpa(m["onset"]),
+                                "" if m["solids"] is None else f"{m['solids']:.4f}", mpa(m["collapse"]),
+                                m["stopped_at_solids"]] + [mpa(quantity(m, k)) for k in threshold_keys()])
+        print(f"wrote {a.members_csv}")
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0].keys()))
@@ -343,14 +401,14 @@ def extrapolate(members, sizes):  # returns {(variant, quantity): (a, 95 % half-
     print("|---|---|---|---|---|---|")
     limits = {}
     for variant in sorted({v for v, _ in members}):
-        for key, label, scale in (("first_break", "first broken joint", 1.0), ("first_loose", "first fragment loose", 1e-6),
-                                  ("onset", "onset", 1e-6)):
+        for key, label, scale in [("first_break", "first broken joint", 1.0), ("first_loose", "first fragment loose", 1e-6),
+                                  ("onset", "onset", 1e-6)] + [(k, quantity_label(k), 1e-6) for k in threshold_keys()]:
             pts = []
             for h in sizes:
                 ms = members.get((variant, h))
                 if not ms:
                     continue
-                mean, sd, _, n = stats([m[key] for m in ms])
+                mean, sd, _, n = stats([quantity(m, key) for m in ms])
                 if mean is None or sd is None or n < 2:
                     continue
                 pts.append((h, mean * scale, sd * scale / math.sqrt(n), n))
