@@ -825,10 +825,15 @@ TEST(Cli, TwcSmallRunByTransportRemovesWholeFragmentsInTheHole) {
   }
   EXPECT_EQ(last, fragments) << "the last row of solids.csv and summary.json disagree";
 
-  // The same run ended once the solids reach half of its final share (-fdem_stop_at_solids, the
-  // onset read at a produced mass): the trajectory up to there is the same, so it stops at the
-  // confinement of the first row of solids.csv at or above that share, to the printed digit.
-  const double share = 0.5 * std::stod(JsonValue(summary, "solids_percent"));
+  // The same run ended once the solids pass a share between the first two levels solids.csv
+  // reached (below the first if there is one; -fdem_stop_at_solids, the onset read at a produced
+  // mass): the trajectory up to there is the same, so it stops at the confinement of the first row
+  // at that level. Between levels, not at one: the CSV's 9 digits may round a level either way.
+  std::vector<double> levels;
+  for (const auto& row : produced)
+    if (row.second > 0 && (levels.empty() || row.second > levels.back())) levels.push_back(row.second);
+  ASSERT_FALSE(levels.empty());
+  const double share = levels.size() > 1 ? 0.5 * (levels[0] + levels[1]) : 0.5 * levels[0];
   double expected = NAN;
   for (const auto& [confinement, solids] : produced)
     if (solids >= share) { expected = confinement; break; }

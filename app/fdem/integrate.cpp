@@ -253,15 +253,6 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
     }
   }
   const double solids = 100.0 * sys.fracture().removedArea / sys.fracture().intactArea;
-  if (c.opts->stopAtSolids > 0 && solids >= c.opts->stopAtSolids) {
-    c.stoppedAtSolids = true, c.stopSolidsConfinement = c.loadFactor(t) * P;
-    SolidsRow(c, step, t);
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                          "fdem: solids %.4g %% reached -fdem_stop_at_solids %g at confinement %.4g MPa: stopping\n",
-                          solids, c.opts->stopAtSolids, c.stopSolidsConfinement / 1e6));
-    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
-    PetscFunctionReturn(0);
-  }
   if (!c.collapsed && solids >= c.opts->collapseSolids) c.collapsed = true, c.collapseReason = "solids production";
   if (m.staged() && !c.collapsed && !c.staged.done) {
     const bool ramping = c.staged.ramping();  // the energies are read while ramping only
@@ -274,6 +265,16 @@ PetscErrorCode FractureCheck(TS ts, FdemRunContext& c, PetscInt step, double t) 
     c.collapseConfinement = c.loadFactor(t) * P;
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fdem: collapse at t = %.4e s, confinement %.4g MPa (%s; solids %.3g %%)\n", t,
                           c.collapseConfinement / 1e6, c.collapseReason.c_str(), solids));
+  }
+  // After the stage's check, so that the confinement is the one solids.csv gives on this row.
+  if (!c.collapsed && c.opts->stopAtSolids > 0 && solids >= c.opts->stopAtSolids) {
+    c.stoppedAtSolids = true, c.stopSolidsConfinement = c.loadFactor(t) * P;
+    SolidsRow(c, step, t);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "fdem: solids %.4g %% reached -fdem_stop_at_solids %g at confinement %.4g MPa: stopping\n",
+                          solids, c.opts->stopAtSolids, c.stopSolidsConfinement / 1e6));
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    PetscFunctionReturn(0);
   }
   if (changed || step % (20 * c.opts->checkEvery) == 0) SolidsRow(c, step, t);
   if (c.collapsed || c.staged.done) {
