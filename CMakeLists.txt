@@ -8,10 +8,14 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra)
+# `#pragma omp simd` only (no OpenMP runtime, no threads): a loop with a sum may run in vector lanes.
+# No contraction of a * b + c to a fused multiply-add: GCC contracts by default in C++ (also with
+# -std=c++17), differently in a loop's scalar and vector forms and only where -march offers FMA,
+# so without this the results changed with the build flags and with the compiler's vectorising.
+add_compile_options(-fopenmp-simd -ffp-contract=off)
 # The explicit FDEM's hot loops gain about 12 % from this CPU's vector units (bench/fdem_bench,
 # 1e5 triangles: 2.34e7 -> 2.62e7 triangle-steps/s). Builds run where they are used; turn it off
-# for a portable binary. Contraction to FMA stays off (-std=c++17 without GNU extensions), so
-# results do not change with the flag.
+# for a portable binary. Contraction to FMA is off (above), so results do not change with the flag.
 option(BREAKOUT_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native BREAKOUT_HAS_MARCH_NATIVE)

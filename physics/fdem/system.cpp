@@ -812,19 +812,26 @@ namespace {
 // restrict-qualified and branch-free so that it vectorises (the compiler cannot prove the arrays
 // distinct otherwise). Returns non-zero if a velocity is not finite (an integer OR: vectorises,
 // where a floating-point test with an early exit would not).
-// PerNode: the coefficient of node i is an[i/2] (damping scope "bonded"), else the scalar a.
+// PerNode: the coefficient of node j is an[j] (damping scope "bonded"), else the scalar a; n = 2 nodes.
 template <bool PerNode>
 unsigned UpdateState(std::size_t n, double dt, double lambda, double a, const double* __restrict an,
                      const double* __restrict fi, const double* __restrict fe, const double* __restrict im,
                      double* __restrict X, double* __restrict V) {
   unsigned nonFinite = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    double F = fi[i] + lambda * fe[i];
-    const double ai = PerNode ? an[i >> 1] : a;
-    F -= V[i] != 0.0 ? ai * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
-    V[i] += dt * F * im[i >> 1];
-    X[i] += dt * V[i];
-    nonFinite |= static_cast<unsigned>(!(std::fabs(V[i]) <= std::numeric_limits<double>::max()));
+  // Node by node (n = 2 nodes): the node's coefficient and inverse mass are read once for its two
+  // components; a loop over components reads them with vector gathers (index i/2), which made
+  // the tracked update below 1.6 times slower (a micro-benchmark of the loop, 4e4 components).
+#pragma omp simd reduction(| : nonFinite)
+  for (std::size_t j = 0; j < n / 2; ++j) {
+    const double ai = PerNode ? an[j] : a, inv = im[j];
+    for (int c = 0; c < 2; ++c) {
+      const std::size_t i = 2 * j + c;
+      double F = fi[i] + lambda * fe[i];
+      F -= V[i] != 0.0 ? ai * std::copysign(F, V[i]) : 0.0;  // a |F| sign(v); copysign takes |F|
+      V[i] += dt * F * inv;
+      X[i] += dt * V[i];
+      nonFinite |= static_cast<unsigned>(!(std::fabs(V[i]) <= std::numeric_limits<double>::max()));
+    }
   }
   return nonFinite;
 }
@@ -842,17 +849,26 @@ unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, c
                             double& dampingWork) {
   unsigned nonFinite = 0;
   double wl = 0, wd = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double F0 = fi[i] + lambda * fe[i];
-    const double ai = PerNode ? an[i >> 1] : a;
-    const double fd = V[i] != 0.0 ? -ai * std::copysign(F0, V[i]) : 0.0;
-    const double vOld = V[i], vNew = vOld + dt * (F0 + fd) * im[i >> 1];
-    V[i] = vNew;
-    X[i] += dt * vNew;
-    const double vMid = 0.5 * (vOld + vNew) * dt * freeDof[i];
-    wl += (lambda * fe[i] + fc[i]) * vMid;
-    wd -= fd * vMid;  // dissipated: >= 0
-    nonFinite |= static_cast<unsigned>(!(std::fabs(vNew) <= std::numeric_limits<double>::max()));
+  // The two work sums would keep the loop scalar (a floating-point sum in order cannot be split
+  // into lanes), and it then took 39 % of a bonded TWC step, more than the elements' forces: the
+  // reduction clause lets the sums run in lanes, and the loop runs node by node as UpdateState's.
+  // X and V are computed component by component as before, so the trajectory is the same bit for
+  // bit; only these two sums round differently.
+#pragma omp simd reduction(+ : wl, wd) reduction(| : nonFinite)
+  for (std::size_t j = 0; j < n / 2; ++j) {
+    const double ai = PerNode ? an[j] : a, inv = im[j];
+    for (int c = 0; c < 2; ++c) {
+      const std::size_t i = 2 * j + c;
+      const double F0 = fi[i] + lambda * fe[i];
+      const double fd = V[i] != 0.0 ? -ai * std::copysign(F0, V[i]) : 0.0;
+      const double vOld = V[i], vNew = vOld + dt * (F0 + fd) * inv;
+      V[i] = vNew;
+      X[i] += dt * vNew;
+      const double vMid = 0.5 * (vOld + vNew) * dt * freeDof[i];
+      wl += (lambda * fe[i] + fc[i]) * vMid;
+      wd -= fd * vMid;  // dissipated: >= 0
+      nonFinite |= static_cast<unsigned>(!(std::fabs(vNew) <= std::numeric_limits<double>::max()));
+    }
   }
   loadWork += wl, dampingWork += wd;
   return nonFinite;
