@@ -208,6 +208,8 @@ def main():
                     "the largest), in the tables, --compare, --paired and --extrapolate beside the first removal's")
     ap.add_argument("--members-csv", help="one row per member (folder, mesh, milestones, thresholds, wall time): the "
                     "ensemble's raw data, to pool with later members")
+    ap.add_argument("--threshold-plot", help="with --thresholds: the onset by each definition (the first removal, "
+                    "solids@P) against the element size, mean and 95 %% interval per resolution")
     ap.add_argument("--csv")
     ap.add_argument("--plot")
     ap.add_argument("--speed-plot", help="the onset (mean and 95 %% interval) against the wall time per mesh and variant")
@@ -383,6 +385,38 @@ def main():
         save_png(fig, os.path.dirname(os.path.abspath(a.plot)), os.path.basename(a.plot), 120)
     if a.speed_plot:
         speed_plot(members, a.speed_plot, limits)
+    if a.threshold_plot:
+        threshold_plot(members, a.threshold_plot)
+
+
+def threshold_plot(members, path):
+    """The onset by each definition against h: the first removal and solids@P, each resolution's
+    mean with its 95 % interval (members in brackets), side by side."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from plotsave import save_png
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    keys = ["onset"] + threshold_keys()
+    for i, key in enumerate(keys):
+        pts = []
+        for (variant, h), ms in sorted(members.items()):
+            mean, _, ci, n = stats([quantity(m, key) for m in ms])
+            if mean is not None:
+                pts.append((h, mean / 1e6, (ci or 0) / 1e6, n))
+        if not pts:
+            continue
+        shift = 1 + 0.012 * (i - (len(keys) - 1) / 2)  # side by side
+        ax.errorbar([p[0] * shift for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], fmt="o-", capsize=4,
+                    color=f"C{i}", label="first removal (onset)" if key == "onset" else quantity_label(key))
+        for h, y, _, n in pts:
+            ax.annotate(f"({n})", (h * shift, y), textcoords="offset points", xytext=(4, -10), fontsize=7, color=f"C{i}")
+    ax.set_xlabel("element size at the hole h [mm]")
+    ax.set_ylabel("confinement [MPa]")
+    ax.invert_xaxis()
+    ax.set_title("TWC onset by definition: mean and 95 % interval (members)")
+    ax.legend(fontsize=8)
+    save_png(fig, os.path.dirname(os.path.abspath(path)), os.path.basename(path), 120)
 
 
 CHI2_95 = {1: 3.841, 2: 5.991, 3: 7.815, 4: 9.488}  # the chi^2 distribution's 0.95 quantile
