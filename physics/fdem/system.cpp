@@ -40,7 +40,44 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   invMass_.resize(nn);
   for (std::size_t n = 0; n < nn; ++n) invMass_[n] = 1.0 / mass_[n];
 
-  // Fracture: the law, its state, which elements may break and be removed.
+  if (std::string error = initJoints(mesh); !error.empty()) return error;
+  jointState_ = JointState();
+  onsetsSeen_ = 0;
+  jointState_.resize(joints_.size());
+  offset0_.assign(4 * joints_.size(), 0.0);
+  insertStep_.assign(joints_.size(), 0);
+  relaxStart_.assign(joints_.size(), kNever);
+  relaxing_.clear();
+  onsetsRelaxSeen_ = onsetsGrowSeen_ = 0;
+  stepCount_ = 0;
+  growth_.converted = growth_.events = growth_.clippedEnds = growth_.insertedEnds = growth_.nearPeakEnds = 0;
+  removed_.assign(ne, 0);
+  counters_ = FractureCounters();
+  energy_ = EnergyLedger();
+  freeDof_.clear();
+  for (const auto& r : ref_) counters_.intactArea += r.area0;
+  rebuildActive();
+  if (par_.contact) {
+    double h = 0;
+    for (const auto& r : ref_) h += std::sqrt(2.0 * r.area0);  // the edge of a right isosceles triangle of that area
+    contact_ = ContactModel(par_.contactParameters,
+                            par_.contactBuffer > 0 ? par_.contactBuffer : DefaultContactBuffer(h / std::max<std::size_t>(ne, 1)));
+  }
+  initVertexMaps(mesh);
+  rebuildZoneMaps();
+  rebuildTies();
+  contactDirty_ = candidatesDirty_ = par_.contact;  // the candidates are built before the first step
+  exclusionVertex_.assign(vertexDamaged_.size(), 0);
+  exclusionElement_.assign(ref_.size(), 0);
+  nodeDamping_.clear();
+  if (par_.damping == Damping::Local && par_.dampBondedOnly) refreshNodeDamping();
+  return "";
+}
+
+// The joint law and which joints act: all of the mesh's, or on a mesh split everywhere with a
+// zone smaller than the mesh, those touching the zone (the others wait for the zone's growth).
+std::string FdemSystem::initJoints(const FdemMesh& mesh) {
+  const std::size_t ne = mesh.elements();
   law_ = FindJointLaw(par_.jointLaw);
   if (!law_) {
     std::string names;
@@ -49,8 +86,6 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   }
   par_.fracture.pn = par_.joint.pn, par_.fracture.pt = par_.joint.pt, par_.fracture.ft = par_.joint.ft;
   elasticLaw_ = par_.jointLaw == "elastic";  // decided once, not per step
-  // The joints that act: all of the mesh's, or on a mesh split everywhere with a zone smaller
-  // than the mesh, those touching the zone (the others wait for the zone's growth).
   zone_ = mesh.fractureZone;
   zone_.resize(ne, 0);
   allJoints_.clear(), allJointElements_.clear(), activeJointOf_.clear(), elementJoints_.clear();
@@ -76,28 +111,13 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   } else {
     jointElements_ = mesh.jointElements;
   }
-  jointState_ = JointState();
-  onsetsSeen_ = 0;
-  jointState_.resize(joints_.size());
-  offset0_.assign(4 * joints_.size(), 0.0);
-  insertStep_.assign(joints_.size(), 0);
-  relaxStart_.assign(joints_.size(), kNever);
-  relaxing_.clear();
-  onsetsRelaxSeen_ = onsetsGrowSeen_ = 0;
-  stepCount_ = 0;
-  growth_.converted = growth_.events = growth_.clippedEnds = growth_.insertedEnds = growth_.nearPeakEnds = 0;
-  removed_.assign(ne, 0);
-  counters_ = FractureCounters();
-  energy_ = EnergyLedger();
-  freeDof_.clear();
-  for (const auto& r : ref_) counters_.intactArea += r.area0;
-  rebuildActive();
-  if (par_.contact) {
-    double h = 0;
-    for (const auto& r : ref_) h += std::sqrt(2.0 * r.area0);  // the edge of a right isosceles triangle of that area
-    contact_ = ContactModel(par_.contactParameters,
-                            par_.contactBuffer > 0 ? par_.contactBuffer : DefaultContactBuffer(h / std::max<std::size_t>(ne, 1)));
-  }
+  return "";
+}
+
+// The mesh vertex of every node and element corner, and the elements at each vertex (CSR), for
+// the zone's growth and the contact's exclusions.
+void FdemSystem::initVertexMaps(const FdemMesh& mesh) {
+  const std::size_t nn = mesh.nodes();
   contactCandidates_.clear();
   bondedPairs_.clear();
   nodeVertex_ = mesh.nodeVertex;
@@ -117,14 +137,6 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
     std::vector<std::int32_t> fill(vertexElementStart_.begin(), vertexElementStart_.end() - 1);
     for (std::size_t k = 0; k < elementVertex_.size(); ++k) vertexElements_[fill[elementVertex_[k]]++] = static_cast<std::int32_t>(k / 3);
   }
-  rebuildZoneMaps();
-  rebuildTies();
-  contactDirty_ = candidatesDirty_ = par_.contact;  // the candidates are built before the first step
-  exclusionVertex_.assign(vertexDamaged_.size(), 0);
-  exclusionElement_.assign(ref_.size(), 0);
-  nodeDamping_.clear();
-  if (par_.damping == Damping::Local && par_.dampBondedOnly) refreshNodeDamping();
-  return "";
 }
 
 void FdemSystem::rebuildActive() {
@@ -311,6 +323,74 @@ std::size_t FdemSystem::growZone(bool stress, double lambda) {
 // The end force g = (L/2)(sigma n + tau u) gives the end's tractions, and IntactEndOffsets its
 // offsets. (The mean-stress tractions alone left jumps of 25-50 % of a node's force on the 3 mm
 // TWC mesh, where neighbouring elements' stresses differ that much.)
+// The new joint ends at one vertex (joinZone): the offsets that start them at the state of the
+// rock with no force jump. The copies that join become nodes of their own, those that stay tied
+// one node; the ends' forces g solve A g = the nodes' shares of the vertex's force less their own,
+// nearest (least squares) to the mean-stress forces E.g.
+void FdemSystem::insertEndOffsets(NewJointEnd* ends, std::size_t count, const std::vector<double>& F,
+                                  const std::vector<std::uint8_t>& joining) {
+  const std::int32_t vtx = ends[0].vertex;
+  std::vector<std::int32_t> copies;  // the continuum's copies at the vertex before the join
+  for (std::int32_t q = vertexElementStart_[vtx]; q < vertexElementStart_[vtx + 1]; ++q) {
+    const std::int32_t e = vertexElements_[q];
+    if (zone_[e]) continue;  // (zone_ still holds the state before the join)
+    for (int c = 0; c < 3; ++c)
+      if (elementVertex_[3 * e + c] == vtx) copies.push_back(conn_[3 * e + c]);
+  }
+  double FG[2] = {0, 0}, MG = 0;
+  for (const std::int32_t n : copies) FG[0] += F[2 * n], FG[1] += F[2 * n + 1], MG += mass_[n];
+  // Nodes: each joining copy, and the copies that stay tied as one (index 0 if any).
+  auto elementOfCopy = [&](std::int32_t n) { return nodeElement_[n]; };  // split everywhere: one element per node
+  std::vector<std::int32_t> nodeOf;  // copy -> position in `nodes` (parallel to copies)
+  std::vector<double> nodeForce, nodeMass;
+  bool anyTied = false;
+  for (const std::int32_t n : copies) anyTied |= !joining[elementOfCopy(n)];
+  const int tiedNode = anyTied ? 0 : -1;
+  if (anyTied) nodeForce.assign(2, 0.0), nodeMass.assign(1, 0.0);
+  nodeOf.resize(copies.size());
+  for (std::size_t c = 0; c < copies.size(); ++c) {
+    const std::int32_t n = copies[c];
+    if (!joining[elementOfCopy(n)]) {
+      nodeOf[c] = tiedNode;
+      nodeForce[0] += F[2 * n], nodeForce[1] += F[2 * n + 1], nodeMass[0] += mass_[n];
+    } else {
+      nodeOf[c] = static_cast<std::int32_t>(nodeMass.size());
+      nodeForce.push_back(F[2 * n]), nodeForce.push_back(F[2 * n + 1]), nodeMass.push_back(mass_[n]);
+    }
+  }
+  auto nodeIndex = [&](std::int32_t n) {
+    for (std::size_t c = 0; c < copies.size(); ++c)
+      if (copies[c] == n) return nodeOf[c];
+    return std::int32_t{-1};
+  };
+  const int N = static_cast<int>(nodeMass.size()), Jn = static_cast<int>(count);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * N, 2 * Jn);
+  Eigen::VectorXd rhs(2 * N), g0(2 * Jn);
+  for (int k = 0; k < N; ++k)
+    for (int c = 0; c < 2; ++c) rhs[2 * k + c] = nodeMass[k] / MG * FG[c] - nodeForce[2 * k + c];
+  for (int q = 0; q < Jn; ++q) {
+    const NewJointEnd& E = ends[q];
+    const Joint& J = joints_[E.joint];
+    const std::int32_t one = nodeIndex(E.end == 0 ? J.a1 : J.b1), two = nodeIndex(E.end == 0 ? J.a2 : J.b2);
+    for (int c = 0; c < 2; ++c) {
+      if (one >= 0) A(2 * one + c, 2 * q + c) += 1.0;
+      if (two >= 0) A(2 * two + c, 2 * q + c) -= 1.0;
+      g0[2 * q + c] = E.g[c];
+    }
+  }
+  const Eigen::VectorXd g = g0 + A.completeOrthogonalDecomposition().solve(rhs - A * g0);
+  for (int q = 0; q < Jn; ++q) {
+    NewJointEnd& E = ends[q];
+    const Joint& J = joints_[E.joint];
+    const double sigma = (g[2 * q] * E.nx + g[2 * q + 1] * E.ny) / E.w, tau = (g[2 * q] * E.ux + g[2 * q + 1] * E.uy) / E.w;
+    double d0 = 0, s0 = 0;
+    if (!elasticLaw_ && !IntactEndOffsets(par_.fracture, J.h, sigma, tau, d0, s0)) ++growth_.clippedEnds;
+    const double fs = par_.fracture.cohesion + std::max(0.0, -sigma) * par_.fracture.tanPhi;
+    ++growth_.insertedEnds, growth_.nearPeakEnds += std::max(sigma / par_.fracture.ft, std::fabs(tau) / fs) >= 0.9;
+    offset0_[4 * E.joint + 2 * E.end] = d0, offset0_[4 * E.joint + 2 * E.end + 1] = s0;
+  }
+}
+
 void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lambda) {
   if (!growable()) return;
   const double* X = x();
@@ -328,12 +408,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
   joining.assign(ref_.size(), 0);
   for (const std::int32_t e : fresh) joining[e] = 1;
   // The new joints, their geometry and mean-stress end forces (the regularisation's target).
-  struct NewEnd {
-    std::int32_t joint, end, vertex;
-    double nx, ny, ux, uy, w;
-    double g[2];
-  };
-  std::vector<NewEnd> ends;
+  std::vector<NewJointEnd> ends;
   for (const std::int32_t e : fresh)
     for (int i = 0; i < 3; ++i) {
       const std::int32_t k = elementJoints_[3 * e + i];
@@ -358,71 +433,11 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
       relaxStart_.push_back(kNever);
     }
   // Per vertex: its nodes after the join, their targets, the equations.
-  std::sort(ends.begin(), ends.end(), [](const NewEnd& p, const NewEnd& q) { return p.vertex < q.vertex; });
-  std::vector<std::int32_t> copies;  // the continuum's copies at the vertex before the join
+  std::sort(ends.begin(), ends.end(), [](const NewJointEnd& p, const NewJointEnd& q) { return p.vertex < q.vertex; });
   for (std::size_t lo = 0; lo < ends.size();) {
     std::size_t hi = lo;
     while (hi < ends.size() && ends[hi].vertex == ends[lo].vertex) ++hi;
-    const std::int32_t vtx = ends[lo].vertex;
-    copies.clear();
-    for (std::int32_t q = vertexElementStart_[vtx]; q < vertexElementStart_[vtx + 1]; ++q) {
-      const std::int32_t e = vertexElements_[q];
-      if (zone_[e]) continue;  // (zone_ still holds the state before the join)
-      for (int c = 0; c < 3; ++c)
-        if (elementVertex_[3 * e + c] == vtx) copies.push_back(conn_[3 * e + c]);
-    }
-    double FG[2] = {0, 0}, MG = 0;
-    for (const std::int32_t n : copies) FG[0] += F[2 * n], FG[1] += F[2 * n + 1], MG += mass_[n];
-    // Nodes: each joining copy, and the copies that stay tied as one (index 0 if any).
-    auto elementOfCopy = [&](std::int32_t n) { return nodeElement_[n]; };  // split everywhere: one element per node
-    std::vector<std::int32_t> nodeOf;  // copy -> position in `nodes` (parallel to copies)
-    std::vector<double> nodeForce, nodeMass;
-    bool anyTied = false;
-    for (const std::int32_t n : copies) anyTied |= !joining[elementOfCopy(n)];
-    const int tiedNode = anyTied ? 0 : -1;
-    if (anyTied) nodeForce.assign(2, 0.0), nodeMass.assign(1, 0.0);
-    nodeOf.resize(copies.size());
-    for (std::size_t c = 0; c < copies.size(); ++c) {
-      const std::int32_t n = copies[c];
-      if (!joining[elementOfCopy(n)]) {
-        nodeOf[c] = tiedNode;
-        nodeForce[0] += F[2 * n], nodeForce[1] += F[2 * n + 1], nodeMass[0] += mass_[n];
-      } else {
-        nodeOf[c] = static_cast<std::int32_t>(nodeMass.size());
-        nodeForce.push_back(F[2 * n]), nodeForce.push_back(F[2 * n + 1]), nodeMass.push_back(mass_[n]);
-      }
-    }
-    auto nodeIndex = [&](std::int32_t n) {
-      for (std::size_t c = 0; c < copies.size(); ++c)
-        if (copies[c] == n) return nodeOf[c];
-      return std::int32_t{-1};
-    };
-    const int N = static_cast<int>(nodeMass.size()), Jn = static_cast<int>(hi - lo);
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * N, 2 * Jn);
-    Eigen::VectorXd rhs(2 * N), g0(2 * Jn);
-    for (int k = 0; k < N; ++k)
-      for (int c = 0; c < 2; ++c) rhs[2 * k + c] = nodeMass[k] / MG * FG[c] - nodeForce[2 * k + c];
-    for (int q = 0; q < Jn; ++q) {
-      const NewEnd& E = ends[lo + q];
-      const Joint& J = joints_[E.joint];
-      const std::int32_t one = nodeIndex(E.end == 0 ? J.a1 : J.b1), two = nodeIndex(E.end == 0 ? J.a2 : J.b2);
-      for (int c = 0; c < 2; ++c) {
-        if (one >= 0) A(2 * one + c, 2 * q + c) += 1.0;
-        if (two >= 0) A(2 * two + c, 2 * q + c) -= 1.0;
-        g0[2 * q + c] = E.g[c];
-      }
-    }
-    const Eigen::VectorXd g = g0 + A.completeOrthogonalDecomposition().solve(rhs - A * g0);
-    for (int q = 0; q < Jn; ++q) {
-      NewEnd& E = ends[lo + q];
-      const Joint& J = joints_[E.joint];
-      const double sigma = (g[2 * q] * E.nx + g[2 * q + 1] * E.ny) / E.w, tau = (g[2 * q] * E.ux + g[2 * q + 1] * E.uy) / E.w;
-      double d0 = 0, s0 = 0;
-      if (!elasticLaw_ && !IntactEndOffsets(par_.fracture, J.h, sigma, tau, d0, s0)) ++growth_.clippedEnds;
-      const double fs = par_.fracture.cohesion + std::max(0.0, -sigma) * par_.fracture.tanPhi;
-      ++growth_.insertedEnds, growth_.nearPeakEnds += std::max(sigma / par_.fracture.ft, std::fabs(tau) / fs) >= 0.9;
-      offset0_[4 * E.joint + 2 * E.end] = d0, offset0_[4 * E.joint + 2 * E.end + 1] = s0;
-    }
+    insertEndOffsets(&ends[lo], hi - lo, F, joining);
     lo = hi;
   }
   for (const std::int32_t e : fresh) zone_[e] = 1;

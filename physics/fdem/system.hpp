@@ -266,6 +266,15 @@ class FdemSystem {
  private:
   bool addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance, const CstMaterial& cst);
   void rebuildActive();
+  std::string initJoints(const FdemMesh& mesh);  // init's parts
+  struct NewJointEnd {  // joinZone: an end of a joint it inserts, its geometry and target force
+    std::int32_t joint, end, vertex;
+    double nx, ny, ux, uy, w;
+    double g[2];
+  };
+  void insertEndOffsets(NewJointEnd* ends, std::size_t count, const std::vector<double>& F,
+                        const std::vector<std::uint8_t>& joining);
+  void initVertexMaps(const FdemMesh& mesh);
   void refreshContactCandidates();
   bool noteDamageOnset();
   void rebuildZoneMaps();   // zone edge, contact region, vertex fans: after the zone changes
