@@ -133,7 +133,9 @@ TEST(ZoneGrowth, TiedContinuumMovesAsTheSharedNodeContinuum) {
   a.trackEnergy(true), b.trackEnergy(true);
   double omega;
   const double dt = 0.5 * a.criticalTimeStep(200, &omega);
-  EXPECT_LE(b.criticalTimeStep(200, &omega), a.criticalTimeStep(200, &omega) * (1 + 1e-9))
+  // The power iteration converged (on this mesh 1000 and 4000 iterations agree to 1e-12; after 200
+  // the estimate still depends on the start vector, which depends on the node numbering, by 3e-8).
+  EXPECT_LE(b.criticalTimeStep(1000, &omega), a.criticalTimeStep(1000, &omega) * (1 + 1e-9))
       << "split everywhere: bounded as if every joint acted";
   const int steps = 3000;
   for (int n = 0; n < steps; ++n) {
@@ -163,6 +165,64 @@ TEST(ZoneGrowth, TiedContinuumMovesAsTheSharedNodeContinuum) {
   a.balance(1.0, ra, ea), b.balance(1.0, rb, eb);
   EXPECT_LT(RelativeGap(ea, eb), 1e-9) << "the loads, summed per vertex";
   EXPECT_LT(RelativeGap(ra, rb), 1e-6) << "the out-of-balance force (a difference of large terms)";
+}
+
+// The mesh split everywhere numbers each continuum vertex's first copy (its group's leader) first,
+// in the order the fixed-zone mesh numbers its shared nodes, so the step moves one contiguous
+// block of leaders and the zone's copies. And a group is one node for its constraints too: a
+// constraint put on one follower holds its leader and every copy at that vertex.
+TEST(ZoneGrowth, LeadersAreNumberedFirstAndAConstraintOnOneCopyHoldsTheGroup) {
+  auto mesh = MakeMesh(PETSC_COMM_WORLD, TwcDiscMesh(4e-3), "zone-leaders");
+  ASSERT_TRUE(mesh);
+  const ElasticityProblem p = TwcProblem(5e6);
+  fdem::FdemMesh shared, split;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, p.labels(), shared));
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, p.labels(), split, true));
+  // The continuum's vertices in the order the shared mesh first meets them.
+  std::vector<std::int32_t> order, leader(mesh->vertexXY.size() / 2, -1);
+  std::vector<std::uint8_t> seen(leader.size(), 0);
+  for (std::size_t e = 0; e < shared.elements(); ++e)
+    for (int k = 0; k < 3 && !shared.fractureZone[e]; ++k) {
+      const std::int32_t v = shared.nodeVertex[shared.triangles[3 * e + k]];
+      if (!seen[v]) seen[v] = 1, order.push_back(v);
+    }
+  ASSERT_GT(order.size(), 10u);
+  for (std::size_t e = 0; e < split.elements(); ++e)
+    for (int k = 0; k < 3 && !split.fractureZone[e]; ++k) {
+      const std::int32_t n = split.triangles[3 * e + k], v = split.nodeVertex[n];
+      if (leader[v] < 0 || n < leader[v]) leader[v] = n;
+    }
+  for (std::size_t i = 0; i < order.size(); ++i) ASSERT_EQ(leader[order[i]], static_cast<std::int32_t>(i)) << i;
+
+  fdem::FdemSystem sys;
+  ASSERT_EQ(sys.init(split, Rock(false)), "");
+  ASSERT_PETSC(fdem::ApplyLoads(*mesh, split, p, sys));
+  // A follower at a vertex with four or more continuum copies, held in x only.
+  std::int32_t held = -1;
+  std::vector<std::int32_t> copies;
+  for (std::size_t n = 0; n < sys.nodes() && held < 0; ++n) {
+    if (!sys.tiedFollower(n) || sys.constrained(2 * n) || sys.constrained(2 * n + 1)) continue;
+    copies.clear();
+    for (std::size_t m = 0; m < sys.nodes(); ++m)
+      if (split.nodeVertex[m] == split.nodeVertex[n] && !split.fractureZone[sys.elementOfNode(m)]) copies.push_back(m);
+    if (copies.size() >= 4) held = static_cast<std::int32_t>(n);
+  }
+  ASSERT_GE(held, 0);
+  sys.constrain(held, 0);
+  const double dt = 0.5 * sys.criticalTimeStep(200);
+  for (int k = 0; k < 2000; ++k) {
+    std::size_t bad;
+    bool nonFinite;
+    ASSERT_TRUE(sys.step(dt, std::min(1.0, k / 1000.0), &bad, &nonFinite));
+  }
+  double moved = 0;
+  for (std::size_t n = 0; n < sys.nodes(); ++n) moved = std::max(moved, std::fabs(sys.x()[2 * n] - split.x0[2 * n]));
+  ASSERT_GT(moved, 1e-7) << "the disc must have been loaded";
+  for (const std::int32_t n : copies) {
+    EXPECT_EQ(sys.x()[2 * n], split.x0[2 * n]) << "copy " << n << " of the held vertex moved in x";
+    EXPECT_NE(sys.x()[2 * n + 1], split.x0[2 * n + 1]) << "copy " << n << ": y is free";
+    EXPECT_EQ(sys.x()[2 * n + 1], sys.x()[2 * held + 1]) << "the copies move as one node";
+  }
 }
 
 // No force jump in a non-uniform stress field: the TWC disc (3 mm, tied outside a 12 mm zone),

@@ -69,10 +69,27 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
     out.nodeVertex.push_back(static_cast<std::int32_t>(v));
     return static_cast<std::int32_t>(out.nodeVertex.size() - 1);
   };
+  // Split everywhere with a continuum left (the zone's growth): the continuum's copies at a vertex
+  // move as one node, led by the first of them (FdemSystem), so each vertex's first continuum copy
+  // is numbered first, in the order the fixed-zone model numbers its shared nodes, and every other
+  // copy after them, element by element. The step then moves a contiguous block of leaders and the
+  // zone's copies, and skips the followers, as a mesh with shared nodes would.
+  const bool leadersFirst = splitEverywhere && std::find(out.fractureZone.begin(), out.fractureZone.end(), 0) !=
+                                                   out.fractureZone.end();
+  if (leadersFirst) {
+    std::fill(elementNode.begin(), elementNode.end(), -1);
+    for (PetscInt c = 0; c < nc; ++c)
+      for (int k = 0; k < 3 && !out.fractureZone[c]; ++k) {
+        const PetscInt v = ccw[3 * c + k];
+        if (shared[v] < 0) shared[v] = elementNode[3 * c + k] = newNode(v);
+      }
+  }
   for (PetscInt c = 0; c < nc; ++c)
     for (int k = 0; k < 3; ++k) {
       const PetscInt v = ccw[3 * c + k];
-      if (out.fractureZone[c] || splitEverywhere) {
+      if (leadersFirst) {
+        if (elementNode[3 * c + k] < 0) elementNode[3 * c + k] = newNode(v);
+      } else if (out.fractureZone[c] || splitEverywhere) {
         elementNode[3 * c + k] = newNode(v);
       } else {
         if (shared[v] < 0) shared[v] = newNode(v);

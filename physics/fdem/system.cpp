@@ -24,6 +24,8 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   constrained_.assign(2 * nn, 0);
   constrainedList_.clear();
   mass_.assign(nn, 0.0);
+  tieStart_.clear(), tieNodes_.clear(), tieMaster_.clear();
+  followersStale_ = false;
   ref_.resize(ne);
   for (std::size_t e = 0; e < ne; ++e) {
     const double* a = &x0_[2 * conn_[3 * e]];
@@ -149,6 +151,12 @@ void FdemSystem::rebuildActive() {
     activeRef_.push_back(ref_[e]);
     for (int k = 0; k < 3; ++k) activeConn_.push_back(conn_[3 * e + k]);
   }
+  mapToLeaders(activeConn_, activeLeadConn_);
+}
+
+void FdemSystem::mapToLeaders(const std::vector<std::int32_t>& copies, std::vector<std::int32_t>& leaders) const {
+  leaders.resize(copies.size());
+  for (std::size_t k = 0; k < copies.size(); ++k) leaders[k] = tieMaster_.empty() ? copies[k] : tieMaster_[copies[k]];
 }
 
 // What follows from the zone: its edge (zoneEdgeJoints), the contact region, the joints at each
@@ -191,12 +199,17 @@ void FdemSystem::rebuildZoneMaps() {
   }
 }
 
-// The continuum's copies at each mesh vertex form a group that moves as one node (tieGather,
-// tieSync): a group's first copy leads, the others follow. A vertex with one continuum element
+// The continuum's copies at each mesh vertex form a group that moves as one node (rebuildLeadMaps,
+// syncFollowers): a group's first copy leads, the others follow. A vertex with one continuum element
 // has no group (its copy is that element's node alone, as a shared node would be).
 void FdemSystem::rebuildTies() {
-  tieStart_.clear(), tieNodes_.clear(), tieShare_.clear(), tieMaster_.clear();
-  if (!growable()) return;
+  syncFollowers();  // (under the groups before the change)
+  tieStart_.clear(), tieNodes_.clear(), tieMaster_.clear();
+  if (growable()) groupCopies();
+  rebuildLeadMaps();
+}
+
+void FdemSystem::groupCopies() {
   const std::size_t nv = vertexDamaged_.size(), ne = ref_.size();
   std::vector<std::int32_t> first(nv + 1, 0), list;
   for (std::size_t e = 0; e < ne; ++e)
@@ -221,38 +234,96 @@ void FdemSystem::rebuildTies() {
     }
     tieStart_.push_back(static_cast<std::int32_t>(tieNodes_.size()));
   }
-  refreshTieShares();
-  tiesSynced_ = false;
 }
 
-void FdemSystem::refreshTieShares() {
-  tieShare_.resize(tieNodes_.size());
+// The force loops' view of the groups: every element corner and joint node that is a follower
+// addresses its leader instead, so a group's forces sum on its leader as they would on a shared
+// node, and the step moves the leader alone.
+void FdemSystem::rebuildLeadMaps() {
+  mapToLeaders(conn_, leadConn_);
+  mapToLeaders(activeConn_, activeLeadConn_);
+  leadJoints_ = joints_;
+  if (!tieMaster_.empty())
+    for (Joint& J : leadJoints_) J.a1 = tieMaster_[J.a1], J.b1 = tieMaster_[J.b1], J.a2 = tieMaster_[J.a2], J.b2 = tieMaster_[J.b2];
+  refreshNodeMasses();
+  loadsFolded_ = false;
+  constraintsTied_ = false;
+}
+
+void FdemSystem::refreshMasses() {
+  for (std::size_t n = 0; n < mass_.size(); ++n) invMass_[n] = 1.0 / mass_[n];
+  refreshNodeMasses();
+}
+
+// A leader moves with its group's mass M = sum of its copies' (inverse 1/M), a follower not at
+// all (0: it takes its leader's state when read).
+void FdemSystem::refreshNodeMasses() {
+  invNodeMass_ = invMass_;
   for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
     double M = 0;
-    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i) M += mass_[tieNodes_[i]];
-    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i) tieShare_[i] = mass_[tieNodes_[i]] / M;
+    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i) M += mass_[tieNodes_[i]], invNodeMass_[tieNodes_[i]] = 0.0;
+    invNodeMass_[tieNodes_[tieStart_[g]]] = 1.0 / M;
   }
+  movingRuns_.clear();
+  if (tieStart_.size() > 1)
+    for (std::size_t n = 0; n < nodes(); ++n) {
+      if (tiedFollower(n)) continue;
+      if (movingRuns_.empty() || movingRuns_.back() != static_cast<std::int32_t>(n))
+        movingRuns_.push_back(static_cast<std::int32_t>(n)), movingRuns_.push_back(static_cast<std::int32_t>(n));
+      ++movingRuns_.back();
+    }
 }
 
-// The group's total force F = sum_i (f_i + lambda fext_i) shared in proportion to the masses,
-// f_i <- F m_i/M - lambda fext_i: every copy then takes the acceleration F/M of the shared node
-// (the update adds lambda fext_i back), local damping included (a |F m_i/M| sign v per copy sums
-// to a |F| sign v).
-void FdemSystem::tieGather(double* f, double lambda) const {
-  const double* fe = fext_.data();
+// The group's loads sum on its leader.
+void FdemSystem::foldLoads() {
+  fextLead_ = fext_, fconstLead_ = fconst_;
   for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
-    double F[2] = {0, 0};
-    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i)
-      for (int c = 0; c < 2; ++c) F[c] += f[2 * tieNodes_[i] + c] + lambda * fe[2 * tieNodes_[i] + c];
-    for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i)
-      for (int c = 0; c < 2; ++c) f[2 * tieNodes_[i] + c] = F[c] * tieShare_[i] - lambda * fe[2 * tieNodes_[i] + c];
+    const std::int32_t lead = tieNodes_[tieStart_[g]];
+    for (std::int32_t i = tieStart_[g] + 1; i < tieStart_[g + 1]; ++i)
+      for (int c = 0; c < 2; ++c) {
+        const std::int32_t d = 2 * tieNodes_[i] + c;
+        fextLead_[2 * lead + c] += fext_[d], fconstLead_[2 * lead + c] += fconst_[d];
+        fextLead_[d] = fconstLead_[d] = 0.0;
+      }
   }
+  loadsFolded_ = true;
 }
 
-// Round-off may part the copies' updates in the last bit: the followers take the leader's state.
-void FdemSystem::tieSync() {
-  double* X = x();
-  double* V = v();
+void FdemSystem::constrain(std::size_t node, int component, double velocity) {
+  const std::size_t dof = 2 * node + component;
+  if (!constrained_[dof]) constrainedList_.push_back(static_cast<std::int32_t>(dof));
+  constrained_[dof] = 1;
+  prescribed_[dof] = velocity;
+  freeDof_.clear();  // rebuilt by the next tracked step
+  state_[2 * nodes() + dof] = velocity;
+  constraintsTied_ = tieStart_.size() < 2;
+}
+
+// A group is one node: a constraint on one of its copies holds them all (the first constrained
+// copy's prescribed velocity; a label constrains every copy at its vertices alike).
+void FdemSystem::tieConstraints() {
+  for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g)
+    for (int c = 0; c < 2; ++c) {
+      std::int32_t held = -1;
+      for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1] && held < 0; ++i)
+        if (constrained_[2 * tieNodes_[i] + c]) held = 2 * tieNodes_[i] + c;
+      if (held < 0) continue;
+      for (std::int32_t i = tieStart_[g]; i < tieStart_[g + 1]; ++i) {
+        const std::int32_t d = 2 * tieNodes_[i] + c;
+        if (!constrained_[d]) constrainedList_.push_back(d), constrained_[d] = 1, freeDof_.clear();
+        prescribed_[d] = prescribed_[held];
+        state_[2 * nodes() + d] = prescribed_[held];
+      }
+    }
+  constraintsTied_ = true;
+}
+
+// The followers take their leader's state: only when the state is read, not every step.
+void FdemSystem::syncFollowers() const {
+  if (!followersStale_) return;
+  followersStale_ = false;
+  double* X = state_.data();
+  double* V = X + 2 * nodes();
   for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
     const std::int32_t lead = tieNodes_[tieStart_[g]];
     for (std::int32_t i = tieStart_[g] + 1; i < tieStart_[g + 1]; ++i)
@@ -402,7 +473,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
   // Every node's force now (the joints that act, contact read-only, the loads at lambda).
   std::vector<double>& F = scratchForce_;
   F.assign(fconst_.begin(), fconst_.end());
-  if (!addForces(X, v(), F.data(), nullptr, false, par_.cst)) return;  // an inverted element: the step reports it
+  if (!addForces(X, v(), F.data(), nullptr, false, par_.cst, true)) return;  // an inverted element: the step reports it
   for (std::size_t i = 0; i < 2 * nn; ++i) F[i] += lambda * fext_[i];
   std::vector<std::uint8_t>& joining = joinMark_;
   joining.assign(ref_.size(), 0);
@@ -469,17 +540,17 @@ void FdemSystem::noteRelaxStarts() {
 }
 
 void FdemSystem::relaxOffsets() {
-  const double* X = x();
+  const double* X = state_.data();  // (the leaders: leadJoints_)
   std::size_t keep = 0;
   for (const std::int32_t j : relaxing_) {
-    const double W0 = trackEnergy_ ? JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X) : 0.0;
+    const double W0 = trackEnergy_ ? JointStrainEnergyFracture(j, j + 1, leadJoints_.data(), par_.fracture, jointState_, X) : 0.0;
     const std::size_t age = stepCount_ - relaxStart_[j];
     const double s = age >= static_cast<std::size_t>(growth_.relaxSteps)
                          ? 0.0
                          : 1.0 - static_cast<double>(age) / static_cast<double>(growth_.relaxSteps);
     for (int q = 0; q < 4; ++q) jointState_.offset[4 * j + q] = offset0_[4 * j + q] * s;
     if (trackEnergy_)
-      energy_.inserted += JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X) - W0;
+      energy_.inserted += JointStrainEnergyFracture(j, j + 1, leadJoints_.data(), par_.fracture, jointState_, X) - W0;
     if (s > 0) relaxing_[keep++] = j;
   }
   relaxing_.resize(keep);
@@ -702,7 +773,7 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
       const std::int32_t node = t[k];
       W += 0.5 * mass_[node] * (v()[2 * node] * v()[2 * node] + v()[2 * node + 1] * v()[2 * node + 1]);
       for (int c = 0; c < 2; ++c) {
-        fext_[2 * node + c] = fconst_[2 * node + c] = 0.0;
+        fext_[2 * node + c] = fconst_[2 * node + c] = 0.0, loadsFolded_ = false;
         constrain(node, c, 0.0);
       }
     }
@@ -759,16 +830,19 @@ bool FdemSystem::internalForces(const double* x, const double* v, double* f, std
 
 // Adds element, joint and contact forces to f. The element loop runs over the active copies.
 bool FdemSystem::addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance,
-                           const CstMaterial& cst) {
+                           const CstMaterial& cst, bool perCopy) {
   std::size_t b = 0;
-  if (!CstForces(0, activeRef_.size(), activeConn_.data(), activeRef_.data(), cst, x, v, f, &b)) {
+  const std::int32_t* elementNodes = perCopy ? activeConn_.data() : activeLeadConn_.data();
+  const std::int32_t* contactNodes = perCopy ? conn_.data() : leadConn_.data();
+  const Joint* joints = perCopy ? joints_.data() : leadJoints_.data();
+  if (!CstForces(0, activeRef_.size(), elementNodes, activeRef_.data(), cst, x, v, f, &b)) {
     if (bad) *bad = static_cast<std::size_t>(activeIds_[b]);
     return false;
   }
   // "elastic" takes the intact JointMaterial, the other laws the FractureMaterial.
   const void* material = elasticLaw_ ? static_cast<const void*>(&par_.joint) : static_cast<const void*>(&par_.fracture);
   if (advance) {
-    const std::size_t broke = law_(0, joints_.size(), joints_.data(), material, jointState_, x, f, time_);
+    const std::size_t broke = law_(0, joints_.size(), joints, material, jointState_, x, f, time_);
     if (jointState_.onsets != onsetsRelaxSeen_) {  // an inserted joint's damage onset starts its relaxation
       onsetsRelaxSeen_ = jointState_.onsets;
       if (growth_.relaxSteps > 0 && jointState_.offsetBegin < joints_.size()) noteRelaxStarts();
@@ -784,14 +858,14 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     onsetsSeen_ = jointState_.onsets;
   } else {
     scratchState_ = jointState_;  // (no allocation once sized)
-    law_(0, joints_.size(), joints_.data(), material, scratchState_, x, f, time_);
+    law_(0, joints_.size(), joints, material, scratchState_, x, f, time_);
   }
   if (par_.contact && advance) {
     if (contactDirty_) refreshContactCandidates();
     if (!contactCandidates_.empty()) {
-      if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), conn_.data(), x, HeldByJoint, this))
+      if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), contactNodes, x, HeldByJoint, this))
         ++counters_.contactSearches;
-      const ContactStep st = contact_.forces(conn_.data(), x, v, dt_, f);
+      const ContactStep st = contact_.forces(contactNodes, x, v, dt_, f);
       counters_.frictionDissipated += st.dissipation;
       counters_.contactPairs = st.pairs, counters_.contactTouching = st.touching;
     }
@@ -799,24 +873,30 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     // An observation (balance, output) must not change the run: the pair list and the friction
     // springs are read from a copy (no allocation once its buffers have grown).
     contactScratch_ = contact_;
-    contactScratch_.forces(conn_.data(), x, v, 0.0, f);
+    contactScratch_.forces(contactNodes, x, v, 0.0, f);
   }
   return true;
 }
 
 bool FdemSystem::acceleration(const double* x, const double* v, double lambda, double* a, std::size_t* bad) {
-  std::copy(fconst_.begin(), fconst_.end(), f_.begin());
+  if (!constraintsTied_) tieConstraints();
+  if (!loadsFolded_) foldLoads();
+  std::copy(fconstLead_.begin(), fconstLead_.end(), f_.begin());
   if (!addForces(x, v, f_.data(), bad, true, par_.cst)) return false;
-  // Tied copies take their group's acceleration (they part by round-off under an external
-  // integrator; the fused step resynchronises them every step).
-  if (tieStart_.size() > 1) tieGather(f_.data(), lambda);
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
-    double F = f_[i] + lambda * fext_[i];
+    double F = f_[i] + lambda * fextLead_[i];
     const double ai = nodeDamping_.empty() ? al : nodeDamping_[i / 2];
     if (local) F -= v[i] != 0.0 ? ai * std::copysign(F, v[i]) : 0.0;
-    a[i] = constrained_[i] ? 0.0 : F * invMass_[i / 2];
+    a[i] = constrained_[i] ? 0.0 : F * invNodeMass_[i / 2];
+  }
+  // Under an external integrator the followers move with their leader's acceleration (they part
+  // from it by round-off only).
+  for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g) {
+    const std::int32_t lead = tieNodes_[tieStart_[g]];
+    for (std::int32_t i = tieStart_[g] + 1; i < tieStart_[g + 1]; ++i)
+      for (int c = 0; c < 2; ++c) a[2 * tieNodes_[i] + c] = a[2 * lead + c];
   }
   return true;
 }
@@ -892,48 +972,61 @@ unsigned UpdateStateTracked(std::size_t n, double dt, double lambda, double a, c
 }  // namespace
 
 bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinite) {
-  double* X = x();
-  double* V = v();
+  // The leaders' state (the followers' is completed when read: syncFollowers).
+  double* X = state_.data();
+  double* V = X + 2 * nodes();
   *nonFinite = false;
   dt_ = dt;
   const bool tied = tieStart_.size() > 1;
-  if (tied && !tiesSynced_) tieSync(), tiesSynced_ = true;  // (after the zone grew, or a perturbation)
+  if (!constraintsTied_) tieConstraints();
+  if (!loadsFolded_) foldLoads();
   if (!relaxing_.empty()) relaxOffsets();
   ++stepCount_;
-  std::copy(fconst_.begin(), fconst_.end(), f_.begin());  // the forces start from the constant ones
+  std::copy(fconstLead_.begin(), fconstLead_.end(), f_.begin());  // the forces start from the constant ones
   if (!addForces(X, V, f_.data(), bad, true, par_.cst)) return false;
-  if (tied) tieGather(f_.data(), lambda);
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   const double a = local ? al : 0.0;  // branch-free: the loop vectorises
   unsigned nonFiniteSeen;
+  // The nodes that move, in runs [b, e) (all of them, or in a tied run its leaders and untied
+  // copies: the followers are skipped).
+  const std::int32_t allNodes[2] = {0, static_cast<std::int32_t>(nodes())};
+  const std::int32_t* runs = tied ? movingRuns_.data() : allNodes;
+  const std::size_t runCount = tied ? movingRuns_.size() / 2 : 1;
+  const bool perNode = local && !nodeDamping_.empty();
+  const double* an = perNode ? nodeDamping_.data() : nullptr;
+  nonFiniteSeen = 0;
   if (trackEnergy_) {
     if (freeDof_.size() != 2 * nodes()) {
       freeDof_.resize(2 * nodes());
       for (std::size_t i = 0; i < freeDof_.size(); ++i) freeDof_[i] = constrained_[i] ? 0.0 : 1.0;
     }
     if (par_.cst.damping != 0)  // viscous: 2 mu_d D : D over the elements, at the step's start
-      energy_.damping += dt * CstViscousPower(activeRef_.size(), activeConn_.data(), par_.cst, X, V);
-    auto tracked = local && !nodeDamping_.empty() ? UpdateStateTracked<true> : UpdateStateTracked<false>;
-    nonFiniteSeen = tracked(2 * nodes(), dt, lambda, a, nodeDamping_.data(), f_.data(), fext_.data(), fconst_.data(),
-                            freeDof_.data(), invMass_.data(), X, V, energy_.external, energy_.damping);
+      energy_.damping += dt * CstViscousPower(activeRef_.size(), activeLeadConn_.data(), par_.cst, X, V);
+    auto tracked = perNode ? UpdateStateTracked<true> : UpdateStateTracked<false>;
+    for (std::size_t r = 0; r < runCount; ++r) {
+      const std::size_t b = runs[2 * r], d = 2 * b, n = 2 * (runs[2 * r + 1] - runs[2 * r]);
+      nonFiniteSeen |= tracked(n, dt, lambda, a, perNode ? an + b : nullptr, f_.data() + d, fextLead_.data() + d,
+                               fconstLead_.data() + d, freeDof_.data() + d, invNodeMass_.data() + b, X + d, V + d,
+                               energy_.external, energy_.damping);
+    }
     // A constrained component moves at its prescribed velocity p: the loads and the reaction on it
     // together balance the internal force, so they do the work -f_int p dt.
-    for (std::int32_t i : constrainedList_) energy_.external -= (f_[i] - fconst_[i]) * prescribed_[i] * dt;
+    for (std::int32_t i : constrainedList_) energy_.external -= (f_[i] - fconstLead_[i]) * prescribed_[i] * dt;
   } else {
-    if (local && !nodeDamping_.empty())
-      nonFiniteSeen = UpdateState<true>(2 * nodes(), dt, lambda, a, nodeDamping_.data(), f_.data(), fext_.data(),
-                                        invMass_.data(), X, V);
-    else
-      nonFiniteSeen = UpdateState<false>(2 * nodes(), dt, lambda, a, nullptr, f_.data(), fext_.data(),
-                                         invMass_.data(), X, V);
+    auto update = perNode ? UpdateState<true> : UpdateState<false>;
+    for (std::size_t r = 0; r < runCount; ++r) {
+      const std::size_t b = runs[2 * r], d = 2 * b, n = 2 * (runs[2 * r + 1] - runs[2 * r]);
+      nonFiniteSeen |= update(n, dt, lambda, a, perNode ? an + b : nullptr, f_.data() + d, fextLead_.data() + d,
+                              invNodeMass_.data() + b, X + d, V + d);
+    }
   }
   // Constrained components (a short list) take their prescribed velocity, out of the hot loop.
   for (std::int32_t i : constrainedList_) {
     X[i] += dt * (prescribed_[i] - V[i]);
     V[i] = prescribed_[i];
   }
-  if (tied) tieSync();
+  if (tied) followersStale_ = true;
   // Damage in the zone's last layer makes the continuum beyond it join at once, not at the next
   // check: a crack running at a fraction of the wave speed would otherwise stall at the edge for
   // up to a check interval (about an element per 50 steps) and lose its momentum there.
@@ -967,46 +1060,29 @@ double FdemSystem::kineticEnergy() const {
 }
 
 double FdemSystem::strainEnergy() const {
-  double W = CstStrainEnergy(activeRef_.size(), activeConn_.data(), activeRef_.data(), par_.cst, x());
+  const double* X = state_.data();  // (the leaders: the lead connectivity)
+  double W = CstStrainEnergy(activeRef_.size(), activeLeadConn_.data(), activeRef_.data(), par_.cst, X);
   W += elasticLaw_
-           ? JointStrainEnergy(0, joints_.size(), joints_.data(), par_.joint, x())
-           : JointStrainEnergyFracture(0, joints_.size(), joints_.data(), par_.fracture, jointState_, x());
-  if (par_.contact && !contactCandidates_.empty()) W += contact_.potentialEnergy(conn_.data(), x());
+           ? JointStrainEnergy(0, joints_.size(), leadJoints_.data(), par_.joint, X)
+           : JointStrainEnergyFracture(0, joints_.size(), leadJoints_.data(), par_.fracture, jointState_, X);
+  if (par_.contact && !contactCandidates_.empty()) W += contact_.potentialEnergy(leadConn_.data(), X);
   return W;
 }
 
 void FdemSystem::balance(double lambda, double& residual, double& external) {
   CstMaterial elastic = par_.cst;
   elastic.damping = 0;
-  std::copy(fconst_.begin(), fconst_.end(), f_.begin());
-  addForces(x(), v(), f_.data(), nullptr, false, elastic);
+  if (!constraintsTied_) tieConstraints();
+  if (!loadsFolded_) foldLoads();
+  std::copy(fconstLead_.begin(), fconstLead_.end(), f_.begin());
+  const double* X = state_.data();  // (the leaders: a group counts once, its followers' forces are zero)
+  addForces(X, X + 2 * nodes(), f_.data(), nullptr, false, elastic);
   double r2 = 0, e2 = 0;
-  if (tieStart_.size() > 1) {
-    // A group is one node: its summed force counts once (on the leader, zero on the followers).
-    scratchForce_.resize(2 * nodes());
-    for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) scratchForce_[i] = lambda * fext_[i] + fconst_[i];
-    for (std::size_t g = 0; g + 1 < tieStart_.size(); ++g)
-      for (int c = 0; c < 2; ++c) {
-        const std::int32_t lead = tieNodes_[tieStart_[g]];
-        for (std::int32_t i = tieStart_[g] + 1; i < tieStart_[g + 1]; ++i) {
-          const std::int32_t d = 2 * tieNodes_[i] + c;
-          f_[2 * lead + c] += f_[d] + lambda * fext_[d], f_[d] = -lambda * fext_[d];
-          scratchForce_[2 * lead + c] += scratchForce_[d], scratchForce_[d] = 0;
-        }
-      }
-    for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
-      if (constrained_[i]) continue;
-      const double F = f_[i] + lambda * fext_[i];
-      r2 += F * F, e2 += scratchForce_[i] * scratchForce_[i];
-    }
-    residual = std::sqrt(r2), external = std::sqrt(e2);
-    return;
-  }
   for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
     if (constrained_[i]) continue;
-    const double F = f_[i] + lambda * fext_[i];
+    const double F = f_[i] + lambda * fextLead_[i];
     r2 += F * F;
-    const double E = lambda * fext_[i] + fconst_[i];
+    const double E = lambda * fextLead_[i] + fconstLead_[i];
     e2 += E * E;
   }
   residual = std::sqrt(r2);

@@ -99,31 +99,30 @@ class FdemSystem {
   std::size_t joints() const { return joints_.size(); }
   // The joints that act (the mesh's, or those the zone holds so far: jointState() is indexed by them).
   const std::vector<Joint>& jointList() const { return joints_; }
-  double* state() { return state_.data(); }  // [x | v]
-  double* x() { return state_.data(); }
-  double* v() { return state_.data() + 2 * nodes(); }
-  const double* x() const { return state_.data(); }
-  const double* v() const { return state_.data() + 2 * nodes(); }
+  // The state of every node copy. A tied group's followers are brought up to their leader's
+  // state when it is read (syncFollowers): the step moves the leaders only. A caller that writes
+  // through these pointers writes leaders (and untied nodes); followers are overwritten.
+  double* state() { return syncFollowers(), state_.data(); }  // [x | v]
+  double* x() { return syncFollowers(), state_.data(); }
+  double* v() { return syncFollowers(), state_.data() + 2 * nodes(); }
+  const double* x() const { return syncFollowers(), state_.data(); }
+  const double* v() const { return syncFollowers(), state_.data() + 2 * nodes(); }
   const std::vector<double>& x0() const { return x0_; }
-  std::vector<double>& externalForce() { return fext_; }  // at load factor 1
-  std::vector<double>& constantForce() { return fconst_; }  // not scaled by the load factor (seepage)
+  // The loads per node copy; a tied group moves under their sum (folded into its leader before
+  // the next step: write them through the reference these return, before that step).
+  std::vector<double>& externalForce() { return loadsFolded_ = false, fext_; }  // at load factor 1
+  std::vector<double>& constantForce() { return loadsFolded_ = false, fconst_; }  // not scaled by the load factor (seepage)
+  const std::vector<double>& externalForce() const { return fext_; }
+  const std::vector<double>& constantForce() const { return fconst_; }
   std::vector<double>& masses() { return mass_; }
   const std::vector<double>& masses() const { return mass_; }
-  void refreshMasses() {  // after a change of masses() (mass scaling)
-    for (std::size_t n = 0; n < mass_.size(); ++n) invMass_[n] = 1.0 / mass_[n];
-    refreshTieShares();
-  }
+  void refreshMasses();  // after a change of masses() (mass scaling)
   const FdemParameters& parameters() const { return par_; }
   const std::vector<CstReference>& references() const { return ref_; }
   const std::vector<std::int32_t>& triangles() const { return conn_; }
   // A constrained component keeps its prescribed velocity (0 for a fixed one).
-  void constrain(std::size_t node, int component, double velocity = 0.0) {
-    if (!constrained_[2 * node + component]) constrainedList_.push_back(static_cast<std::int32_t>(2 * node + component));
-    constrained_[2 * node + component] = 1;
-    prescribed_[2 * node + component] = velocity;
-    freeDof_.clear();  // rebuilt by the next tracked step
-    v()[2 * node + component] = velocity;
-  }
+  // A tied copy's constraint holds its whole group (the group is one node).
+  void constrain(std::size_t node, int component, double velocity = 0.0);
   bool constrained(std::size_t dof) const { return constrained_[dof] != 0; }
   void setViscousDamping(double muD) { par_.cst.damping = muD; }
 
@@ -138,6 +137,7 @@ class FdemSystem {
   const JointState& jointState() const { return jointState_; }
   // The forces of the last step, 2 per node (internal, contact and constant: what a driven
   // boundary must balance; a platen's reaction is minus their sum over its nodes, PlatenMeter).
+  // A tied group's force is its leader's, its followers' are zero.
   const double* lastForces() const { return f_.data(); }
   const FractureCounters& fracture() const { return counters_; }
   void trackEnergy(bool on) { trackEnergy_ = on; }
@@ -153,7 +153,8 @@ class FdemSystem {
   // Books the energy stored in the current state as the initial energy of the balance (after
   // the state was set to a loaded equilibrium).
   void bookInitialEnergy() {
-    if (tieStart_.size() > 1) tieSync(), tiesSynced_ = true;  // followers first take their leader's state
+    followersStale_ = true;  // (the caller may have moved the leaders: a perturbation)
+    syncFollowers();
     energy_.initial = kineticEnergy() + strainEnergy();
   }
   double fractureDissipated() const;
@@ -219,8 +220,9 @@ class FdemSystem {
 
   // ---- The zone's growth (zone_growth.hpp) ----
   // Continuum elements run as tied copies: each mesh vertex's copies of continuum elements move
-  // as one node (their forces summed, their masses added; tieGather / tieSync), which is the
-  // shared node of the fixed-zone model, to round-off.
+  // as one node, the group's leader, which carries the group's mass and every force on the
+  // group (the force loops address it in place of its followers: leadConn_, leadJoints_), as the
+  // shared node of the fixed-zone model does.
   bool growable() const { return !allJoints_.empty(); }
   bool inZone(std::size_t e) const { return zone_[e] != 0; }
   std::size_t zoneElements() const { return static_cast<std::size_t>(std::count(zone_.begin(), zone_.end(), 1)); }
@@ -254,7 +256,8 @@ class FdemSystem {
   void archive(Ar& ar) {
     ar(relaxStart_, relaxing_, onsetsRelaxSeen_, onsetsGrowSeen_, anchored_, anchorNode_, elementArea_,
        vertexElementStart_, vertexElements_, nodeElement_, stepCount_, growth_, allJoints_, allJointElements_,
-       activeJointOf_, elementJoints_, tieStart_, tieNodes_, tieMaster_, tieShare_, tiesSynced_, offset0_,
+       activeJointOf_, elementJoints_, tieStart_, tieNodes_, tieMaster_, followersStale_, leadConn_,
+       activeLeadConn_, leadJoints_, fextLead_, fconstLead_, loadsFolded_, invNodeMass_, movingRuns_, constraintsTied_, offset0_,
        insertStep_, time_, dt_, x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_, constrained_,
        constrainedList_, conn_, ref_, joints_, jointState_, jointElements_, zoneEdgeJoints_, zone_, removed_,
        contactRegion_, activeConn_, activeIds_, activeRef_, contact_, contactCandidates_, bondedPairs_, nodeVertex_,
@@ -264,7 +267,9 @@ class FdemSystem {
   }
 
  private:
-  bool addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance, const CstMaterial& cst);
+  // perCopy: every node copy's own force (joinZone); else the force loops address the leaders.
+  bool addForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance, const CstMaterial& cst,
+                 bool perCopy = false);
   void rebuildActive();
   std::string initJoints(const FdemMesh& mesh);  // init's parts
   struct NewJointEnd {  // joinZone: an end of a joint it inserts, its geometry and target force
@@ -279,9 +284,13 @@ class FdemSystem {
   bool noteDamageOnset();
   void rebuildZoneMaps();   // zone edge, contact region, vertex fans: after the zone changes
   void rebuildTies();
-  void refreshTieShares();
-  void tieGather(double* f, double lambda) const;  // f_i <- F_group m_i/M - lambda fext_i
-  void tieSync();                                   // followers take their group's first x, v
+  void groupCopies();         // tieStart_, tieNodes_, tieMaster_ from the zone
+  void rebuildLeadMaps();     // leadConn_, activeLeadConn_, leadJoints_, the masses, the constraints
+  void foldLoads();           // fextLead_, fconstLead_ from the loads per copy
+  void tieConstraints();      // a constrained copy's constraint on every copy of its group
+  void refreshNodeMasses();   // invNodeMass_
+  void mapToLeaders(const std::vector<std::int32_t>& copies, std::vector<std::int32_t>& leaders) const;
+  void syncFollowers() const;  // followers take their leader's x, v (if the step moved them)
   void relaxOffsets();
   void noteRelaxStarts();
   static constexpr std::size_t kNever = static_cast<std::size_t>(-1);
@@ -303,15 +312,26 @@ class FdemSystem {
   // three mesh joints of each element (-1 on the boundary).
   std::vector<Joint> allJoints_;
   std::vector<std::int32_t> allJointElements_, activeJointOf_, elementJoints_;
-  std::vector<std::int32_t> tieStart_, tieNodes_, tieMaster_;  // groups (CSR), first = leader
-  std::vector<double> tieShare_;                               // m_i / M per group member
-  bool tiesSynced_ = true;
+  std::vector<std::int32_t> tieStart_, tieNodes_, tieMaster_;  // groups (CSR), first = leader; node -> leader
+  mutable bool followersStale_ = false;  // the step moved the leaders since the followers were synced
+  // The force loops' connectivity: every tied copy replaced by its leader (for the elements, those
+  // in place, parallel to activeRef_; the joints, parallel to joints_).
+  std::vector<std::int32_t> leadConn_, activeLeadConn_;
+  std::vector<Joint> leadJoints_;
+  // The loads folded into the leaders (a follower's is zero), refolded when loadsFolded_ is false.
+  std::vector<double> fextLead_, fconstLead_;
+  bool loadsFolded_ = false;
+  bool constraintsTied_ = true;  // false after constrain(): tieConstraints before the next step
+  std::vector<double> invNodeMass_;  // per copy: 1 / (its group's mass) on a leader, 0 on a follower
+  std::vector<std::int32_t> movingRuns_;  // a tied run: the nodes the step moves (all but followers), as runs [b, e)
   std::vector<double> offset0_;            // 4 per joint: the inserted offsets at insertion
   std::vector<std::size_t> insertStep_;    // per joint: the step of insertion
   std::vector<double> scratchForce_;
   FdemParameters par_;
   double time_ = 0, dt_ = 0;
-  std::vector<double> x0_, state_, f_, fext_, fconst_, mass_, invMass_, prescribed_;
+  std::vector<double> x0_, f_, fext_, fconst_, mass_, prescribed_;
+  mutable std::vector<double> state_;  // (mutable: syncFollowers completes it when it is read)
+  std::vector<double> invMass_;  // per copy: 1 / its mass
   std::vector<std::uint8_t> constrained_;
   std::vector<std::int32_t> constrainedList_;
   std::vector<std::int32_t> conn_;
