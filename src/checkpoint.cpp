@@ -23,6 +23,7 @@ namespace breakout {
 
 const char* const kRestartMayChange[] = {"restart", "checkpoint_every", "checkpoint_wall", "output_dir",
                                          "output_series_every", "fdem_max_steps", "fdem_max_time",
+                                         "fdem_stop_at_solids", "fdem_stop_at_onset",  // (the length too)
                                          "fdem_monitor_seconds", "quiet", "options_file", "log_view",
                                          // set by breakout itself (options.yaml records it): not a choice
                                          "dm_plex_gmsh_use_regions", nullptr};

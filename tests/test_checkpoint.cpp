@@ -125,6 +125,17 @@ TEST(Checkpoint, RestartsRepeatTheStraightRunBitForBit) {
   EXPECT_EQ(Fingerprint(second), want) << "N + N steps through a checkpoint differ from 2N straight ones";
   EXPECT_EQ(ReadFile(second + "/solids.csv"), ReadFile(straight + "/solids.csv"));
   EXPECT_EQ(JsonValue(ReadFile(second + "/summary.json"), "restart_step"), std::to_string(kHalf));
+  // The stop at a produced mass is part of the length: a restart may set it, and then stops at the
+  // first production (one element is about 0.1 % of this disc) on the straight run's row.
+  const std::string stopped = root + "-stop-at-solids";
+  const RunResult e = Breakout(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -fdem_stop_at_solids 0.01 -restart " +
+                               first + " -output_dir " + stopped);
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  const std::string se = ReadFile(stopped + "/summary.json");
+  EXPECT_EQ(JsonValue(se, "stopped_at_solids"), "true") << se;
+  EXPECT_LT(std::stol(JsonValue(se, "last_step")), kWhole);
+  const std::string rows = ReadFile(stopped + "/solids.csv");
+  EXPECT_EQ(ReadFile(straight + "/solids.csv").substr(0, rows.size()), rows) << "the stopped run left the straight one";
 
   // SIGTERM mid-run: a checkpoint, the output kept, exit 0; the restart completes the same run.
   const std::string termed = root + "-sigterm", termedOn = root + "-sigterm-continued";
