@@ -203,6 +203,13 @@ PetscErrorCode ReadCheckpointFile(MPI_Comm comm, FdemCheckpoint& c) {
              "-restart %s: the checkpoint was written by breakout %s; this is breakout %s, whose state may differ",
              dir.c_str(), version.c_str(), BREAKOUT_VERSION);
   const std::string& now = c.options;
+  {  // a checkpoint of a build that recorded an option now free to change (a stop) keeps it out
+    std::istringstream in(written);
+    std::string line, kept;
+    while (std::getline(in, line))
+      if (!MayChange(line.substr(0, line.find(' ')))) kept += line + "\n";
+    written = kept;
+  }
   if (now != written) {  // name the options that differ, both ways
     std::map<std::string, std::string> a, b;
     auto parse = [](const std::string& s, std::map<std::string, std::string>& m) {

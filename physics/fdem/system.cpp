@@ -982,17 +982,18 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   if (!loadsFolded_) foldLoads();
   if (!relaxing_.empty()) relaxOffsets();
   ++stepCount_;
-  std::copy(fconstLead_.begin(), fconstLead_.end(), f_.begin());  // the forces start from the constant ones
+  // The nodes that move, in runs [b, e) (all of them, or in a tied run its leaders and untied
+  // copies: the followers are skipped; no force loop addresses them, so their f_ stays zero).
+  const std::int32_t allNodes[2] = {0, static_cast<std::int32_t>(nodes())};
+  const std::int32_t* runs = tied ? movingRuns_.data() : allNodes;
+  const std::size_t runCount = tied ? movingRuns_.size() / 2 : 1;
+  for (std::size_t r = 0; r < runCount; ++r)  // the forces start from the constant ones
+    std::copy(fconstLead_.begin() + 2 * runs[2 * r], fconstLead_.begin() + 2 * runs[2 * r + 1], f_.begin() + 2 * runs[2 * r]);
   if (!addForces(X, V, f_.data(), bad, true, par_.cst)) return false;
   const bool local = par_.damping == Damping::Local;
   const double al = par_.localDamping;
   const double a = local ? al : 0.0;  // branch-free: the loop vectorises
   unsigned nonFiniteSeen;
-  // The nodes that move, in runs [b, e) (all of them, or in a tied run its leaders and untied
-  // copies: the followers are skipped).
-  const std::int32_t allNodes[2] = {0, static_cast<std::int32_t>(nodes())};
-  const std::int32_t* runs = tied ? movingRuns_.data() : allNodes;
-  const std::size_t runCount = tied ? movingRuns_.size() / 2 : 1;
   const bool perNode = local && !nodeDamping_.empty();
   const double* an = perNode ? nodeDamping_.data() : nullptr;
   nonFiniteSeen = 0;
