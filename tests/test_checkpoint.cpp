@@ -228,6 +228,21 @@ TEST(CheckpointBadInput, RefusedWithAMessageAndNothingWritten) {
     refused("other-build", shortRun + " -restart " + dir,
             "-restart .*checkpoint-other-build: the checkpoint was written by a build of breakout whose FDEM state "
             "has other members than this build's");
+    // A checkpoint of a build that recorded an option now free to change on a restart (the stop at
+    // a produced mass, before it counted as the run's length): accepted with another value.
+    std::string recorded = options + "fdem_stop_at_solids 0.5\n";
+    ArchiveWriter w;
+    w(magic, format, order, sizeT, sizeD, version, recorded, mesh, length);
+    std::string older = w.bytes() + bytes.substr(body - length, length);
+    const std::uint64_t olderSum = Fnv1a(older.data(), older.size());
+    older.append(reinterpret_cast<const char*>(&olderSum), sizeof olderSum);
+    const std::string olderDir = TempDir() + "/checkpoint-older-build";
+    MakeDirs(olderDir);
+    std::ofstream(olderDir + "/checkpoint.bin", std::ios::binary) << older;
+    const RunResult o = Breakout(shortRun + " -fdem_stop_at_solids 0.2 -restart " + olderDir + " -output_dir " +
+                                 TempDir() + "/checkpoint-older-continued");
+    EXPECT_EQ(o.exitCode, 0) << o.output;
+    EXPECT_NE(o.output.find("restarted from " + olderDir + "/checkpoint.bin"), std::string::npos) << o.output;
   }
 }
 
