@@ -111,7 +111,53 @@ def read(out):
         "curve": curve,
         "solids_at": {p: next((c for c, v in curve if v >= p), None) for p in THRESHOLDS},
         "stopped_at_solids": f.get("stopped_at_solids"),
+        "end_confinement": f.get("final_confinement_Pa"),
     }
+
+
+def censored(m, key):
+    """True if the member ended (the ramp's end, 11.5 MPa in the case) before its solids reached the
+    share of `key`: solids@P is then only known to lie above its last confinement (right-censored).
+    Dropping such a member would bias the mean low."""
+    return (key.startswith("solids@") and quantity(m, key) is None and m["end_confinement"] is not None and
+            not m["stopped_at_solids"])  # (a member stopped at a smaller share is unknown there, not censored)
+
+
+def ranked(m, key):
+    """The value for a rank test: a censored member ranks above every member that reached the share
+    (all members share the ramp's end, so ties at the top are the censoring)."""
+    return math.inf if censored(m, key) else quantity(m, key)
+
+
+def rank_test(a, b, limit=200000):
+    """Two-sided permutation test of the rank sums (Mann-Whitney with mid-ranks for ties, exact over
+    every split of the pooled members up to `limit` splits): the p-value that the two samples come
+    from one distribution. Censored values (inf) tie with each other at the top."""
+    import itertools
+    a = [x for x in a if x is not None]
+    b = [x for x in b if x is not None]
+    if len(a) < 2 or len(b) < 2:
+        return None
+    pooled = sorted(a + b)
+    rank = {}
+    i = 0
+    while i < len(pooled):
+        j = i
+        while j < len(pooled) and pooled[j] == pooled[i]:
+            j += 1
+        rank[pooled[i]] = 0.5 * (i + j + 1)
+        i = j
+    r = [rank[x] for x in a + b]
+    na, n = len(a), len(a) + len(b)
+    expected = na * (n + 1) / 2
+    observed = abs(sum(r[:na]) - expected)
+    if math.comb(n, na) > limit:
+        return None
+    hits = total = 0
+    for idx in itertools.combinations(range(n), na):
+        total += 1
+        hits += abs(sum(r[k] for k in idx) - expected) >= observed - 1e-12
+    return hits / total
 
 
 def quantity(m, key):
@@ -280,8 +326,13 @@ def main():
                 continue
             for key in ["first_damage", "first_break", "first_loose", "onset"] + threshold_keys():
                 d = welch([quantity(m, key) for m in A], [quantity(m, key) for m in B])
+                cens = sum(censored(m, key) for m in A), sum(censored(m, key) for m in B)
+                p = rank_test([ranked(m, key) for m in A], [ranked(m, key) for m in B])
+                extra = "" if p is None else f"; rank test p = {p:.2f}"
+                if any(cens):
+                    extra += f"; censored (never reached by the ramp's end, left out of the means): {cens[0]} and {cens[1]}"
                 if d:
-                    print(f"  {variant} {quantity_label(key)}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members)")
+                    print(f"  {variant} {quantity_label(key)}: {d[0]:+.1f} % ± {d[1]:.1f} % ({d[2]} and {d[3]} members{extra})")
     limits = {}
     if a.extrapolate:
         limits = extrapolate(members, [float(x) * 1e3 for x in a.extrapolate.split(",")])
@@ -328,15 +379,24 @@ def main():
             cells = []
             for key in ["onset"] + threshold_keys():
                 mean, sd, ci, n = stats([quantity(m, key) for m in ms])
+                k = sum(censored(m, key) for m in ms)
+                values = sorted(ranked(m, key) for m in ms if ranked(m, key) is not None)
+                median = None
+                if values:
+                    mid = len(values) // 2
+                    median = values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
+                med = "" if median is None or key == "onset" else (
+                    f", median {median / 1e6:.3f}" if median != math.inf else ", median above the ramp's end")
                 cells.append("–" if mean is None else f"{mean / 1e6:.3f}" + (f" ± {ci / 1e6:.3f}" if ci else "") +
-                             (f" ({n})" if key != "onset" else "") + (f", sd {sd / 1e6:.3f}" if sd else ""))
+                             (f" ({n}" + (f", {k} censored" if k else "") + ")" if key != "onset" else "") +
+                             (f", sd {sd / 1e6:.3f}" if sd else "") + med)
             print(f"| {variant} | {h:g} | {len(ms)} | " + " | ".join(cells) + " |")
     if a.members_csv:
         with open(a.members_csv, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["folder", "variant", "h_nominal_mm", "h_mm", "triangles", "steps", "wall_s", "first_damage_MPa",
                         "first_break_MPa", "first_loose_MPa", "onset_MPa", "solids_end_percent", "collapse_MPa",
-                        "stopped_at_solids"] + [f"solids_{p:g}_percent_MPa" for p in THRESHOLDS])
+                        "stopped_at_solids"] + [f"solids_{p:g}_percent_MPa" for p in THRESHOLDS] + ["end_confinement_MPa"])
             mpa = lambda v, scale=1e-6: "" if v is None else f"{v * scale:.6f}"
             for (variant, h), ms in sorted(members.items(), key=lambda kv: (kv[0][0], -kv[0][1])):
                 for m in ms:
@@ -344,7 +404,8 @@ def main():
                                 "" if m["wall"] is None else f"{m['wall']:.1f}", mpa(m["first_damage"], 1),
                                 mpa(m["first_break"], 1), mpa(m["first_loose"]), mpa(m["onset"]),
                                 "" if m["solids"] is None else f"{m['solids']:.4f}", mpa(m["collapse"]),
-                                m["stopped_at_solids"]] + [mpa(quantity(m, k)) for k in threshold_keys()])
+                                m["stopped_at_solids"]] + [mpa(quantity(m, k)) for k in threshold_keys()] +
+                               [mpa(m["end_confinement"])])
         print(f"wrote {a.members_csv}")
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
