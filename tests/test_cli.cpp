@@ -84,6 +84,14 @@ std::vector<double> ReadDoubles(const std::string& file, const std::string& path
   return out;
 }
 
+// Runs a case file (its path in the source tree) with more options into dir: the summary.json it
+// wrote, or "" if the run did not exit 0 (a failure is recorded with the run's output).
+std::string RunCase(const std::string& caseFile, const std::string& options, const std::string& dir) {
+  const RunResult r = Breakout("-options_file " + Source(caseFile) + " " + options + " -output_dir " + dir);
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  return r.exitCode == 0 ? ReadFile(dir + "/summary.json") : "";
+}
+
 }  // namespace
 
 TEST(Cli, HelpListsEveryOptionWithItsDefault) {
@@ -317,9 +325,8 @@ TEST(CliBadInput, LoadOnAMissingLabel) {
 // of Kirsch's 3 sigma_max - sigma_min (the finite square and the O(h^2) wall strain).
 TEST(Cli, KirschCaseHoopStressAtTheWall) {
   const std::string dir = TempDir() + "/cli-kirsch";
-  const RunResult r = Breakout("-options_file " + Source("cases/kirsch/kirsch.yaml") + " -output_dir " + dir);
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const std::string summary = ReadFile(dir + "/summary.json");
+  const std::string summary = RunCase("cases/kirsch/kirsch.yaml", "", dir);
+  ASSERT_FALSE(summary.empty());
   std::smatch m;
   ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"wall_hoop_stress_relative_error\": ([0-9.eE+-]+)"))) << summary;
   const double error = std::stod(m[1]);
@@ -570,10 +577,9 @@ TEST(Cli, SolidSpecimenRunsWithAUniformPorePressure) {
 // within 2 %.
 TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
   const std::string dir = TempDir() + "/cli-ucs";
-  const RunResult r = Breakout("-options_file " + Source("cases/ucs/ucs.yaml") +
-                               " -mesh_h 5e-3 -output_series_every 0 -fdem_monitor_seconds 0 -output_dir " + dir);
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const std::string summary = ReadFile(dir + "/summary.json");
+  const std::string summary = RunCase("cases/ucs/ucs.yaml",
+                                      "-mesh_h 5e-3 -output_series_every 0 -fdem_monitor_seconds 0", dir);
+  ASSERT_FALSE(summary.empty());
   const double top = std::stod(JsonValue(summary, "peak_platen_stress_Pa_top"));
   const double ucs = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
   const double bottom = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
@@ -600,11 +606,10 @@ TEST(Cli, UcsSceneFailsNearTheMohrCoulombStrength) {
 // comes at about 11 ms).
 TEST(Cli, BrazilianSceneSplitsNearTheTensileStrength) {
   const std::string dir = TempDir() + "/cli-brazilian";
-  const RunResult r = Breakout("-options_file " + Source("cases/brazilian/brazilian.yaml") +
-                               " -mesh_h 0.01 -fdem_max_time 14e-3 -output_series_every 0 -fdem_monitor_seconds 0"
-                               " -output_dir " + dir);
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const std::string summary = ReadFile(dir + "/summary.json");
+  const std::string summary = RunCase("cases/brazilian/brazilian.yaml",
+                                      "-mesh_h 0.01 -fdem_max_time 14e-3 -output_series_every 0 -fdem_monitor_seconds 0",
+                                      dir);
+  ASSERT_FALSE(summary.empty());
   const double P = std::stod(JsonValue(summary, "peak_platen_force_N_per_m_bottom"));
   const double D = 0.2, ft = 0.81e6, strength = 2 * P / (M_PI * D);
   const double error = std::stod(JsonValue(summary, "relative_error"));
@@ -621,11 +626,10 @@ TEST(Cli, BrazilianSceneSplitsNearTheTensileStrength) {
 // peak strain.
 TEST(Cli, TriaxialSceneFailsNearTheMohrCoulombPeak) {
   const std::string dir = TempDir() + "/cli-triaxial";
-  const RunResult r = Breakout("-options_file " + Source("cases/triaxial/triaxial.yaml") +
-                               " -mesh_h 5e-3 -fdem_max_time 8e-3 -output_series_every 0 -fdem_monitor_seconds 0"
-                               " -output_dir " + dir);
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const std::string summary = ReadFile(dir + "/summary.json");
+  const std::string summary = RunCase("cases/triaxial/triaxial.yaml",
+                                      "-mesh_h 5e-3 -fdem_max_time 8e-3 -output_series_every 0 -fdem_monitor_seconds 0",
+                                      dir);
+  ASSERT_FALSE(summary.empty());
   const double peak = std::stod(JsonValue(summary, "peak_platen_stress_Pa_bottom"));
   const double phi = std::atan(0.39), s3 = 2e6;
   const double ucs = 2 * 3.5e6 * std::cos(phi) / (1 - std::sin(phi));
@@ -647,11 +651,10 @@ TEST(Cli, TriaxialSceneFailsNearTheMohrCoulombPeak) {
 // energy balance, whose initial term is the FE state's stored energy, closed.
 TEST(Cli, FieldWellElasticStageMatchesKirsch) {
   const std::string dir = TempDir() + "/cli-field-well";
-  const RunResult r = Breakout("-options_file " + Source("cases/field-well/field-well.yaml") +
-                               " -mesh_h_well 0.01 -fdem_joint_law elastic -load_schedule 0,1,1,1 -fdem_max_time 3e-4 -output_series_every 0"
-                               " -fdem_monitor_seconds 0 -output_dir " + dir);
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const std::string summary = ReadFile(dir + "/summary.json");
+  const std::string summary = RunCase("cases/field-well/field-well.yaml",
+                                      "-mesh_h_well 0.01 -fdem_joint_law elastic -load_schedule 0,1,1,1 "
+                                      "-fdem_max_time 3e-4 -output_series_every 0 -fdem_monitor_seconds 0", dir);
+  ASSERT_FALSE(summary.empty());
   EXPECT_EQ(JsonValue(summary, "initial_state"), "\"static_fe\"");
   const double wall = std::stod(JsonValue(summary, "wall_hoop_effective_stress_Pa"));
   const double kirsch = -(3 * 25.51e6 - 12.76e6);
