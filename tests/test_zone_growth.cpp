@@ -165,6 +165,24 @@ TEST(ZoneGrowth, TiedContinuumMovesAsTheSharedNodeContinuum) {
   a.balance(1.0, ra, ea), b.balance(1.0, rb, eb);
   EXPECT_LT(RelativeGap(ea, eb), 1e-9) << "the loads, summed per vertex";
   EXPECT_LT(RelativeGap(ra, rb), 1e-6) << "the out-of-balance force (a difference of large terms)";
+  // The right-hand side an external integrator (a TS other than breakout's cd) takes: every copy
+  // of a group has its leader's acceleration, the shared node's.
+  std::vector<double> accA(2 * a.nodes()), accB(2 * b.nodes());
+  std::size_t bad;
+  ASSERT_TRUE(a.acceleration(a.x(), a.v(), 1.0, accA.data(), &bad));
+  ASSERT_TRUE(b.acceleration(b.x(), b.v(), 1.0, accB.data(), &bad));
+  double accGap = 0, accMax = 0;
+  for (std::size_t e = 0; e < a.elements(); ++e)
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) {
+        const std::int32_t na = a.triangles()[3 * e + k], nb = b.triangles()[3 * e + k];
+        accGap = std::max(accGap, std::fabs(accA[2 * na + c] - accB[2 * nb + c]));
+        accMax = std::max(accMax, std::fabs(accA[2 * na + c]));
+      }
+  PetscPrintf(PETSC_COMM_WORLD, "tied vs shared: acceleration gap %.3e of the largest %.3e m/s^2\n", accGap, accMax);
+  ASSERT_GT(accMax, 0.0);
+  // (round-off: the two sum the same element forces, the loads in another order)
+  EXPECT_LT(accGap, 1e-12 * accMax) << "tied vs shared: the acceleration of an element's corner";
 }
 
 // The mesh split everywhere numbers each continuum vertex's first copy (its group's leader) first,
