@@ -24,32 +24,26 @@ const std::vector<std::int32_t>& FdemMesh::nodesOf(const std::string& label) con
   return kNoNodes;
 }
 
-PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std::vector<std::string>& labels,
-                             FdemMesh& out, bool splitEverywhere) {
-  DM dm = mesh.dm;
-  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
-  PetscMPIInt size;
-  PetscInt cStart, cEnd, vStart, vEnd, eStart, eEnd;
-  PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCheck(size == 1, comm, PETSC_ERR_SUP,
-             "the FDEM mechanics runs on one rank in this version (got %d ranks); use -mech fe for the parallel "
-             "static solve",
-             size);
-  PetscCheck(mesh.geometryOrder == 1, comm, PETSC_ERR_USER_INPUT,
-             "the FDEM triangles are straight: use -mesh_order 1 (got curved cells of order %d)", mesh.geometryOrder);
-  for (const auto& l : labels) PetscCall(RequireLabel(mesh, l, "a mechanical load or constraint"));
-  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
-  PetscCall(DMPlexGetHeightStratum(dm, 1, &eStart, &eEnd));
-  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
-  const PetscInt nc = cEnd - cStart, nv = vEnd - vStart;
-  const double* X = mesh.vertexXY.data();
+namespace {
 
-  // Zones, and each element's vertices counter-clockwise.
-  out = FdemMesh{};
-  out.splitEverywhere = splitEverywhere;
+// Position of vertex v in element c's counter-clockwise vertices (-1 if not there).
+int LocalIndex(const std::vector<PetscInt>& ccw, PetscInt c, PetscInt v) {
+  for (int k = 0; k < 3; ++k)
+    if (ccw[3 * c + k] == v) return k;
+  return -1;
+}
+
+double CellArea(const double* X, const std::vector<PetscInt>& ccw, PetscInt c) {
+  const PetscInt* v = &ccw[3 * c];
+  return 0.5 * ((X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
+                (X[2 * v[2]] - X[2 * v[0]]) * (X[2 * v[1] + 1] - X[2 * v[0] + 1]));
+}
+
+// Each element's vertices counter-clockwise (ccw, 3 per element), and its zone.
+void OrientAndZone(const Mesh& mesh, PetscInt nc, double fractureRadius, std::vector<PetscInt>& ccw, FdemMesh& out) {
+  const double* X = mesh.vertexXY.data();
   out.fractureZone.resize(nc);
-  std::vector<PetscInt> ccw(3 * nc);
+  ccw.resize(3 * nc);
   for (PetscInt c = 0; c < nc; ++c) {
     PetscInt v[3] = {mesh.cellVertices[3 * c], mesh.cellVertices[3 * c + 1], mesh.cellVertices[3 * c + 2]};
     const double det = (X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
@@ -59,10 +53,15 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
     const double cx = (X[2 * v[0]] + X[2 * v[1]] + X[2 * v[2]]) / 3, cy = (X[2 * v[0] + 1] + X[2 * v[1] + 1] + X[2 * v[2] + 1]) / 3;
     out.fractureZone[c] = fractureRadius < 0 || std::hypot(cx, cy) < fractureRadius;
   }
+}
 
-  // Nodes: one shared node per vertex of the continuum zone, three own nodes per fracture-zone
-  // element. elementNode[3c + k] is the node of element c at its k-th (ccw) vertex.
-  std::vector<std::int32_t> shared(nv, -1), elementNode(3 * nc);
+// Nodes: one shared node per vertex of the continuum zone, three own nodes per fracture-zone
+// element (every element, split everywhere). elementNode[3c + k] is the node of element c at its
+// k-th (ccw) vertex.
+void NumberNodes(const double* X, PetscInt nc, PetscInt nv, const std::vector<PetscInt>& ccw, bool splitEverywhere,
+                 FdemMesh& out, std::vector<std::int32_t>& elementNode) {
+  std::vector<std::int32_t> shared(nv, -1);
+  elementNode.assign(3 * nc, -1);
   auto newNode = [&](PetscInt v) {
     out.x0.push_back(X[2 * v]);
     out.x0.push_back(X[2 * v + 1]);
@@ -76,14 +75,12 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
   // zone's copies, and skips the followers, as a mesh with shared nodes would.
   const bool leadersFirst = splitEverywhere && std::find(out.fractureZone.begin(), out.fractureZone.end(), 0) !=
                                                    out.fractureZone.end();
-  if (leadersFirst) {
-    std::fill(elementNode.begin(), elementNode.end(), -1);
+  if (leadersFirst)
     for (PetscInt c = 0; c < nc; ++c)
       for (int k = 0; k < 3 && !out.fractureZone[c]; ++k) {
         const PetscInt v = ccw[3 * c + k];
         if (shared[v] < 0) shared[v] = elementNode[3 * c + k] = newNode(v);
       }
-  }
   for (PetscInt c = 0; c < nc; ++c)
     for (int k = 0; k < 3; ++k) {
       const PetscInt v = ccw[3 * c + k];
@@ -96,19 +93,18 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
         elementNode[3 * c + k] = shared[v];
       }
     }
-  out.triangles = elementNode;
-  auto localIndex = [&](PetscInt c, PetscInt v) {  // position of vertex v in element c
-    for (int k = 0; k < 3; ++k)
-      if (ccw[3 * c + k] == v) return k;
-    return -1;
-  };
-  auto area = [&](PetscInt c) {
-    const PetscInt* v = &ccw[3 * c];
-    return 0.5 * ((X[2 * v[1]] - X[2 * v[0]]) * (X[2 * v[2] + 1] - X[2 * v[0] + 1]) -
-                  (X[2 * v[2]] - X[2 * v[0]]) * (X[2 * v[1] + 1] - X[2 * v[0] + 1]));
-  };
+}
 
-  // Joints on interior edges that touch the fracture zone.
+// Joints on the interior edges that touch the fracture zone (every interior edge, split everywhere).
+PetscErrorCode AddJoints(const Mesh& mesh, const std::vector<PetscInt>& ccw, const std::vector<std::int32_t>& elementNode,
+                         bool splitEverywhere, FdemMesh& out) {
+  DM dm = mesh.dm;
+  PetscInt cStart, cEnd, vStart, vEnd, eStart, eEnd;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 1, &eStart, &eEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  const double* X = mesh.vertexXY.data();
   for (PetscInt e = eStart; e < eEnd; ++e) {
     PetscInt ns;
     const PetscInt *support, *cone;
@@ -119,16 +115,28 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
     const PetscInt c1 = support[0] - cStart, c2 = support[1] - cStart;
     if (!out.fractureZone[c1] && !out.fractureZone[c2] && !splitEverywhere) continue;
     PetscInt va = cone[0] - vStart, vb = cone[1] - vStart;
-    int ka = localIndex(c1, va), kb = localIndex(c1, vb);
+    int ka = LocalIndex(ccw, c1, va), kb = LocalIndex(ccw, c1, vb);
     if ((ka + 1) % 3 != kb) std::swap(va, vb), std::swap(ka, kb);  // a -> b counter-clockwise in c1
-    const double h = 0.5 * (std::sqrt(2 * area(c1)) + std::sqrt(2 * area(c2)));
-    out.joints.push_back({elementNode[3 * c1 + ka], elementNode[3 * c1 + kb], elementNode[3 * c2 + localIndex(c2, va)],
-                          elementNode[3 * c2 + localIndex(c2, vb)], h});
+    const double h = 0.5 * (std::sqrt(2 * CellArea(X, ccw, c1)) + std::sqrt(2 * CellArea(X, ccw, c2)));
+    out.joints.push_back({elementNode[3 * c1 + ka], elementNode[3 * c1 + kb], elementNode[3 * c2 + LocalIndex(ccw, c2, va)],
+                          elementNode[3 * c2 + LocalIndex(ccw, c2, vb)], h});
     out.jointElements.push_back(static_cast<std::int32_t>(c1));
     out.jointElements.push_back(static_cast<std::int32_t>(c2));
   }
+  PetscFunctionReturn(0);
+}
 
-  // Vertex -> nodes (CSR), for the label node sets.
+// Per label: its boundary segments (edges on one element) and every node at its vertices.
+PetscErrorCode AddLabelSets(const Mesh& mesh, const std::vector<std::string>& labels, const std::vector<PetscInt>& ccw,
+                            const std::vector<std::int32_t>& elementNode, FdemMesh& out) {
+  DM dm = mesh.dm;
+  PetscInt cStart, cEnd, vStart, vEnd, eStart, eEnd;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 1, &eStart, &eEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  const PetscInt nv = vEnd - vStart;
+  // Vertex -> nodes (CSR).
   std::vector<std::int32_t> first(nv + 1, 0), list(out.nodes());
   for (std::int32_t v : out.nodeVertex) ++first[v + 1];
   for (PetscInt v = 0; v < nv; ++v) first[v + 1] += first[v];
@@ -153,7 +161,7 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
       if (ns != 1) continue;  // an interior edge in a boundary label carries no traction
       PetscCall(DMPlexGetSupport(dm, e, &support));
       const PetscInt c = support[0] - cStart;
-      int ka = localIndex(c, cone[0] - vStart), kb = localIndex(c, cone[1] - vStart);
+      int ka = LocalIndex(ccw, c, cone[0] - vStart), kb = LocalIndex(ccw, c, cone[1] - vStart);
       if ((ka + 1) % 3 != kb) std::swap(ka, kb);
       segs.push_back({elementNode[3 * c + ka], elementNode[3 * c + kb], static_cast<std::int32_t>(c)});
     }
@@ -169,6 +177,37 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
     out.segments.emplace_back(name, std::move(segs));
     out.labelNodes.emplace_back(name, std::move(nodes));
   }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std::vector<std::string>& labels,
+                             FdemMesh& out, bool splitEverywhere) {
+  DM dm = mesh.dm;
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
+  PetscMPIInt size;
+  PetscInt cStart, cEnd, vStart, vEnd;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCheck(size == 1, comm, PETSC_ERR_SUP,
+             "the FDEM mechanics runs on one rank in this version (got %d ranks); use -mech fe for the parallel "
+             "static solve",
+             size);
+  PetscCheck(mesh.geometryOrder == 1, comm, PETSC_ERR_USER_INPUT,
+             "the FDEM triangles are straight: use -mesh_order 1 (got curved cells of order %d)", mesh.geometryOrder);
+  for (const auto& l : labels) PetscCall(RequireLabel(mesh, l, "a mechanical load or constraint"));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  out = FdemMesh{};
+  out.splitEverywhere = splitEverywhere;
+  std::vector<PetscInt> ccw;
+  std::vector<std::int32_t> elementNode;
+  OrientAndZone(mesh, cEnd - cStart, fractureRadius, ccw, out);
+  NumberNodes(mesh.vertexXY.data(), cEnd - cStart, vEnd - vStart, ccw, splitEverywhere, out, elementNode);
+  out.triangles = elementNode;
+  PetscCall(AddJoints(mesh, ccw, elementNode, splitEverywhere, out));
+  PetscCall(AddLabelSets(mesh, labels, ccw, elementNode, out));
   PetscFunctionReturn(0);
 }
 
