@@ -241,17 +241,18 @@ PetscErrorCode ReadCellDatasetHdf5(MPI_Comm comm, const std::string& file, const
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o, PermeabilityField& field) {
+namespace {
+
+// The scalar k per local cell from the field's kind, then the circular inclusions; a file may also
+// give the full tensor (tensorFromFile, 3 per global cell, or empty).
+PetscErrorCode ScalarPermeability(const Mesh& mesh, const PermeabilityOptions& o, const std::vector<double>& centroid,
+                                  std::vector<double>& k, std::vector<double>& tensorFromFile, std::string& description) {
   MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
   PetscInt cStart, cEnd;
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(Events().permeability, 0, 0, 0, 0));
   PetscCall(DMPlexGetHeightStratum(mesh.dm, 0, &cStart, &cEnd));
   const PetscInt nc = cEnd - cStart;
-  const std::vector<double> centroid = CellCentroids(mesh);
-  std::vector<double> k(nc, o.k);
-  std::vector<double> tensorFromFile;
-  field.description = PermeabilityKindName(o.kind);
+  k.assign(nc, o.k);
   switch (o.kind) {
     case PermeabilityKind::Constant: break;
     case PermeabilityKind::Regions:
@@ -274,7 +275,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
         while (layer < o.layerBounds.size() && s > o.layerBounds[layer]) ++layer;
         k[c] = o.layerValues[layer];
       }
-      field.description += " (" + std::to_string(o.layerValues.size()) + ")";
+      description += " (" + std::to_string(o.layerValues.size()) + ")";
       break;
     }
     case PermeabilityKind::Hdf5: {
@@ -291,7 +292,7 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
         PetscCheck(dims[0] == static_cast<size_t>(mesh.globalCells) && dims[1] == 3, comm, PETSC_ERR_USER_INPUT,
                    "-darcy_k_file %s: /cell_fields/permeability_tensor must be %" PetscInt_FMT " x 3, got %zu x %zu",
                    o.file.c_str(), mesh.globalCells, dims[0], dims[1]);
-      field.description += " " + o.file;
+      description += " " + o.file;
       break;
     }
     case PermeabilityKind::LogNormal: {
@@ -305,8 +306,16 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
     for (PetscInt c = 0; c < nc; ++c)
       if (std::hypot(centroid[2 * c] - o.inclusionX[i], centroid[2 * c + 1] - o.inclusionY[i]) < o.inclusionR[i])
         k[c] = o.inclusionK[i];
+  PetscFunctionReturn(0);
+}
 
-  // Every value must be usable: report the first bad cell (in file order) with its position.
+// Every value must be usable: reports the first bad cell (in file order, over all ranks) with its
+// position.
+PetscErrorCode RequirePositive(const Mesh& mesh, const PermeabilityOptions& o, const std::vector<double>& k,
+                               const std::vector<double>& centroid) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
+  PetscFunctionBeginUser;
+  const PetscInt nc = static_cast<PetscInt>(k.size());
   long bad = -1;
   for (PetscInt c = 0; c < nc; ++c) {
     const bool ok = std::isfinite(k[c]) && k[c] > 0;
@@ -322,8 +331,15 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
             "permeability (-darcy_k_field %s) is %g in cell %ld at (%g, %g): k must be finite and > 0",
             PermeabilityKindName(o.kind), ginfo[0], first, ginfo[1], ginfo[2]);
   }
+  PetscFunctionReturn(0);
+}
 
-  // Tensor: K = k R diag(1, anisotropy) R^T (R: rotation by -darcy_k_angle), or from the file.
+// Tensor: K = k R diag(1, anisotropy) R^T (R: rotation by -darcy_k_angle), or from the file.
+PetscErrorCode TensorPermeability(const Mesh& mesh, const PermeabilityOptions& o, const std::vector<double>& k,
+                                  const std::vector<double>& tensorFromFile, PermeabilityField& field) {
+  MPI_Comm comm = PetscObjectComm((PetscObject)mesh.dm);
+  PetscFunctionBeginUser;
+  const PetscInt nc = static_cast<PetscInt>(k.size());
   field.tensor.resize(3 * nc);
   field.scalar = k;
   field.anisotropic = o.anisotropy != 1.0 || !tensorFromFile.empty();
@@ -348,6 +364,20 @@ PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o,
   PetscCheck(firstBadTensor == LONG_MAX, comm, PETSC_ERR_USER_INPUT,
              "-darcy_k_file %s: /cell_fields/permeability_tensor of cell %ld is not positive definite", o.file.c_str(),
              firstBadTensor);
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode BuildPermeability(const Mesh& mesh, const PermeabilityOptions& o, PermeabilityField& field) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().permeability, 0, 0, 0, 0));
+  const std::vector<double> centroid = CellCentroids(mesh);
+  std::vector<double> k, tensorFromFile;
+  field.description = PermeabilityKindName(o.kind);
+  PetscCall(ScalarPermeability(mesh, o, centroid, k, tensorFromFile, field.description));
+  PetscCall(RequirePositive(mesh, o, k, centroid));
+  PetscCall(TensorPermeability(mesh, o, k, tensorFromFile, field));
   PetscCall(PetscLogEventEnd(Events().permeability, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
