@@ -138,124 +138,155 @@ std::string GmshVersion() {
   return v;
 }
 
+namespace {
+
+// The curves of a scene's boundary by their role (the physical groups), and its surface.
+struct SceneCurves {
+  std::vector<int> well, outer, left, right, top, bottom, sides, diameter;
+  int surface = -1;
+};
+
+int AddPoint(double x, double y) { return gmsh::model::geo::addPoint(x, y, 0.0); }
+
+// W x H centred at the origin: 'bottom'/'top' are the platens, 'left'/'right' the free sides.
+void BuildRectangle(const MeshOptions& o, SceneCurves& s) {
+  namespace geo = gmsh::model::geo;
+  const double hx = 0.5 * o.width, hy = 0.5 * o.height;
+  const int c0 = AddPoint(-hx, -hy), c1 = AddPoint(hx, -hy), c2 = AddPoint(hx, hy), c3 = AddPoint(-hx, hy);
+  s.bottom = {geo::addLine(c0, c1)};
+  s.right = {geo::addLine(c1, c2)};
+  s.top = {geo::addLine(c2, c3)};
+  s.left = {geo::addLine(c3, c0)};
+  s.outer = {s.bottom[0], s.right[0], s.top[0], s.left[0]};
+  s.surface = geo::addPlaneSurface({geo::addCurveLoop(s.outer)});
+}
+
+// Radius R_o; the loading arcs 'top' and 'bottom' span +-platen_angle about +y and -y, the rest is
+// 'sides'. Counter-clockwise from angle 0, with points at 0, 90, 180 and 270 deg too (nodes on the
+// axes, and every arc shorter than pi as gmsh needs).
+void BuildSolidDisc(const MeshOptions& o, int centre, SceneCurves& s) {
+  namespace geo = gmsh::model::geo;
+  const double alpha = o.platenAngleDeg * M_PI / 180.0, R = o.R_o;
+  const double angles[8] = {0.0, 0.5 * M_PI - alpha, 0.5 * M_PI, 0.5 * M_PI + alpha,
+                            M_PI, 1.5 * M_PI - alpha, 1.5 * M_PI, 1.5 * M_PI + alpha};
+  int q[8];
+  for (int i = 0; i < 8; ++i) q[i] = AddPoint(R * std::cos(angles[i]), R * std::sin(angles[i]));
+  for (int i = 0; i < 8; ++i) {
+    const int arc = geo::addCircleArc(q[i], centre, q[(i + 1) % 8]);
+    s.outer.push_back(arc);
+    (i == 1 || i == 2 ? s.top : i == 5 || i == 6 ? s.bottom : s.sides).push_back(arc);
+  }
+  s.surface = geo::addPlaneSurface({geo::addCurveLoop(s.outer)});
+  if (o.embedDiameter) s.diameter = {geo::addLine(q[6], centre), geo::addLine(centre, q[2])};
+}
+
+// A hole in a disc or a square (a = half the square's edge). Circles as four arcs (gmsh arcs must
+// be shorter than pi); the first point at angle 0.
+void BuildHoleScene(const MeshOptions& o, int centre, bool disc, double a, SceneCurves& s) {
+  namespace geo = gmsh::model::geo;
+  int w[4], q[4];
+  for (int i = 0; i < 4; ++i) {
+    const double t = 0.5 * M_PI * i;
+    w[i] = AddPoint(o.R_w * std::cos(t), o.R_w * std::sin(t));
+  }
+  for (int i = 0; i < 4; ++i) s.well.push_back(geo::addCircleArc(w[i], centre, w[(i + 1) % 4]));
+  if (disc) {
+    for (int i = 0; i < 4; ++i) {
+      const double t = 0.5 * M_PI * i;
+      q[i] = AddPoint(o.R_o * std::cos(t), o.R_o * std::sin(t));
+    }
+    for (int i = 0; i < 4; ++i) s.outer.push_back(geo::addCircleArc(q[i], centre, q[(i + 1) % 4]));
+    // Edges along x = 0 from the wall to the outer circle, both sides (a straight crack path).
+    if (o.embedDiameter) s.diameter = {geo::addLine(w[1], q[1]), geo::addLine(w[3], q[3])};
+  } else {
+    int c0 = AddPoint(-a, -a), c1 = AddPoint(a, -a), c2 = AddPoint(a, a), c3 = AddPoint(-a, a);
+    s.bottom = {geo::addLine(c0, c1)};
+    s.right = {geo::addLine(c1, c2)};
+    s.top = {geo::addLine(c2, c3)};
+    s.left = {geo::addLine(c3, c0)};
+    s.outer = {s.bottom[0], s.right[0], s.top[0], s.left[0]};
+  }
+  const int outerLoop = geo::addCurveLoop(s.outer), wellLoop = geo::addCurveLoop(s.well);
+  s.surface = geo::addPlaneSurface({outerLoop, wellLoop});
+}
+
+// Quarter: x >= 0, y >= 0; symmetry lines are 'bottom' (y = 0) and 'left' (x = 0).
+void BuildQuarterScene(const MeshOptions& o, int centre, bool disc, double a, SceneCurves& s) {
+  namespace geo = gmsh::model::geo;
+  const int w0 = AddPoint(o.R_w, 0), w1 = AddPoint(0, o.R_w);
+  if (disc) {
+    const int q0 = AddPoint(o.R_o, 0), q1 = AddPoint(0, o.R_o);
+    s.bottom = {geo::addLine(w0, q0)};
+    s.outer = {geo::addCircleArc(q0, centre, q1)};
+    s.left = {geo::addLine(q1, w1)};
+    s.well = {geo::addCircleArc(w1, centre, w0)};
+    s.surface = geo::addPlaneSurface({geo::addCurveLoop({s.bottom[0], s.outer[0], s.left[0], s.well[0]})});
+  } else {
+    const int c0 = AddPoint(a, 0), c1 = AddPoint(a, a), c2 = AddPoint(0, a);
+    s.bottom = {geo::addLine(w0, c0)};
+    s.right = {geo::addLine(c0, c1)};
+    s.top = {geo::addLine(c1, c2)};
+    s.left = {geo::addLine(c2, w1)};
+    s.well = {geo::addCircleArc(w1, centre, w0)};
+    s.outer = {s.right[0], s.top[0]};
+    s.surface = geo::addPlaneSurface({geo::addCurveLoop({s.bottom[0], s.right[0], s.top[0], s.left[0], s.well[0]})});
+  }
+}
+
+void AddSceneGroups(const SceneCurves& s) {
+  if (!s.diameter.empty()) gmsh::model::mesh::embed(1, s.diameter, 2, s.surface);
+  if (!s.well.empty()) AddPhysical(1, s.well, "well");
+  AddPhysical(1, s.outer, "outer");
+  if (!s.left.empty()) AddPhysical(1, s.left, "left");
+  if (!s.right.empty()) AddPhysical(1, s.right, "right");
+  if (!s.top.empty()) AddPhysical(1, s.top, "top");
+  if (!s.bottom.empty()) AddPhysical(1, s.bottom, "bottom");
+  if (!s.sides.empty()) AddPhysical(1, s.sides, "sides");
+  AddPhysical(2, {s.surface}, "rock");
+}
+
+// The element size as a background field: uniform for a solid specimen; else growing linearly
+// with the distance from the hole, h_well out to r0 = max(R_w, h_radius), h_outer at the outer
+// boundary (r = R_o for a disc, the edge midpoint a for a square), constant beyond.
+void SetSceneSizes(const MeshOptions& o, bool disc, double a) {
+  std::ostringstream f;
+  f.precision(17);
+  if (IsSolidSpecimen(o.kind)) {
+    f << o.specimenSize();
+  } else {
+    const double r0 = std::max(o.R_w, o.h_radius);
+    const double span = std::max((disc ? o.R_o : a) - r0, 1e-12 * o.R_w);
+    f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << r0 << ")/" << span << "))";
+  }
+  const int field = gmsh::model::mesh::field::add("MathEval");
+  gmsh::model::mesh::field::setString(field, "F", f.str());
+  gmsh::model::mesh::field::setAsBackgroundMesh(field);
+  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+  gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay: well-shaped triangles
+}
+
+}  // namespace
+
 std::string GmshBuildScene(const MeshOptions& o, const std::string& mshPath) {
   return Isolated(std::string("the scene '") + SceneKindName(o.kind) + "'", [&]() -> std::string {
   try {
     EnsureGmsh();
     gmsh::clear();
     gmsh::model::add("breakout_scene");
-    namespace geo = gmsh::model::geo;
-    auto P = [](double x, double y) { return geo::addPoint(x, y, 0.0); };
-    const int centre = P(0, 0);
+    const int centre = AddPoint(0, 0);
     const bool quarter = Scene(o.kind).quarter;
     const bool disc = Scene(o.kind).outer == SceneTraits::Outer::Circle;  // (the solid disc is built below)
     const double a = 0.5 * o.L;  // half edge of the square
-    std::vector<int> well, outer, left, right, top, bottom, sides, diameter;
-    int surface = -1;
-    if (o.kind == SceneKind::Rectangle) {
-      // W x H centred at the origin: 'bottom'/'top' are the platens, 'left'/'right' the free sides.
-      const double hx = 0.5 * o.width, hy = 0.5 * o.height;
-      const int c0 = P(-hx, -hy), c1 = P(hx, -hy), c2 = P(hx, hy), c3 = P(-hx, hy);
-      bottom = {geo::addLine(c0, c1)};
-      right = {geo::addLine(c1, c2)};
-      top = {geo::addLine(c2, c3)};
-      left = {geo::addLine(c3, c0)};
-      outer = {bottom[0], right[0], top[0], left[0]};
-      surface = geo::addPlaneSurface({geo::addCurveLoop(outer)});
-    } else if (o.kind == SceneKind::SolidDisc) {
-      // Radius R_o; the loading arcs 'top' and 'bottom' span +-platen_angle about +y and -y, the
-      // rest is 'sides'. Counter-clockwise from angle 0, with points at 0, 90, 180 and 270 deg too
-      // (nodes on the axes, and every arc shorter than pi as gmsh needs).
-      const double alpha = o.platenAngleDeg * M_PI / 180.0, R = o.R_o;
-      const double angles[8] = {0.0, 0.5 * M_PI - alpha, 0.5 * M_PI, 0.5 * M_PI + alpha,
-                                M_PI, 1.5 * M_PI - alpha, 1.5 * M_PI, 1.5 * M_PI + alpha};
-      int q[8];
-      for (int i = 0; i < 8; ++i) q[i] = P(R * std::cos(angles[i]), R * std::sin(angles[i]));
-      for (int i = 0; i < 8; ++i) {
-        const int arc = geo::addCircleArc(q[i], centre, q[(i + 1) % 8]);
-        outer.push_back(arc);
-        (i == 1 || i == 2 ? top : i == 5 || i == 6 ? bottom : sides).push_back(arc);
-      }
-      surface = geo::addPlaneSurface({geo::addCurveLoop(outer)});
-      if (o.embedDiameter) diameter = {geo::addLine(q[6], centre), geo::addLine(centre, q[2])};
-    } else if (!quarter) {
-      // Circles as four arcs (gmsh arcs must be shorter than pi); the first point at angle 0.
-      int w[4], q[4];
-      for (int i = 0; i < 4; ++i) {
-        const double t = 0.5 * M_PI * i;
-        w[i] = P(o.R_w * std::cos(t), o.R_w * std::sin(t));
-      }
-      for (int i = 0; i < 4; ++i) well.push_back(geo::addCircleArc(w[i], centre, w[(i + 1) % 4]));
-      if (disc) {
-        for (int i = 0; i < 4; ++i) {
-          const double t = 0.5 * M_PI * i;
-          q[i] = P(o.R_o * std::cos(t), o.R_o * std::sin(t));
-        }
-        for (int i = 0; i < 4; ++i) outer.push_back(geo::addCircleArc(q[i], centre, q[(i + 1) % 4]));
-        // Edges along x = 0 from the wall to the outer circle, both sides (a straight crack path).
-        if (o.embedDiameter) diameter = {geo::addLine(w[1], q[1]), geo::addLine(w[3], q[3])};
-      } else {
-        int c0 = P(-a, -a), c1 = P(a, -a), c2 = P(a, a), c3 = P(-a, a);
-        bottom = {geo::addLine(c0, c1)};
-        right = {geo::addLine(c1, c2)};
-        top = {geo::addLine(c2, c3)};
-        left = {geo::addLine(c3, c0)};
-        outer = {bottom[0], right[0], top[0], left[0]};
-      }
-      const int outerLoop = geo::addCurveLoop(outer), wellLoop = geo::addCurveLoop(well);
-      surface = geo::addPlaneSurface({outerLoop, wellLoop});
-    } else {
-      // Quarter: x >= 0, y >= 0; symmetry lines are 'bottom' (y = 0) and 'left' (x = 0).
-      const int w0 = P(o.R_w, 0), w1 = P(0, o.R_w);
-      if (disc) {
-        const int q0 = P(o.R_o, 0), q1 = P(0, o.R_o);
-        bottom = {geo::addLine(w0, q0)};
-        outer = {geo::addCircleArc(q0, centre, q1)};
-        left = {geo::addLine(q1, w1)};
-        well = {geo::addCircleArc(w1, centre, w0)};
-        surface = geo::addPlaneSurface({geo::addCurveLoop({bottom[0], outer[0], left[0], well[0]})});
-      } else {
-        const int c0 = P(a, 0), c1 = P(a, a), c2 = P(0, a);
-        bottom = {geo::addLine(w0, c0)};
-        right = {geo::addLine(c0, c1)};
-        top = {geo::addLine(c1, c2)};
-        left = {geo::addLine(c2, w1)};
-        well = {geo::addCircleArc(w1, centre, w0)};
-        outer = {right[0], top[0]};
-        surface = geo::addPlaneSurface({geo::addCurveLoop({bottom[0], right[0], top[0], left[0], well[0]})});
-      }
-    }
-    geo::synchronize();
-    if (!diameter.empty()) gmsh::model::mesh::embed(1, diameter, 2, surface);
-    if (!well.empty()) AddPhysical(1, well, "well");
-    AddPhysical(1, outer, "outer");
-    if (!left.empty()) AddPhysical(1, left, "left");
-    if (!right.empty()) AddPhysical(1, right, "right");
-    if (!top.empty()) AddPhysical(1, top, "top");
-    if (!bottom.empty()) AddPhysical(1, bottom, "bottom");
-    if (!sides.empty()) AddPhysical(1, sides, "sides");
-    AddPhysical(2, {surface}, "rock");
-
-    std::ostringstream f;
-    f.precision(17);
-    if (IsSolidSpecimen(o.kind)) {
-      f << o.specimenSize();  // uniform
-    } else {
-      // Size grows linearly with the distance from the hole: h_well out to r0 = max(R_w, h_radius),
-      // h_outer at the outer boundary (r = R_o for a disc, the edge midpoint a for a square),
-      // constant beyond.
-      const double r0 = std::max(o.R_w, o.h_radius);
-      const double span = std::max((disc ? o.R_o : a) - r0, 1e-12 * o.R_w);
-      f << o.h_well << "+" << (o.h_outer - o.h_well) << "*Max(0,Min(1,(Sqrt(x*x+y*y)-" << r0 << ")/" << span
-        << "))";
-    }
-    const int field = gmsh::model::mesh::field::add("MathEval");
-    gmsh::model::mesh::field::setString(field, "F", f.str());
-    gmsh::model::mesh::field::setAsBackgroundMesh(field);
-    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
-    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
-    gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay: well-shaped triangles
+    SceneCurves curves;
+    if (o.kind == SceneKind::Rectangle) BuildRectangle(o, curves);
+    else if (o.kind == SceneKind::SolidDisc) BuildSolidDisc(o, centre, curves);
+    else if (!quarter) BuildHoleScene(o, centre, disc, a, curves);
+    else BuildQuarterScene(o, centre, disc, a, curves);
+    gmsh::model::geo::synchronize();
+    AddSceneGroups(curves);
+    SetSceneSizes(o, disc, a);
     gmsh::model::mesh::generate(2);
     FinishAndWrite(o, mshPath);
   } catch (const std::exception& e) {
