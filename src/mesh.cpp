@@ -55,6 +55,72 @@ Mesh::~Mesh() {
   if (dm && !MpiFinalized()) DMDestroy(&dm);
 }
 
+namespace {
+
+// The mesh options' values, each refused by name with its value; warnings where the mesh would be
+// too coarse to mean much.
+PetscErrorCode CheckMeshOptions(MPI_Comm comm, const MeshOptions& o) {
+  PetscFunctionBeginUser;
+  const SceneTraits& scene = Scene(o.kind);
+  const bool solid = scene.solid;
+  using Outer = SceneTraits::Outer;
+  PetscCheck(solid || o.R_w > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_R_w must be > 0, got %g", o.R_w);
+  PetscCheck(solid || scene.outer != Outer::Circle || o.R_o > o.R_w, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_R_o (%g) must exceed -mesh_R_w (%g)", o.R_o, o.R_w);
+  PetscCheck(o.kind != SceneKind::SolidDisc || o.R_o > 0, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_R_o must be > 0 for -mesh_geometry solid_disc, got %g", o.R_o);
+  // The solid specimens' values are checked whatever the scene: their defaults are valid.
+  PetscCheck(o.width > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_width must be > 0, got %g", o.width);
+  PetscCheck(o.height > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_height must be > 0, got %g", o.height);
+  PetscCheck(o.platenAngleDeg > 0 && o.platenAngleDeg < 90, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_platen_angle must lie in (0, 90) degrees, got %g", o.platenAngleDeg);
+  PetscCheck(o.h >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h must be >= 0 (0: the specimen height / 40), got %g", o.h);
+  PetscCheck(scene.outer != Outer::Square || 0.5 * o.L > o.R_w, comm,
+             PETSC_ERR_USER_INPUT, "-mesh_L (%g) must exceed the hole diameter 2*-mesh_R_w (%g)", o.L, 2 * o.R_w);
+  PetscCheck(o.h_radius >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h_radius must be >= 0, got %g", o.h_radius);
+  PetscCheck(o.h_well > 0 && o.h_outer > 0, comm, PETSC_ERR_USER_INPUT,
+             "-mesh_h_well (%g) and -mesh_h_outer (%g) must be > 0", o.h_well, o.h_outer);
+  PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",
+             o.refine);
+  PetscCheck(o.order == 1 || o.order == 2, comm, PETSC_ERR_USER_INPUT, "-mesh_order must be 1 or 2, got %d", o.order);
+  // Lengths must be finite, and the mesh they ask for must fit one machine: gmsh aborts (SIGABRT,
+  // not an exception breakout can catch) on sizes like 1e-300 or inf (found by tests/fuzz).
+  const std::pair<const char*, double> lengths[] = {{"-mesh_R_w", o.R_w},       {"-mesh_R_o", o.R_o},
+                                                    {"-mesh_L", o.L},           {"-mesh_width", o.width},
+                                                    {"-mesh_height", o.height}, {"-mesh_h", o.h},
+                                                    {"-mesh_h_well", o.h_well}, {"-mesh_h_outer", o.h_outer},
+                                                    {"-mesh_h_radius", o.h_radius}};
+  for (const auto& [name, value] : lengths)
+    PetscCheck(std::isfinite(value), comm, PETSC_ERR_USER_INPUT, "%s must be a finite length, got %g", name, value);
+  if (o.kind != SceneKind::File) {
+    const double area = scene.outer == Outer::Rectangle ? o.width * o.height
+                        : scene.outer == Outer::Square  ? o.L * o.L
+                                                        : M_PI * o.R_o * o.R_o;
+    const char* smallest = solid ? "-mesh_h" : o.h_well <= o.h_outer ? "-mesh_h_well" : "-mesh_h_outer";
+    const double h = solid ? o.specimenSize() : std::min(o.h_well, o.h_outer);
+    // At most this many triangles at the smallest size everywhere: the upper bound of a graded mesh.
+    const double triangles = 2 * area / (h * h) * std::pow(4.0, o.refine), limit = 1e8;
+    PetscCheck(triangles <= limit, comm, PETSC_ERR_USER_INPUT,
+               "%s %g: the scene's mesh could have up to %.3g triangles at that size (area %g m^2%s), more than the %g "
+               "one machine holds; give a larger element size",
+               smallest, h, triangles, area, o.refine ? ", refined" : "", limit);
+  }
+  const double hSolid = o.specimenSize() / std::pow(2.0, o.refine);
+  if (o.kind == SceneKind::SolidDisc && 2 * o.platenAngleDeg * M_PI / 180 * o.R_o / hSolid < 2)
+    PetscCall(PetscPrintf(comm, "breakout: warning: each loading arc (-mesh_platen_angle %g, radius %g) is shorter than two "
+                                "elements of size %g (-mesh_h): the platen load acts on very few nodes\n",
+                          o.platenAngleDeg, o.R_o, hSolid));
+  if (o.kind == SceneKind::Rectangle && std::min(o.width, o.height) / hSolid < 4)
+    PetscCall(PetscPrintf(comm, "breakout: warning: element size %g (-mesh_h) gives fewer than 4 elements across the %g x %g rectangle: "
+                                "expect a coarse answer\n", hSolid, o.width, o.height));
+  if (!solid && o.kind != SceneKind::File && 2 * M_PI * o.R_w / (o.h_well / std::pow(2.0, o.refine)) < 12)
+    PetscCall(PetscPrintf(comm, "breakout: warning: -mesh_h_well %g gives fewer than 12 segments on the hole (radius %g): "
+                                "expect a coarse answer\n", o.h_well, o.R_w));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
 PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptions& o) {
   std::vector<const char*> kinds;  // the parametric scenes, in the table's order
   for (const auto& s : Scenes())
@@ -128,61 +194,7 @@ PetscErrorCode MeshOptionsFromOptions(MPI_Comm comm, int defaultOrder, MeshOptio
   o.order = static_cast<int>(order);
   o.format = formats[format];
   o.binary = binary;
-  const SceneTraits& scene = Scene(o.kind);
-  const bool solid = scene.solid;
-  using Outer = SceneTraits::Outer;
-  PetscCheck(solid || o.R_w > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_R_w must be > 0, got %g", o.R_w);
-  PetscCheck(solid || scene.outer != Outer::Circle || o.R_o > o.R_w, comm, PETSC_ERR_USER_INPUT,
-             "-mesh_R_o (%g) must exceed -mesh_R_w (%g)", o.R_o, o.R_w);
-  PetscCheck(o.kind != SceneKind::SolidDisc || o.R_o > 0, comm, PETSC_ERR_USER_INPUT,
-             "-mesh_R_o must be > 0 for -mesh_geometry solid_disc, got %g", o.R_o);
-  // The solid specimens' values are checked whatever the scene: their defaults are valid.
-  PetscCheck(o.width > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_width must be > 0, got %g", o.width);
-  PetscCheck(o.height > 0, comm, PETSC_ERR_USER_INPUT, "-mesh_height must be > 0, got %g", o.height);
-  PetscCheck(o.platenAngleDeg > 0 && o.platenAngleDeg < 90, comm, PETSC_ERR_USER_INPUT,
-             "-mesh_platen_angle must lie in (0, 90) degrees, got %g", o.platenAngleDeg);
-  PetscCheck(o.h >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h must be >= 0 (0: the specimen height / 40), got %g", o.h);
-  PetscCheck(scene.outer != Outer::Square || 0.5 * o.L > o.R_w, comm,
-             PETSC_ERR_USER_INPUT, "-mesh_L (%g) must exceed the hole diameter 2*-mesh_R_w (%g)", o.L, 2 * o.R_w);
-  PetscCheck(o.h_radius >= 0, comm, PETSC_ERR_USER_INPUT, "-mesh_h_radius must be >= 0, got %g", o.h_radius);
-  PetscCheck(o.h_well > 0 && o.h_outer > 0, comm, PETSC_ERR_USER_INPUT,
-             "-mesh_h_well (%g) and -mesh_h_outer (%g) must be > 0", o.h_well, o.h_outer);
-  PetscCheck(o.refine >= 0 && o.refine <= 8, comm, PETSC_ERR_USER_INPUT, "-mesh_refine must be in [0, 8], got %d",
-             o.refine);
-  PetscCheck(o.order == 1 || o.order == 2, comm, PETSC_ERR_USER_INPUT, "-mesh_order must be 1 or 2, got %d", o.order);
-  // Lengths must be finite, and the mesh they ask for must fit one machine: gmsh aborts (SIGABRT,
-  // not an exception breakout can catch) on sizes like 1e-300 or inf (found by tests/fuzz).
-  const std::pair<const char*, double> lengths[] = {{"-mesh_R_w", o.R_w},       {"-mesh_R_o", o.R_o},
-                                                    {"-mesh_L", o.L},           {"-mesh_width", o.width},
-                                                    {"-mesh_height", o.height}, {"-mesh_h", o.h},
-                                                    {"-mesh_h_well", o.h_well}, {"-mesh_h_outer", o.h_outer},
-                                                    {"-mesh_h_radius", o.h_radius}};
-  for (const auto& [name, value] : lengths)
-    PetscCheck(std::isfinite(value), comm, PETSC_ERR_USER_INPUT, "%s must be a finite length, got %g", name, value);
-  if (o.kind != SceneKind::File) {
-    const double area = scene.outer == Outer::Rectangle ? o.width * o.height
-                        : scene.outer == Outer::Square  ? o.L * o.L
-                                                        : M_PI * o.R_o * o.R_o;
-    const char* smallest = solid ? "-mesh_h" : o.h_well <= o.h_outer ? "-mesh_h_well" : "-mesh_h_outer";
-    const double h = solid ? o.specimenSize() : std::min(o.h_well, o.h_outer);
-    // At most this many triangles at the smallest size everywhere: the upper bound of a graded mesh.
-    const double triangles = 2 * area / (h * h) * std::pow(4.0, o.refine), limit = 1e8;
-    PetscCheck(triangles <= limit, comm, PETSC_ERR_USER_INPUT,
-               "%s %g: the scene's mesh could have up to %.3g triangles at that size (area %g m^2%s), more than the %g "
-               "one machine holds; give a larger element size",
-               smallest, h, triangles, area, o.refine ? ", refined" : "", limit);
-  }
-  const double hSolid = o.specimenSize() / std::pow(2.0, o.refine);
-  if (o.kind == SceneKind::SolidDisc && 2 * o.platenAngleDeg * M_PI / 180 * o.R_o / hSolid < 2)
-    PetscCall(PetscPrintf(comm, "breakout: warning: each loading arc (-mesh_platen_angle %g, radius %g) is shorter than two "
-                                "elements of size %g (-mesh_h): the platen load acts on very few nodes\n",
-                          o.platenAngleDeg, o.R_o, hSolid));
-  if (o.kind == SceneKind::Rectangle && std::min(o.width, o.height) / hSolid < 4)
-    PetscCall(PetscPrintf(comm, "breakout: warning: element size %g (-mesh_h) gives fewer than 4 elements across the %g x %g rectangle: "
-                                "expect a coarse answer\n", hSolid, o.width, o.height));
-  if (!solid && o.kind != SceneKind::File && 2 * M_PI * o.R_w / (o.h_well / std::pow(2.0, o.refine)) < 12)
-    PetscCall(PetscPrintf(comm, "breakout: warning: -mesh_h_well %g gives fewer than 12 segments on the hole (radius %g): "
-                                "expect a coarse answer\n", o.h_well, o.R_w));
+  PetscCall(CheckMeshOptions(comm, o));
   PetscFunctionReturn(0);
 }
 
