@@ -26,6 +26,19 @@ const std::vector<std::int32_t>& FdemMesh::nodesOf(const std::string& label) con
 
 namespace {
 
+// The mesh's cells, edges and vertices as DMPlex point ranges [start, end).
+struct Strata {
+  PetscInt cStart, cEnd, eStart, eEnd, vStart, vEnd;
+};
+
+PetscErrorCode GetStrata(DM dm, Strata& s) {
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &s.cStart, &s.cEnd));
+  PetscCall(DMPlexGetHeightStratum(dm, 1, &s.eStart, &s.eEnd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &s.vStart, &s.vEnd));
+  PetscFunctionReturn(0);
+}
+
 // Position of vertex v in element c's counter-clockwise vertices (-1 if not there).
 int LocalIndex(const std::vector<PetscInt>& ccw, PetscInt c, PetscInt v) {
   for (int k = 0; k < 3; ++k)
@@ -96,14 +109,11 @@ void NumberNodes(const double* X, PetscInt nc, PetscInt nv, const std::vector<Pe
 }
 
 // Joints on the interior edges that touch the fracture zone (every interior edge, split everywhere).
-PetscErrorCode AddJoints(const Mesh& mesh, const std::vector<PetscInt>& ccw, const std::vector<std::int32_t>& elementNode,
-                         bool splitEverywhere, FdemMesh& out) {
+PetscErrorCode AddJoints(const Mesh& mesh, const Strata& st, const std::vector<PetscInt>& ccw,
+                         const std::vector<std::int32_t>& elementNode, bool splitEverywhere, FdemMesh& out) {
   DM dm = mesh.dm;
-  PetscInt cStart, cEnd, vStart, vEnd, eStart, eEnd;
+  const PetscInt cStart = st.cStart, eStart = st.eStart, eEnd = st.eEnd, vStart = st.vStart;
   PetscFunctionBeginUser;
-  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
-  PetscCall(DMPlexGetHeightStratum(dm, 1, &eStart, &eEnd));
-  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
   const double* X = mesh.vertexXY.data();
   for (PetscInt e = eStart; e < eEnd; ++e) {
     PetscInt ns;
@@ -127,14 +137,12 @@ PetscErrorCode AddJoints(const Mesh& mesh, const std::vector<PetscInt>& ccw, con
 }
 
 // Per label: its boundary segments (edges on one element) and every node at its vertices.
-PetscErrorCode AddLabelSets(const Mesh& mesh, const std::vector<std::string>& labels, const std::vector<PetscInt>& ccw,
-                            const std::vector<std::int32_t>& elementNode, FdemMesh& out) {
+PetscErrorCode AddLabelSets(const Mesh& mesh, const Strata& st, const std::vector<std::string>& labels,
+                            const std::vector<PetscInt>& ccw, const std::vector<std::int32_t>& elementNode,
+                            FdemMesh& out) {
   DM dm = mesh.dm;
-  PetscInt cStart, cEnd, vStart, vEnd, eStart, eEnd;
+  const PetscInt cStart = st.cStart, eStart = st.eStart, eEnd = st.eEnd, vStart = st.vStart, vEnd = st.vEnd;
   PetscFunctionBeginUser;
-  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
-  PetscCall(DMPlexGetHeightStratum(dm, 1, &eStart, &eEnd));
-  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
   const PetscInt nv = vEnd - vStart;
   // Vertex -> nodes (CSR).
   std::vector<std::int32_t> first(nv + 1, 0), list(out.nodes());
@@ -187,7 +195,7 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
   DM dm = mesh.dm;
   MPI_Comm comm = PetscObjectComm((PetscObject)dm);
   PetscMPIInt size;
-  PetscInt cStart, cEnd, vStart, vEnd;
+  Strata st;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCheck(size == 1, comm, PETSC_ERR_SUP,
@@ -197,17 +205,16 @@ PetscErrorCode BuildFdemMesh(const Mesh& mesh, double fractureRadius, const std:
   PetscCheck(mesh.geometryOrder == 1, comm, PETSC_ERR_USER_INPUT,
              "the FDEM triangles are straight: use -mesh_order 1 (got curved cells of order %d)", mesh.geometryOrder);
   for (const auto& l : labels) PetscCall(RequireLabel(mesh, l, "a mechanical load or constraint"));
-  PetscCall(DMPlexGetHeightStratum(dm, 0, &cStart, &cEnd));
-  PetscCall(DMPlexGetDepthStratum(dm, 0, &vStart, &vEnd));
+  PetscCall(GetStrata(dm, st));
   out = FdemMesh{};
   out.splitEverywhere = splitEverywhere;
   std::vector<PetscInt> ccw;
   std::vector<std::int32_t> elementNode;
-  OrientAndZone(mesh, cEnd - cStart, fractureRadius, ccw, out);
-  NumberNodes(mesh.vertexXY.data(), cEnd - cStart, vEnd - vStart, ccw, splitEverywhere, out, elementNode);
+  OrientAndZone(mesh, st.cEnd - st.cStart, fractureRadius, ccw, out);
+  NumberNodes(mesh.vertexXY.data(), st.cEnd - st.cStart, st.vEnd - st.vStart, ccw, splitEverywhere, out, elementNode);
   out.triangles = elementNode;
-  PetscCall(AddJoints(mesh, ccw, elementNode, splitEverywhere, out));
-  PetscCall(AddLabelSets(mesh, labels, ccw, elementNode, out));
+  PetscCall(AddJoints(mesh, st, ccw, elementNode, splitEverywhere, out));
+  PetscCall(AddLabelSets(mesh, st, labels, ccw, elementNode, out));
   PetscFunctionReturn(0);
 }
 
