@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
+#include <cstdio>
+
 #include "breakout/util.hpp"
+#include "support.hpp"
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
@@ -15,6 +18,15 @@ int main(int argc, char** argv) {
     delete listeners.Release(listeners.default_result_printer());
   }
   const int result = RUN_ALL_TESTS();
+  // Leave nothing behind in /tmp unless a failure needs it looked at.
+  const std::string& dir = breakout::test::TempDirSlot();
+  MPI_Barrier(PETSC_COMM_WORLD);  // every rank is done with the folder
+  if (rank == 0 && !dir.empty()) {
+    if (result == 0)
+      breakout::RemoveTree(dir);
+    else
+      std::fprintf(stderr, "test files kept in %s\n", dir.c_str());
+  }
   PetscFinalize();
   return result;
 }

@@ -20,8 +20,15 @@ namespace breakout::test {
 // PETSc calls inside a test: a non-zero error code fails the test where it happened.
 #define ASSERT_PETSC(call) ASSERT_EQ((call), 0) << #call
 
-inline std::string TempDir() {
+// The folder this test process writes its meshes and runs into, created on first use;
+// tests/main.cpp removes it when every test passed (kept, and named, when one failed).
+inline std::string& TempDirSlot() {
   static std::string dir;
+  return dir;
+}
+
+inline std::string TempDir() {
+  std::string& dir = TempDirSlot();
   if (dir.empty()) {
     int rank = 0;
     MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
