@@ -32,8 +32,10 @@
 // p_c d L (3/a_A + 3/a_B) less O(d^2) corner terms (a_A, a_B the altitudes over the touching edges).
 // Cost (PairForces): after the exact box test a pair is tested for separation along the 6 edge
 // normals, with the barycentric coordinates of each triangle's vertices in the other, which the
-// clipping then reuses; only overlapping pairs clip their edges, and the clipping has no
-// data-dependent branches but the exits that skip an edge. bench/contact_bench.cpp measures it.
+// clipping then reuses; only overlapping pairs clip their edges. ContactModel::forces clips the
+// edges of a chunk of overlapping pairs together, in vector lanes (EdgeIntegralsBatch: the same
+// branch-free code as one edge at a time, to the same bits), and then applies them pair by pair
+// in the list's order. bench/contact_bench.cpp measures it.
 //
 // ---- Penalty and time step ------------------------------------------------------------------
 // Rule: p_c = p_n of the joints (docs/design.md "Contact": the report's p_n = 2.35e11 Pa for
@@ -202,76 +204,113 @@ inline void SortThree(double& x, double& y, double& z) {  // a sorting network: 
   z = std::max(b, z), x = std::min(a, c), y = std::max(a, c);
 }
 
+// The part of one contactor edge inside the target, and the integrals of phi over it. a, b: the
+// barycentric coordinates in the target of the edge's start and end. Out: Q = 2 \int phi ds and
+// M = 6 \int s phi ds over the part inside (s in [0, 1] along the edge). True if that part
+// carries a potential (Q > 0); false also for an edge on or outside one line l_m = 0 of the
+// target, which has phi = 0 all along it.
+// The clipping, the break points and phi are computed without data-dependent branches (selects,
+// min/max, a sorting network), and every edge does the same work: in a contact of neighbours
+// across a broken joint whether an end of an edge lies inside, or on which side of a sub-triangle
+// boundary, depends on offsets of the size of the jitter, so branches would be mispredicted about
+// half the time. The same code runs one edge at a time (EdgeForces) and in vector lanes over a
+// batch of edges (EdgeIntegralsBatch, ContactModel::forces), to the same bits.
+// phi at s on the edge, as EdgePhi, from the six coordinates as scalars.
+inline double EdgePhiAt(double a0, double a1, double a2, double b0, double b1, double b2, double s) {
+  const double r = 1.0 - s;
+  const double m = std::min(std::min(r * a0 + s * b0, r * a1 + s * b1), r * a2 + s * b2);
+  return 1.5 * (m + std::fabs(m));
+}
+// (The coordinates as scalars, not arrays, so that the compiler keeps them in vector registers
+// when the batch runs it in lanes.)
+inline bool EdgeIntegrals(double a0, double a1, double a2, double b0, double b1, double b2, double& Qout,
+                          double& Mout) {
+  // About a third of the edges of the overlapping pairs of a jittered block lie outside a line.
+  const bool outside = std::min(std::min(std::max(a0, b0), std::max(a1, b1)), std::max(a2, b2)) <= 0;
+  // Clip P(s) = c_v + s (c_w - c_v) to the target: all l_m(s) >= 0. For an edge not outside, an
+  // end with l_m < 0 has l_m > 0 at the other, so the crossing a_m / (a_m - b_m) it selects is
+  // finite (where it is not selected it may be inf or NaN, and is dropped).
+  const double r0 = a0 / (a0 - b0), r1 = a1 / (a1 - b1), r2 = a2 / (a2 - b2);
+  const double in0 = a0 < 0 ? r0 : 0.0, in1 = a1 < 0 ? r1 : 0.0, in2 = a2 < 0 ? r2 : 0.0;
+  const double out0 = b0 < 0 ? r0 : 1.0, out1 = b1 < 0 ? r1 : 1.0, out2 = b2 < 0 ? r2 : 1.0;
+  const double lo = std::max(std::max(in0, in1), in2), hi = std::min(std::min(out0, out1), out2);
+  // Break points where the edge crosses from one sub-triangle to another (l_i = l_j, j = i + 1
+  // mod 3), clamped to [lo, hi]. l_i - l_j changes sign on the edge exactly where r = da / (da -
+  // db) lies in (0, 1); otherwise r is outside [0, 1] (or NaN, da = db = 0, which the max takes to
+  // lo). A clamped point gives a piece of length zero: an exact zero in the sums below.
+  const double d0a = a0 - a1, d0b = b0 - b1, d1a = a1 - a2, d1b = b1 - b2, d2a = a2 - a0, d2b = b2 - b0;
+  double s1 = std::min(std::max(lo, d0a / (d0a - d0b)), hi);  // this order: min/max, not branches
+  double s2 = std::min(std::max(lo, d1a / (d1a - d1b)), hi);
+  double s3 = std::min(std::max(lo, d2a / (d2a - d2b)), hi);
+  SortThree(s1, s2, s3);
+  // phi is linear on each piece: exact integrals of phi and s phi over [lo, hi] (2Q and 6M).
+  const double s[5] = {lo, s1, s2, s3, hi};
+  double Q = 0, M = 0, sa = s[0], pa = EdgePhiAt(a0, a1, a2, b0, b1, b2, sa);
+  for (int k = 1; k < 5; ++k) {
+    const double sb = s[k], pb = EdgePhiAt(a0, a1, a2, b0, b1, b2, sb), ds = sb - sa;
+    Q += ds * (pa + pb);
+    M += ds * (sa * (2 * pa + pb) + sb * (pa + 2 * pb));
+    sa = sb, pa = pb;
+  }
+  const bool inside = !outside && hi > lo && Q > 0;
+  Qout = inside ? Q : 0.0, Mout = inside ? M : 0.0;
+  return inside;
+}
+inline bool EdgeIntegrals(const double* a, const double* b, double& Q, double& M) {
+  return EdgeIntegrals(a[0], a[1], a[2], b[0], b[1], b[2], Q, M);
+}
+
+// EdgeIntegrals over n edges in structure-of-arrays form (a0[i], a1[i], a2[i]: the start's
+// coordinates, b0..b2 the end's), in vector lanes: the six divisions of an edge are most of its
+// cost, and a vector divides 4-8 of them at once. Q[i] = 0 where the edge carries nothing.
+inline void EdgeIntegralsBatch(std::size_t n, const double* a0, const double* a1, const double* a2, const double* b0,
+                               const double* b1, const double* b2, double* Q, double* M) {
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    double q, m;
+    EdgeIntegrals(a0[i], a1[i], a2[i], b0[i], b1[i], b2[i], q, m);
+    Q[i] = q, M[i] = m;
+  }
+}
+
+// The force of the contactor edge v -> w (counter-clockwise; c the contactor's 6 coordinates, a
+// and b its ends' barycentric coordinates in the target, Q and M from EdgeIntegrals, Q > 0):
+// adds the nodal forces to fc (contactor) and ft (target); acc, if given, collects it with
+// sign (+1 if c is the pair's first triangle, -1 if the second).
+inline void EdgeForce(const double* c, int v, int w, const double* a, const double* b, double Q, double M, double pc,
+                      double* fc, double* ft, double sign, Accumulator* acc) {
+  // Outward normal times length of the edge v -> w: (dy, -dx). The edge's force F = -p_c
+  // (\int phi ds) m acts at sbar = \int s phi / \int phi: node w takes G = sbar F = -p_c
+  // (\int s phi ds) m and node v the rest (no division for sbar).
+  const double mx = c[2 * w + 1] - c[2 * v + 1], my = c[2 * v] - c[2 * w];
+  const double q = -pc * (0.5 * Q), g = -pc * (M * (1.0 / 6.0));
+  const double Fx = q * mx, Fy = q * my, Gx = g * mx, Gy = g * my;
+  fc[2 * v] += Fx - Gx, fc[2 * v + 1] += Fy - Gy;
+  fc[2 * w] += Gx, fc[2 * w + 1] += Gy;
+  for (int m = 0; m < 3; ++m) {  // the target's weights l_m at sbar: (1 - sbar) a_m + sbar b_m
+    ft[2 * m] -= a[m] * (Fx - Gx) + b[m] * Gx, ft[2 * m + 1] -= a[m] * (Fy - Gy) + b[m] * Gy;
+  }
+  if (acc) {  // |F| and |F| times the point of application c_v + sbar (c_w - c_v)
+    const double L = std::sqrt(mx * mx + my * my), F = -q * L, G = -g * L;
+    acc->rx += sign * Fx, acc->ry += sign * Fy;
+    acc->w += F;
+    acc->wx += F * c[2 * v] + G * (c[2 * w] - c[2 * v]), acc->wy += F * c[2 * v + 1] + G * (c[2 * w + 1] - c[2 * v + 1]);
+  }
+}
+
 // One way: the contactor c (its vertices' barycentric coordinates l in the target, as
 // VertexBarycentrics gives them) pushed out of the target's potential. Adds the nodal forces to fc
 // (contactor) and ft (target), 6 each; sign = +1 if c is the pair's first triangle (acc, if given,
 // collects the force on it and the contact point), -1 if it is the second. True if some edge of c
 // has a part inside the target.
-// The clipping, the break points and phi are computed without data-dependent branches (selects,
-// min/max, a sorting network): in a contact of neighbours across a broken joint whether an end of
-// an edge lies inside, or on which side of a sub-triangle boundary, depends on offsets of the size
-// of the jitter, so such branches are mispredicted about half the time and cost more than the six
-// divisions now done for every edge that is not skipped (bench/contact_bench.cpp: -20 % per pair).
-// Only the exits that skip an edge's work remain branches.
 inline bool EdgeForces(const double* c, const double (*l)[3], double pc, double* fc, double* ft, double sign,
                        Accumulator* acc) {
   bool any = false;
   for (int v = 0; v < 3; ++v) {
     const int w = v == 2 ? 0 : v + 1;
-    const double* a = l[v];
-    const double* b = l[w];
-    // An edge on or outside one line l_m = 0 of the target has phi = 0 all along it: skipped before
-    // any division (about a third of the edges of the overlapping pairs of a jittered block).
-    if (std::min(std::min(std::max(a[0], b[0]), std::max(a[1], b[1])), std::max(a[2], b[2])) <= 0) continue;
-    // Clip P(s) = c_v + s (c_w - c_v) to the target: all l_m(s) >= 0. After the test above an end
-    // with l_m < 0 has l_m > 0 at the other, so the crossing a_m / (a_m - b_m) it selects is finite
-    // (where it is not selected it may be inf or NaN, and is dropped).
-    double in[3], out[3];
-    for (int m = 0; m < 3; ++m) {
-      const double r = a[m] / (a[m] - b[m]);
-      in[m] = a[m] < 0 ? r : 0.0;
-      out[m] = b[m] < 0 ? r : 1.0;
-    }
-    const double lo = std::max(std::max(in[0], in[1]), in[2]), hi = std::min(std::min(out[0], out[1]), out[2]);
-    if (!(hi > lo)) continue;
-    // Break points where the edge crosses from one sub-triangle to another (l_i = l_j), clamped to
-    // [lo, hi]. l_i - l_j changes sign on the edge exactly where r = da / (da - db) lies in (0, 1);
-    // otherwise r is outside [0, 1] (or NaN, da = db = 0, which the max takes to lo). A clamped
-    // point gives a piece of length zero: an exact zero in the sums below.
-    double s[5];
-    s[0] = lo, s[4] = hi;
-    for (int i = 0; i < 3; ++i) {
-      const int j = i == 2 ? 0 : i + 1;
-      const double da = a[i] - a[j], db = b[i] - b[j];
-      s[i + 1] = std::min(std::max(lo, da / (da - db)), hi);  // this order: min/max, not branches
-    }
-    SortThree(s[1], s[2], s[3]);
-    // phi is linear on each piece: exact integrals of phi and s phi over [lo, hi] (2Q and 6M).
-    double Q = 0, M = 0, sa = s[0], pa = EdgePhi(a, b, sa);
-    for (int k = 1; k < 5; ++k) {
-      const double sb = s[k], pb = EdgePhi(a, b, sb), ds = sb - sa;
-      Q += ds * (pa + pb);
-      M += ds * (sa * (2 * pa + pb) + sb * (pa + 2 * pb));
-      sa = sb, pa = pb;
-    }
-    if (!(Q > 0)) continue;
-    // Outward normal times length of the edge v -> w (counter-clockwise): (dy, -dx). The edge's
-    // force F = -p_c (\int phi ds) m acts at sbar = \int s phi / \int phi: node w takes G = sbar F
-    // = -p_c (\int s phi ds) m and node v the rest (no division for sbar).
-    const double mx = c[2 * w + 1] - c[2 * v + 1], my = c[2 * v] - c[2 * w];
-    const double q = -pc * (0.5 * Q), g = -pc * (M * (1.0 / 6.0));
-    const double Fx = q * mx, Fy = q * my, Gx = g * mx, Gy = g * my;
-    fc[2 * v] += Fx - Gx, fc[2 * v + 1] += Fy - Gy;
-    fc[2 * w] += Gx, fc[2 * w + 1] += Gy;
-    for (int m = 0; m < 3; ++m) {  // the target's weights l_m at sbar: (1 - sbar) a_m + sbar b_m
-      ft[2 * m] -= a[m] * (Fx - Gx) + b[m] * Gx, ft[2 * m + 1] -= a[m] * (Fy - Gy) + b[m] * Gy;
-    }
-    if (acc) {  // |F| and |F| times the point of application c_v + sbar (c_w - c_v)
-      const double L = std::sqrt(mx * mx + my * my), F = -q * L, G = -g * L;
-      acc->rx += sign * Fx, acc->ry += sign * Fy;
-      acc->w += F;
-      acc->wx += F * c[2 * v] + G * (c[2 * w] - c[2 * v]), acc->wy += F * c[2 * v + 1] + G * (c[2 * w + 1] - c[2 * v + 1]);
-    }
+    double Q, M;
+    if (!EdgeIntegrals(l[v], l[w], Q, M)) continue;
+    EdgeForce(c, v, w, l[v], l[w], Q, M, pc, fc, ft, sign, acc);
     any = true;
   }
   return any;
@@ -289,26 +328,35 @@ inline bool EdgeForces(const double* c, const double (*l)[3], double pc, double*
 // stays apart stays apart along the same edge, and one edge line costs 3 cross products where
 // the full test costs up to 12. The hint changes no result: a pair separated along it is
 // separated for the full test too.
-inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double invA2a, double invA2b,
-                       double pc, double* fa, double* fb, Accumulator* acc, std::uint8_t& axis) {
+// The separating-axis part of PairForces: true if the pair is separated (axis set to the axis
+// found); else axis = 6 and la (if A2b > 0: a's vertices in b) and lb (if A2a > 0: b's in a) hold
+// the barycentric coordinates the clipping needs.
+inline bool PairSeparated(const double* a, const double* b, double A2a, double A2b, double invA2a, double invA2b,
+                          double (*la)[3], double (*lb)[3], std::uint8_t& axis) {
   const bool ta = A2a > 0, tb = A2b > 0;
   if (axis < 3 ? tb && SeparatedAlong(a, b, invA2b, axis) : axis < 6 && ta && SeparatedAlong(b, a, invA2a, axis - 3))
-    return false;
-  double la[3][3], lb[3][3];  // la: a's vertices in b, lb: b's vertices in a
+    return true;
   if (tb) {
     VertexBarycentrics(a, b, invA2b, la);
     const int m = SeparatingEdge(la);
-    if (m >= 0) return axis = static_cast<std::uint8_t>(m), false;
+    if (m >= 0) return axis = static_cast<std::uint8_t>(m), true;
   }
   if (ta) {
     VertexBarycentrics(b, a, invA2a, lb);
     const int m = SeparatingEdge(lb);
-    if (m >= 0) return axis = static_cast<std::uint8_t>(3 + m), false;
+    if (m >= 0) return axis = static_cast<std::uint8_t>(3 + m), true;
   }
   axis = 6;
+  return false;
+}
+
+inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double invA2a, double invA2b,
+                       double pc, double* fa, double* fb, Accumulator* acc, std::uint8_t& axis) {
+  double la[3][3], lb[3][3];  // la: a's vertices in b, lb: b's vertices in a
+  if (PairSeparated(a, b, A2a, A2b, invA2a, invA2b, la, lb, axis)) return false;
   bool any = false;
-  if (tb) any = EdgeForces(a, la, pc, fa, fb, +1.0, acc);
-  if (ta) any = EdgeForces(b, lb, pc, fb, fa, -1.0, acc) || any;
+  if (A2b > 0) any = EdgeForces(a, la, pc, fa, fb, +1.0, acc);
+  if (A2a > 0) any = EdgeForces(b, lb, pc, fb, fa, -1.0, acc) || any;
   return any;
 }
 inline bool PairForces(const double* a, const double* b, double A2a, double A2b, double pc, double* fa, double* fb,
@@ -740,70 +788,122 @@ class ContactModel {
     auto release = [&](Spring& h) {
       if (h.ux != 0 || h.uy != 0) dissipation += releaseSpring(h, kt);
     };
-    for (std::size_t k = 0; k < P.size(); ++k) {
-      const double* Ba = &box_[4 * P[k].a];
-      const double* Bb = &box_[4 * P[k].b];
-      if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) {
-        release(hist_[k]);
-        continue;
-      }
-      const std::int32_t* na = conn + 3 * P[k].a;
-      const std::int32_t* nb = conn + 3 * P[k].b;
-      double a[6], b[6];
-      for (int q = 0; q < 3; ++q) {
-        a[2 * q] = x[2 * na[q]], a[2 * q + 1] = x[2 * na[q] + 1];
-        b[2 * q] = x[2 * nb[q]], b[2 * q + 1] = x[2 * nb[q] + 1];
-      }
-      double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
-      const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
-      const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
-      contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
-      if (!contact_detail::PairForces(a, b, A2a, A2b, invA2a, invA2b, pc, fa, fb, mu > 0 ? &acc : nullptr, axis_[k])) {
-        release(hist_[k]);
-        continue;
-      }
-      ++touching;
-      if (energy) normalEnergy += ContactPairPotential(a, b, pc);
-      const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
-      if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
-        const double invFn = 1.0 / Fn, invW = 1.0 / acc.w;  // two divisions, not four
-        const double nx = acc.rx * invFn, ny = acc.ry * invFn, tx = -ny, ty = nx;
-        const double px = acc.wx * invW, py = acc.wy * invW;
-        double wa[3], wb[3];
-        contact_detail::Barycentric(a, invA2a, px, py, wa);
-        contact_detail::Barycentric(b, invA2b, px, py, wb);
-        double vt = 0;
-        for (int q = 0; q < 3; ++q)
-          vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
-        const double u0 = hist_[k].ux * tx + hist_[k].uy * ty;
-        double us = u0 + vt * dt;
-        const double cap = mu * Fn;
-        if (kt * std::fabs(us) > cap) {  // slip: back to the cap
-          // Dissipated: the work of the pair's force over this step's slip minus the spring's
-          // gain. The central-difference update does the work of the mean of the forces before
-          // and after the step, -k_t (u0 + uc)/2 per unit of slip (us - u0), so the step
-          // dissipates k_t (u0 + uc)(us - u0)/2 - k_t (uc^2 - u0^2)/2 = k_t (u0 + uc)(us - uc)/2:
-          // mu |F_n| times the slip while the pair slides at a steady cap (u0 = uc), and what
-          // the integrator does, not the continuum's slider, at the first slip of a pair, when
-          // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
-          // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
-          const double uc = std::copysign(cap / kt, us);
-          dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
-          us = uc;
+    // The narrow phase runs in chunks of the list, in three passes: (1) the exact box and the
+    // separating-axis tests, the edges of the pairs that overlap written out in structure-of-arrays
+    // form; (2) their clipping and integrals in vector lanes (EdgeIntegralsBatch); (3) in the
+    // list's order, the edge forces, friction and the scatter into f. Pass 3 does what PairForces
+    // does pair by pair, with the same operations in the same order: the same bits.
+    const std::size_t chunk = kChunk;
+    slot_.resize(chunk), overlap_.resize(chunk);
+    for (auto* col : {&ea0_, &ea1_, &ea2_, &eb0_, &eb1_, &eb2_, &eq_, &em_}) col->resize(6 * chunk);
+    for (std::size_t k0 = 0; k0 < P.size(); k0 += chunk) {
+      const std::size_t k1 = std::min(P.size(), k0 + chunk);
+      std::size_t no = 0, ne = 0;
+      auto addEdges = [&](const double (*l)[3]) {
+        for (int v = 0; v < 3; ++v, ++ne) {
+          const double* s0 = l[v];
+          const double* s1 = l[v == 2 ? 0 : v + 1];
+          ea0_[ne] = s0[0], ea1_[ne] = s0[1], ea2_[ne] = s0[2];
+          eb0_[ne] = s1[0], eb1_[ne] = s1[1], eb2_[ne] = s1[2];
         }
-        hist_[k].ux = us * tx, hist_[k].uy = us * ty;
-        tangentialEnergy += 0.5 * kt * us * us;
-        const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
+      };
+      for (std::size_t k = k0; k < k1; ++k) {
+        slot_[k - k0] = -1;
+        const double* Ba = &box_[4 * P[k].a];
+        const double* Bb = &box_[4 * P[k].b];
+        if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) continue;
+        Overlap& o = overlap_[no];
+        const std::int32_t* na = conn + 3 * P[k].a;
+        const std::int32_t* nb = conn + 3 * P[k].b;
         for (int q = 0; q < 3; ++q) {
-          fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
-          fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
+          o.a[2 * q] = x[2 * na[q]], o.a[2 * q + 1] = x[2 * na[q] + 1];
+          o.b[2 * q] = x[2 * nb[q]], o.b[2 * q + 1] = x[2 * nb[q] + 1];
         }
-      } else {
-        release(hist_[k]);
+        const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
+        if (contact_detail::PairSeparated(o.a, o.b, A2a, A2b, area_[2 * P[k].a + 1], area_[2 * P[k].b + 1], o.la, o.lb,
+                                          axis_[k]))
+          continue;
+        o.edge = ne;
+        if (A2b > 0) addEdges(o.la);
+        if (A2a > 0) addEdges(o.lb);
+        slot_[k - k0] = static_cast<std::int32_t>(no++);
       }
-      for (int q = 0; q < 3; ++q) {
-        f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
-        f[2 * nb[q]] += fb[2 * q], f[2 * nb[q] + 1] += fb[2 * q + 1];
+      contact_detail::EdgeIntegralsBatch(ne, ea0_.data(), ea1_.data(), ea2_.data(), eb0_.data(), eb1_.data(),
+                                         eb2_.data(), eq_.data(), em_.data());
+      for (std::size_t k = k0; k < k1; ++k) {
+        if (slot_[k - k0] < 0) {
+          release(hist_[k]);
+          continue;
+        }
+        const Overlap& o = overlap_[slot_[k - k0]];
+        const double* a = o.a;
+        const double* b = o.b;
+        const std::int32_t* na = conn + 3 * P[k].a;
+        const std::int32_t* nb = conn + 3 * P[k].b;
+        const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
+        const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
+        double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
+        contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
+        contact_detail::Accumulator* accp = mu > 0 ? &acc : nullptr;
+        bool any = false;
+        std::size_t e = o.edge;
+        auto oneWay = [&](const double* c, const double (*l)[3], double* fc, double* ft, double sign) {
+          for (int v = 0; v < 3; ++v, ++e) {
+            if (!(eq_[e] > 0)) continue;
+            const int w = v == 2 ? 0 : v + 1;
+            contact_detail::EdgeForce(c, v, w, l[v], l[w], eq_[e], em_[e], pc, fc, ft, sign, accp);
+            any = true;
+          }
+        };
+        if (A2b > 0) oneWay(a, o.la, fa, fb, +1.0);
+        if (A2a > 0) oneWay(b, o.lb, fb, fa, -1.0);
+        if (!any) {
+          release(hist_[k]);
+          continue;
+        }
+        ++touching;
+        if (energy) normalEnergy += ContactPairPotential(a, b, pc);
+        const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
+        if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
+          const double invFn = 1.0 / Fn, invW = 1.0 / acc.w;  // two divisions, not four
+          const double nx = acc.rx * invFn, ny = acc.ry * invFn, tx = -ny, ty = nx;
+          const double px = acc.wx * invW, py = acc.wy * invW;
+          double wa[3], wb[3];
+          contact_detail::Barycentric(a, invA2a, px, py, wa);
+          contact_detail::Barycentric(b, invA2b, px, py, wb);
+          double vt = 0;
+          for (int q = 0; q < 3; ++q)
+            vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
+          const double u0 = hist_[k].ux * tx + hist_[k].uy * ty;
+          double us = u0 + vt * dt;
+          const double cap = mu * Fn;
+          if (kt * std::fabs(us) > cap) {  // slip: back to the cap
+            // Dissipated: the work of the pair's force over this step's slip minus the spring's
+            // gain. The central-difference update does the work of the mean of the forces before
+            // and after the step, -k_t (u0 + uc)/2 per unit of slip (us - u0), so the step
+            // dissipates k_t (u0 + uc)(us - u0)/2 - k_t (uc^2 - u0^2)/2 = k_t (u0 + uc)(us - uc)/2:
+            // mu |F_n| times the slip while the pair slides at a steady cap (u0 = uc), and what
+            // the integrator does, not the continuum's slider, at the first slip of a pair, when
+            // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
+            // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
+            const double uc = std::copysign(cap / kt, us);
+            dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
+            us = uc;
+          }
+          hist_[k].ux = us * tx, hist_[k].uy = us * ty;
+          tangentialEnergy += 0.5 * kt * us * us;
+          const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
+          for (int q = 0; q < 3; ++q) {
+            fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
+            fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
+          }
+        } else {
+          release(hist_[k]);
+        }
+        for (int q = 0; q < 3; ++q) {
+          f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
+          f[2 * nb[q]] += fb[2 * q], f[2 * nb[q] + 1] += fb[2 * q + 1];
+        }
       }
     }
     st.touching = touching, st.dissipation = dissipation;
@@ -847,6 +947,16 @@ class ContactModel {
   std::vector<double> area_;  // per element index: twice its area there, and the inverse (0 if <= 0)
   std::vector<std::uint8_t> axis_;  // per pair: the separating axis of its last test (PairForces)
   std::vector<std::uint8_t> isNew_, newAxis_;  // readmit's scratch
+  // forces()'s scratch (not state): per chunk of the pair list, each pair's slot among the
+  // overlapping ones (-1: apart), their coordinates and barycentrics, and their edges in columns.
+  static constexpr std::size_t kChunk = 128;
+  struct Overlap {
+    double a[6], b[6], la[3][3], lb[3][3];
+    std::size_t edge;  // the first of its edges in the columns
+  };
+  std::vector<std::int32_t> slot_;
+  std::vector<Overlap> overlap_;
+  std::vector<double> ea0_, ea1_, ea2_, eb0_, eb1_, eb2_, eq_, em_;
 };
 
 }  // namespace breakout::fdem
