@@ -57,6 +57,7 @@ add_library(breakout_core
   physics/elasticity/static_fe.cpp
   physics/fdem/model.cpp
   physics/fdem/system.cpp
+  physics/fdem/joint_laws.cpp
   physics/fdem/loads.cpp
   physics/fdem/rules.cpp
   physics/coupling/flow_coupling.cpp

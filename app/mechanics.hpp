@@ -74,10 +74,9 @@ struct FdemOptions {
   double massScaling = 0;         // target dt [s] for selective mass scaling (0: off)
   enum class InitialState { Rest, StaticFe };
   InitialState initialState = InitialState::Rest;  // -fdem_initial_state rest | static_fe (the static FE equilibrium, loaded)
-  // Fracture (joint_law.hpp) and what follows it.
-  std::string jointLaw = "elastic";  // -fdem_joint_law: a registered law ("elastic", "munjiza-mixed")
-  double GI = 10, GII = 30, cohesion = 3.5e6, jointFriction = 0.39;  // Table 3.2.3.1 (TWC rock)
-  fdem::FractureMaterial::Softening softening = fdem::FractureMaterial::Softening::Exact;  // -fdem_softening exact (area = G) | munjiza (3 G / f)
+  // Fracture (physics/fdem/joint_law.hpp) and what follows it: -fdem_joint_law, a registered law
+  // ("elastic", "munjiza-mixed"), with the parameters its own options gave (each law reads its own).
+  fdem::JointLawChoice jointLaw;
   bool contact = true;               // contact between fragments once joints break
   double contactPenalty = 0;         // 0: p_n a/(6h) (JointMatchedContactPenalty, physics/fdem/rules.hpp)
   double contactFriction = -1;       // < 0: the joints' friction coefficient

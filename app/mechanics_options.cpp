@@ -362,32 +362,64 @@ PetscErrorCode ReadStopAndStart(PetscOptionItems* PetscOptionsObject, FdemOption
   PetscFunctionReturn(0);
 }
 
-// The joint law by its registered name, and the fracture parameters of munjiza-mixed.
+// The joint law by its registered name, and every registered law's own options (each law names
+// them, physics/fdem/laws/): all are read, so -help lists them and a bad value is refused whatever
+// the law; the run takes its law's, and an option set for another law is said to do nothing.
 std::string JointLawHelp() {
-  std::string lawHelp = "Joint law, by its registered name (";
-  for (const auto& n : fdem::JointLawNames()) lawHelp += (lawHelp.back() == '(' ? "" : ", ") + n;
-  return lawHelp + "): elastic never breaks; munjiza-mixed softens and breaks";
+  std::string lawHelp = "Joint law, by its registered name (", what;
+  for (const auto& l : fdem::JointLawRegistry()) {
+    lawHelp += (lawHelp.back() == '(' ? "" : ", ") + l.name;
+    what += (what.empty() ? "" : "; ") + l.help;
+  }
+  return lawHelp + "): " + what;
 }
+
+// A law's options as PETSc options in the current PetscOptionsBegin block (prefix fdem_).
+class PetscParameterReader : public fdem::ParameterVisitor {
+ public:
+  explicit PetscParameterReader(PetscOptionItems* items) : PetscOptionsObject(items) {}
+  void real(const char* option, const char* help, double& value) override {
+    PetscBool set = PETSC_FALSE;
+    if (!err) err = PetscOptionsReal(option, help, "", value, &value, &set);
+    if (set) setOptions.push_back(option);
+  }
+  void choice(const char* option, const char* help, const char* const* names, int count, int& value) override {
+    PetscInt v = value;
+    PetscBool set = PETSC_FALSE;
+    if (!err) err = PetscOptionsEList(option, help, "", names, count, names[value], &v, &set);
+    value = static_cast<int>(v);
+    if (set) setOptions.push_back(option);
+  }
+  PetscOptionItems* PetscOptionsObject;  // (the name the PetscOptions* macros expect)
+  PetscErrorCode err = 0;
+  std::vector<std::string> setOptions;  // the options the database gave
+};
 
 PetscErrorCode ReadJointLaw(PetscOptionItems* PetscOptionsObject, FdemOptions& o) {
   char law[64];
-  std::snprintf(law, sizeof law, "%s", o.jointLaw.c_str());
+  std::snprintf(law, sizeof law, "%s", o.jointLaw.name.c_str());
   const std::string lawHelp = JointLawHelp();
-  const char* softenings[] = {"exact", "munjiza"};
-  PetscInt soft = static_cast<PetscInt>(o.softening);
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsString("-joint_law", lawHelp.c_str(), "", law, law, sizeof law, nullptr));
-  PetscCall(PetscOptionsReal("-GI", "Mode I fracture energy G_I [J/m^2]", "", o.GI, &o.GI, nullptr));
-  PetscCall(PetscOptionsReal("-GII", "Mode II fracture energy G_II [J/m^2]", "", o.GII, &o.GII, nullptr));
-  PetscCall(PetscOptionsReal("-cohesion", "Joint cohesion c [Pa] (shear strength c + sigma_n tan phi)", "", o.cohesion,
-                             &o.cohesion, nullptr));
-  PetscCall(PetscOptionsReal("-joint_friction", "Joint friction coefficient tan phi (the report's mu)", "",
-                             o.jointFriction, &o.jointFriction, nullptr));
-  PetscCall(PetscOptionsEList("-softening",
-                              "Softening length: exact (softening area = G) or munjiza (3 G / f, Munjiza's codes: 1.159 G)",
-                              "", softenings, 2, softenings[soft], &soft, nullptr));
-  o.jointLaw = law;
-  o.softening = static_cast<fdem::FractureMaterial::Softening>(soft);
+  o.jointLaw.name = law;
+  o.jointLaw.parameters = nullptr;
+  MPI_Comm comm = PetscOptionsObject->comm;
+  for (const auto& entry : fdem::JointLawRegistry()) {
+    std::shared_ptr<void> parameters = entry.defaults();
+    PetscParameterReader reader(PetscOptionsObject);
+    entry.visit(parameters.get(), reader);
+    PetscCall(reader.err);
+    const std::string bad = entry.check(parameters.get());
+    PetscCheck(bad.empty(), comm, PETSC_ERR_USER_INPUT, "%s", bad.c_str());
+    if (entry.name == o.jointLaw.name) {
+      o.jointLaw.parameters = parameters;
+    } else {
+      for (const auto& opt : reader.setOptions)
+        PetscCall(PetscPrintf(comm, "fdem: warning: -fdem_%s is an option of the joint law %s; this run's "
+                                    "-fdem_joint_law is %s, on which it has no effect\n",
+                              opt.c_str() + 1, entry.name.c_str(), o.jointLaw.name.c_str()));
+    }
+  }
   PetscFunctionReturn(0);
 }
 
@@ -451,13 +483,8 @@ PetscErrorCode ReadContactAndProduction(PetscOptionItems* PetscOptionsObject, Fd
 PetscErrorCode CheckFdemOptions(MPI_Comm comm, const MechanicsOptions& mech, const FdemOptions& o, bool producedSet) {
   const char* tsTypes[] = {"cd", "basicsymplectic"};
   PetscFunctionBeginUser;
-  PetscCheck(fdem::FindJointLaw(o.jointLaw), comm, PETSC_ERR_USER_INPUT, "-fdem_joint_law %s is not a registered law (%s)",
-             o.jointLaw.c_str(), JointLawHelp().c_str());
-  PetscCheck(o.GI > 0 && o.GII > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_GI and -fdem_GII must be > 0, got %g and %g", o.GI,
-             o.GII);
-  PetscCheck(o.cohesion > 0, comm, PETSC_ERR_USER_INPUT, "-fdem_cohesion must be > 0, got %g", o.cohesion);
-  PetscCheck(o.jointFriction >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_joint_friction must be >= 0, got %g",
-             o.jointFriction);
+  PetscCheck(fdem::FindJointLaw(o.jointLaw.name), comm, PETSC_ERR_USER_INPUT,
+             "-fdem_joint_law %s is not a registered law (%s)", o.jointLaw.name.c_str(), JointLawHelp().c_str());
   PetscCheck(o.contactPenalty >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_contact_penalty must be >= 0, got %g",
              o.contactPenalty);
   PetscCheck(o.removalDiameter >= 0, comm, PETSC_ERR_USER_INPUT, "-fdem_removal_diameter must be >= 0, got %g",
@@ -488,7 +515,7 @@ PetscErrorCode CheckFdemOptions(MPI_Comm comm, const MechanicsOptions& mech, con
   PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
              o.zoneGrowth);
-  PetscCheck(o.zoneGrowth == 0 || fdem::JointLawBreaks(o.jointLaw), comm, PETSC_ERR_USER_INPUT,
+  PetscCheck(o.zoneGrowth == 0 || fdem::JointLawBreaks(o.jointLaw.name), comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth %g needs a breaking joint law (-fdem_joint_law munjiza-mixed): the elastic law never "
              "fails, so there is nothing to grow towards",
              o.zoneGrowth);
@@ -524,7 +551,7 @@ PetscErrorCode CheckFdemOptions(MPI_Comm comm, const MechanicsOptions& mech, con
   PetscCheck(!o.speedLog || CountsFracture(o), comm, PETSC_ERR_USER_INPUT,
              "-fdem_speed_log writes a row per row of solids.csv, which only a run that counts fracture writes (a "
              "breaking -fdem_joint_law, not %s, or a definition of produced)",
-             o.jointLaw.c_str());
+             o.jointLaw.name.c_str());
   PetscFunctionReturn(0);
 }
 
@@ -547,7 +574,7 @@ PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mec
 }
 
 bool CountsFracture(const FdemOptions& fo) {
-  return fdem::JointLawBreaks(fo.jointLaw) || fo.removalDiameter > 0 || fo.produced == FdemOptions::Produced::Transport;
+  return fdem::JointLawBreaks(fo.jointLaw.name) || fo.removalDiameter > 0 || fo.produced == FdemOptions::Produced::Transport;
 }
 
 std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {

@@ -15,6 +15,7 @@
 
 #include "app/mechanics.hpp"
 #include "physics/analytic/elasticity.hpp"
+#include "physics/fdem/laws/munjiza_mixed.hpp"
 #include "physics/fdem/system.hpp"
 #include "physics/fdem/cst.hpp"
 #include "physics/fdem/joint.hpp"
@@ -177,8 +178,7 @@ void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMate
     par.joint = jm;
     par.damping = fdem::Damping::Local;
     if (law == 1) {
-      par.jointLaw = "munjiza-mixed";
-      par.fracture.GI = 10, par.fracture.GII = 30, par.fracture.cohesion = 3.5e6, par.fracture.tanPhi = 0.39;
+      par.jointLaw = fdem::JointLawChoice::Of<fdem::MunjizaMixedLaw>({});  // G_I 10, G_II 30, c 3.5 MPa, tan phi 0.39
       par.contact = true;
       par.contactParameters.penalty = jm.pn * 0.707 / 6;  // p_n a/(6h) for these right triangles
       par.contactParameters.friction = 0.39;

@@ -2,6 +2,7 @@
 // test_zone_growth): the TWC rock and joints, and the report's TWC disc with its loads.
 #pragma once
 #include "app/mechanics.hpp"
+#include "physics/fdem/laws/munjiza_mixed.hpp"
 #include "physics/fdem/system.hpp"
 
 namespace breakout::test {
@@ -14,8 +15,7 @@ inline fdem::FdemParameters TwcRockParameters(fdem::Damping damping, bool contac
   p.cst.lambda = e.lambda();
   p.rho = 2580;
   p.joint = {2.35e11, 2.35e12, 0.81e6};
-  p.jointLaw = "munjiza-mixed";
-  p.fracture.GI = 10, p.fracture.GII = 30, p.fracture.cohesion = 3.5e6, p.fracture.tanPhi = 0.39;
+  p.jointLaw = fdem::JointLawChoice::Of<fdem::MunjizaMixedLaw>({});  // its defaults: the TWC rock
   p.contact = contact;
   p.contactParameters.penalty = 2.35e11 * 0.87 / 6;  // JointMatchedContactPenalty, p_n a/(6h), for near-equilateral cells
   p.contactParameters.friction = 0.39;

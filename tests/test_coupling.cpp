@@ -9,6 +9,7 @@
 #include "physics/coupling/flow_coupling.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
+#include "physics/fdem/laws/munjiza_mixed.hpp"
 #include "physics/fdem/system.hpp"
 #include "support.hpp"
 
@@ -56,9 +57,7 @@ void BuildCrackScene(CrackScene& s, const std::string& name, double h, double k,
   fdem::FdemParameters par;
   par.cst.G = 1.87e9, par.cst.lambda = 2.2e9;
   par.joint = {2.35e11, 2.35e12, 0.81e6};
-  par.jointLaw = "munjiza-mixed";
-  par.fracture.pn = 2.35e11, par.fracture.pt = 2.35e12, par.fracture.ft = 0.81e6;
-  par.fracture.GI = 10, par.fracture.GII = 30, par.fracture.cohesion = 3.5e6, par.fracture.tanPhi = 0.39;
+  par.jointLaw = fdem::JointLawChoice::Of<fdem::MunjizaMixedLaw>({});  // G_I 10, G_II 30, c 3.5 MPa, tan phi 0.39
   ASSERT_TRUE(s.sys.init(s.fm, par).empty());
   s.darcyOpts.P_w = 0, s.darcyOpts.P_o = 1e6, s.darcyOpts.mu = 1e-3;
   PermeabilityOptions po;

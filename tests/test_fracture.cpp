@@ -102,7 +102,9 @@ void ImpactTheContinuum(double speed, double jointTanPhi, ZoneEdgeImpact& out) {
   ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 20e-3, {}, fm));
   fdem::FdemSystem sys;
   auto rock = TwcRock(fdem::Damping::None);
-  rock.fracture.tanPhi = jointTanPhi;
+  fdem::MunjizaMixedLaw::Parameters joints;
+  joints.tanPhi = jointTanPhi;
+  rock.jointLaw = fdem::JointLawChoice::Of<fdem::MunjizaMixedLaw>(joints);
   ASSERT_EQ(sys.init(fm, rock), "");
   sys.trackEnergy(true);
   out.fragment = sys.elements();
@@ -261,7 +263,7 @@ TEST(Fracture, NearCollapseLoadingKeepsTheEnergyBalance) {
   o.scheduleFactor = {1.0};
   FdemOptions f;
   f.fractureRadius = 20e-3;
-  f.jointLaw = "munjiza-mixed";
+  f.jointLaw.name = "munjiza-mixed";
   f.removalDiameter = 16e-3;
   f.monitorSeconds = 0;
   f.stop = false;

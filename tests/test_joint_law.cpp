@@ -1,4 +1,4 @@
-// Unit tests of the fracture joint law (physics/fdem/joint_law.hpp): Munjiza's softening function
+// Unit tests of the fracture joint law (physics/fdem/laws/munjiza_mixed.hpp): Munjiza's softening function
 // and its integral, a single joint driven quasi-statically by prescribed positions (no dynamics)
 // in pure mode I, pure shear, shear under compression and mixed mode, breakage, unloading and
 // reloading, the energy identity on random paths, the pre-peak agreement with joint.hpp, the
@@ -17,6 +17,9 @@
 
 #include "physics/fdem/joint.hpp"
 #include "physics/fdem/joint_law.hpp"
+#include "physics/fdem/laws/elastic.hpp"
+#include "physics/fdem/laws/munjiza_mixed.hpp"
+#include "app/mechanics.hpp"
 
 using namespace breakout::fdem;
 
@@ -577,11 +580,12 @@ TEST(JointLaw, PrePeakMatchesTheIntactJointForces) {
   JointForces(0, 4, joints.data(), e, x.data(), f0.data());
   JointState st;
   st.resize(4);
-  const JointLawKernel elastic = FindJointLaw("elastic"), munjiza = FindJointLaw("munjiza-mixed");
+  const JointLawEntry* elastic = FindJointLaw("elastic");
+  const JointLawEntry* munjiza = FindJointLaw("munjiza-mixed");
   ASSERT_NE(elastic, nullptr);
   ASSERT_NE(munjiza, nullptr);
-  EXPECT_EQ(elastic(0, 4, joints.data(), &e, st, x.data(), fe.data(), 0.0), 0u);
-  EXPECT_EQ(munjiza(0, 4, joints.data(), &m, st, x.data(), fm.data(), 0.0), 0u);
+  EXPECT_EQ(elastic->forces(0, 4, joints.data(), &e, st, x.data(), fe.data(), 0.0), 0u);
+  EXPECT_EQ(munjiza->forces(0, 4, joints.data(), &m, st, x.data(), fm.data(), 0.0), 0u);
   double scale = 0;
   for (double v : f0) scale = std::max(scale, std::fabs(v));
   ASSERT_GT(scale, 0.0);
@@ -612,45 +616,126 @@ TEST(JointLaw, PrePeakMatchesTheIntactJointForces) {
   }
 }
 
-// The registry: both built-in laws, nullptr for an unknown name, a law registered at run time.
+// The registry: both built-in laws, nullptr for an unknown name, and a law of this file's own,
+// with a parameter of its own, registered in one line: its option is read with the others
+// (FdemOptionsFromOptions), and its kernel breaks a joint at the opening that option gave.
 namespace {
-std::size_t ConstantLaw(std::size_t begin, std::size_t end, const Joint* joints, const void* material, JointState&,
-                        const double*, double* f, double) {
-  const double v = *static_cast<const double*>(material);
-  for (std::size_t j = begin; j < end; ++j) f[2 * joints[j].a1] += v, f[2 * joints[j].a2] -= v;
-  return end - begin;
-}
+// "test-brittle": a linear spring k = p_n / h in opening and p_t / h in slip, and an end breaks
+// once it opens past breakOpening (-fdem_test_break_opening), its own parameter.
+struct BrittleTestLaw {
+  static constexpr const char* kName = "test-brittle";
+  static constexpr const char* kHelp = "test-brittle breaks at a fixed opening (a test's law)";
+  static constexpr bool kBreaks = true;
+  struct Parameters {
+    double breakOpening = 1e-6;  // [m]
+    void visit(ParameterVisitor& v) { v.real("-test_break_opening", "Opening at which an end breaks [m]", breakOpening); }
+  };
+  static std::string Check(const Parameters& p) {
+    return p.breakOpening > 0 ? "" : "-fdem_test_break_opening must be > 0, got " + std::to_string(p.breakOpening);
+  }
+  struct Material {
+    JointMaterial shared;
+    double breakOpening;
+  };
+  static Material MakeMaterial(const JointMaterial& shared, const Parameters& p) { return {shared, p.breakOpening}; }
+  static std::size_t Forces(std::size_t begin, std::size_t end, const Joint* joints, const Material& m,
+                            JointState& state, const double* x, double* f, double) {
+    std::size_t broke = 0;
+    for (std::size_t j = begin; j < end; ++j) {
+      const Joint& J = joints[j];
+      const double tx = x[2 * J.b1] - x[2 * J.a1], ty = x[2 * J.b1 + 1] - x[2 * J.a1 + 1];
+      const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
+      const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+      for (int k = 0; k < 2; ++k) {
+        if (state.broken[j] >> k & 1) continue;
+        const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+        const double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
+        if (delta > m.breakOpening) {
+          state.broken[j] |= static_cast<std::uint8_t>(1u << k), ++broke;
+          continue;
+        }
+        const double sigma = m.shared.pn * delta / J.h, tau = m.shared.pt * slip / J.h, w = 0.5 * L;
+        const double fx = w * (sigma * nx + tau * ux), fy = w * (sigma * ny + tau * uy);
+        f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy, f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
+      }
+    }
+    return broke;
+  }
+  static double StoredEnergy(std::size_t begin, std::size_t end, const Joint* joints, const Material& m,
+                             const JointState& state, const double* x) {
+    double W = 0;
+    for (std::size_t j = begin; j < end; ++j)
+      W += JointEnergy(joints[j], x, [&](int k, double delta, double slip) {
+        return (state.broken[j] >> k & 1) ? 0.0 : 0.5 * (m.shared.pn * delta * delta + m.shared.pt * slip * slip) / joints[j].h;
+      });
+    return W;
+  }
+  static JointStrength Strength(const Material& m) { return {0.0, 0.0, m.shared.ft}; }
+};
 }  // namespace
 
 TEST(JointLaw, RegistryFindsBuiltInAndUserLaws) {
-  EXPECT_EQ(FindJointLaw("munjiza-mixed"), &MunjizaMixedJointLaw);
-  EXPECT_EQ(FindJointLaw("elastic"), &ElasticJointLaw);
+  ASSERT_NE(FindJointLaw("munjiza-mixed"), nullptr);
+  ASSERT_NE(FindJointLaw("elastic"), nullptr);
   EXPECT_EQ(FindJointLaw("no-such-law"), nullptr);
+  EXPECT_NE(FindJointLaw("munjiza-mixed")->insertionOffsets, nullptr);  // it starts inserted joints loaded
+  EXPECT_EQ(FindJointLaw("elastic")->strength, nullptr);                 // it never breaks: no strength
   const auto names = JointLawNames();
   EXPECT_NE(std::find(names.begin(), names.end(), "munjiza-mixed"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "elastic"), names.end());
-  RegisterJointLaw("test-constant", &ConstantLaw);
-  const JointLawKernel k = FindJointLaw("test-constant");
-  ASSERT_EQ(k, &ConstantLaw);
-  EXPECT_EQ(JointLawNames().size(), names.size() + (std::find(names.begin(), names.end(), "test-constant") == names.end()));
+
+  RegisterJointLaw<BrittleTestLaw>();  // the one line that adds a law
+  const JointLawEntry* law = FindJointLaw("test-brittle");
+  ASSERT_NE(law, nullptr);
+  EXPECT_TRUE(law->breaks);
+  EXPECT_EQ(law->insertionOffsets, nullptr);
+  EXPECT_EQ(JointLawNames().size(), names.size() + 1);
+  RegisterJointLaw<BrittleTestLaw>();  // replaces, does not duplicate
+  EXPECT_EQ(JointLawNames().size(), names.size() + 1);
+
+  // Its option, read as every law's are, by the application's one options pass.
+  PetscOptionsSetValue(nullptr, "-fdem_joint_law", "test-brittle");
+  PetscOptionsSetValue(nullptr, "-fdem_test_break_opening", "3e-7");
+  breakout::MechanicsOptions mech;
+  breakout::FdemOptions fo;
+  const PetscErrorCode err = breakout::FdemOptionsFromOptions(PETSC_COMM_WORLD, mech, fo);
+  PetscOptionsClearValue(nullptr, "-fdem_joint_law");
+  PetscOptionsClearValue(nullptr, "-fdem_test_break_opening");
+  ASSERT_EQ(err, 0);
+  ASSERT_EQ(fo.jointLaw.name, "test-brittle");
+  ASSERT_NE(fo.jointLaw.parameters, nullptr);
+  EXPECT_EQ(static_cast<const BrittleTestLaw::Parameters*>(fo.jointLaw.parameters.get())->breakOpening, 3e-7);
+
+  // Its kernel through the registry, with the material built from that choice: intact at an
+  // opening of 2e-7 m (the spring's force), broken at 4e-7 m, past the 3e-7 m of its option.
+  const JointMaterial shared{2.35e11, 2.35e12, 0.81e6};
+  JointStrength strength;
+  const auto material = JointLawMaterial(fo.jointLaw, shared, &strength);
+  ASSERT_NE(material, nullptr);
+  EXPECT_EQ(strength.ft, shared.ft);
   Joint J{0, 1, 2, 3, kH};
   JointState st;
   st.resize(1);
-  std::vector<double> x(8, 0.0), f(8, 0.0);
-  const double v = 2.5;
-  EXPECT_EQ(k(0, 1, &J, &v, st, x.data(), f.data(), 0.0), 1u);
-  EXPECT_EQ(f[0], 2.5);
-  EXPECT_EQ(f[4], -2.5);
-  EXPECT_TRUE(JointLawBreaks("test-constant"));  // a registered law breaks unless it says otherwise
-  RegisterJointLaw("test-constant", &ElasticJointLaw, /*breaks=*/false);  // replaces, does not duplicate
-  EXPECT_EQ(FindJointLaw("test-constant"), &ElasticJointLaw);
-  EXPECT_FALSE(JointLawBreaks("test-constant"));
-  const auto names2 = JointLawNames();
-  EXPECT_EQ(std::count(names2.begin(), names2.end(), "test-constant"), 1);
+  for (const double open : {2e-7, 4e-7}) {
+    // Edge 1 from (0, 0) to (1, 0); its copy opened by `open` along the normal (0, -1) of edge 1.
+    std::vector<double> x{0, 0, 1, 0, 0, -open, 1, -open}, f(8, 0.0);
+    const std::size_t broke = law->forces(0, 1, &J, material.get(), st, x.data(), f.data(), 0.0);
+    if (open < 3e-7) {
+      EXPECT_EQ(broke, 0u);
+      EXPECT_NEAR(f[1], -0.5 * shared.pn * open / kH, 1e-9 * shared.pn * open / kH);  // pulled towards the copy
+      EXPECT_NEAR(law->storedEnergy(0, 1, &J, material.get(), st, x.data()), 0.5 * shared.pn * open * open / kH,
+                  1e-9 * shared.pn * open * open / kH);
+    } else {
+      EXPECT_EQ(broke, 2u);
+      EXPECT_EQ(st.broken[0], 3);
+      for (double v : f) EXPECT_EQ(v, 0.0);
+    }
+  }
   // What a run decides from the law (fracture, contact, solids, the elastic references):
   EXPECT_TRUE(JointLawBreaks("munjiza-mixed"));
   EXPECT_FALSE(JointLawBreaks("elastic"));
   EXPECT_FALSE(JointLawBreaks("no-such-law"));
+  EXPECT_TRUE(JointLawBreaks("test-brittle"));
 }
 
 // The four nodal forces of a joint sum to zero in every regime: intact open, closed with slip,

@@ -8,6 +8,7 @@
 #include "app/mechanics.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
+#include "physics/fdem/laws/munjiza_mixed.hpp"
 #include "physics/fdem/system.hpp"
 #include "physics/fdem/zone_growth.hpp"
 #include "fdem_support.hpp"
@@ -499,7 +500,7 @@ TEST(ZoneGrowth, TwcFirstDamageMatchesTheWholeDiscJointedRun) {
     FdemOptions f;
     f.fractureRadius = radius;
     f.zoneGrowth = growth;
-    f.jointLaw = "munjiza-mixed";
+    f.jointLaw.name = "munjiza-mixed";
     f.dampBondedOnly = true;
     f.monitorSeconds = 0;
     f.stop = false;

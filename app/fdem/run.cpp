@@ -80,13 +80,12 @@ fdem::FdemParameters FdemParametersFrom(const MechanicsOptions& o, const FdemOpt
   par.localDamping = fo.localDamping;
   par.dampBondedOnly = fo.dampBondedOnly;
   par.jointLaw = fo.jointLaw;
-  par.fracture.GI = fo.GI, par.fracture.GII = fo.GII, par.fracture.cohesion = fo.cohesion;
-  par.fracture.tanPhi = fo.jointFriction;
-  par.fracture.softening = fo.softening;
-  par.contact = fo.contact && fdem::JointLawBreaks(fo.jointLaw);
+  fdem::JointStrength strength;  // the law's: tan phi is the contacts' default friction
+  fdem::JointLawMaterial(fo.jointLaw, par.joint, &strength);
+  par.contact = fo.contact && fdem::JointLawBreaks(fo.jointLaw.name);
   // p_c = p_n <a/h> / 6: the hand-over from a joint to contact without a force jump (rules.hpp).
   par.contactParameters.penalty = fo.contactPenalty > 0 ? fo.contactPenalty : fdem::JointMatchedContactPenalty(fm, fo.pn);
-  par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : fo.jointFriction;
+  par.contactParameters.friction = fo.contactFriction >= 0 ? fo.contactFriction : strength.tanPhi;
   return par;
 }
 
@@ -254,7 +253,7 @@ void ResultsOnPlex(const Mesh& mesh, const fdem::FdemMesh& fm, const fdem::FdemS
 // reference says nothing about a run that fractures).
 void ErrorsAgainstReference(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo,
                             const fdem::FdemSystem& sys, MechanicsResult& r) {
-  r.reference = !fdem::JointLawBreaks(fo.jointLaw) && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : "";
+  r.reference = !fdem::JointLawBreaks(fo.jointLaw.name) && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : "";
   if (r.reference == "poro_cylinder") {
     const analytic::PoroCylinder exact = PoroReference(o.problem);
     fdem::FdemErrors(
@@ -359,7 +358,7 @@ PetscErrorCode ReportFracture(const Mesh& mesh, const MechanicsOptions& o, const
   const fdem::FractureCounters& f = sys.fracture();
   const double solids = 100.0 * f.removedArea / f.intactArea;
   Json fr;
-  fr.set("joint_law", fo.jointLaw)
+  fr.set("joint_law", fo.jointLaw.name)
       .set("broken_joints", static_cast<long>(f.brokenJoints))
       .set("broken_joint_ends", static_cast<long>(f.brokenEnds))
       .set("removed_elements", static_cast<long>(f.removedElements))
@@ -475,7 +474,7 @@ PetscErrorCode RunFdem(const Mesh& mesh, const MechanicsOptions& o, const FdemOp
                   100 * step.addedMass);
   if (par.contact)
     PetscCall(PetscPrintf(comm, "fdem: joint law %s, contact penalty %g Pa, friction %g (contact alone: dt %.4e s)\n",
-                          par.jointLaw.c_str(), par.contactParameters.penalty, par.contactParameters.friction,
+                          par.jointLaw.name.c_str(), par.contactParameters.penalty, par.contactParameters.friction,
                           step.contact));
   PetscCall(PetscPrintf(comm,
                         "fdem: %zu triangles (%zu in the fracture zone), %zu nodes, %zu joints; dt_crit %.4e s "

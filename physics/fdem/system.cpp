@@ -80,14 +80,13 @@ std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
 // zone smaller than the mesh, those touching the zone (the others wait for the zone's growth).
 std::string FdemSystem::initJoints(const FdemMesh& mesh) {
   const std::size_t ne = mesh.elements();
-  law_ = FindJointLaw(par_.jointLaw);
+  law_ = FindJointLaw(par_.jointLaw.name);
   if (!law_) {
     std::string names;
     for (const auto& n : JointLawNames()) names += (names.empty() ? "" : ", ") + n;
-    return "unknown joint law '" + par_.jointLaw + "' (registered: " + names + ")";
+    return "unknown joint law '" + par_.jointLaw.name + "' (registered: " + names + ")";
   }
-  par_.fracture.pn = par_.joint.pn, par_.fracture.pt = par_.joint.pt, par_.fracture.ft = par_.joint.ft;
-  elasticLaw_ = par_.jointLaw == "elastic";  // decided once, not per step
+  lawMaterial_ = JointLawMaterial(par_.jointLaw, par_.joint, &strength_);  // built once, not per step
   zone_ = mesh.fractureZone;
   zone_.resize(ne, 0);
   allJoints_.clear(), allJointElements_.clear(), activeJointOf_.clear(), elementJoints_.clear();
@@ -344,7 +343,7 @@ std::array<double, 3> FdemSystem::elementStress(std::size_t e) const {
 
 double FdemSystem::utilisation(std::size_t e) const {
   const auto s = elementStress(e);
-  return FailureUtilisation(s[0], s[1], s[2], par_.fracture.cohesion, par_.fracture.tanPhi, par_.fracture.ft);
+  return FailureUtilisation(s[0], s[1], s[2], strength_.cohesion, strength_.tanPhi, strength_.ft);
 }
 
 std::size_t FdemSystem::growZone(double lambda) { return growZone(true, lambda); }
@@ -391,7 +390,7 @@ std::size_t FdemSystem::growZone(bool stress, double lambda) {
 // had. A fan has one more joint than equations of rank (or its equations are inconsistent where
 // a copy has no new joint): of the least-squares solutions, the one nearest the tractions of the
 // two elements' mean stress (the minimum-norm correction, a complete orthogonal decomposition).
-// The end force g = (L/2)(sigma n + tau u) gives the end's tractions, and IntactEndOffsets its
+// The end force g = (L/2)(sigma n + tau u) gives the end's tractions, and the law's InsertionOffsets its
 // offsets. (The mean-stress tractions alone left jumps of 25-50 % of a node's force on the 3 mm
 // TWC mesh, where neighbouring elements' stresses differ that much.)
 // The new joint ends at one vertex (joinZone): the offsets that start them at the state of the
@@ -455,9 +454,10 @@ void FdemSystem::insertEndOffsets(NewJointEnd* ends, std::size_t count, const st
     const Joint& J = joints_[E.joint];
     const double sigma = (g[2 * q] * E.nx + g[2 * q + 1] * E.ny) / E.w, tau = (g[2 * q] * E.ux + g[2 * q + 1] * E.uy) / E.w;
     double d0 = 0, s0 = 0;
-    if (!elasticLaw_ && !IntactEndOffsets(par_.fracture, J.h, sigma, tau, d0, s0)) ++growth_.clippedEnds;
-    const double fs = par_.fracture.cohesion + std::max(0.0, -sigma) * par_.fracture.tanPhi;
-    ++growth_.insertedEnds, growth_.nearPeakEnds += std::max(sigma / par_.fracture.ft, std::fabs(tau) / fs) >= 0.9;
+    if (law_->insertionOffsets && !law_->insertionOffsets(lawMaterial_.get(), J.h, sigma, tau, d0, s0))
+      ++growth_.clippedEnds;
+    const double fs = strength_.cohesion + std::max(0.0, -sigma) * strength_.tanPhi;
+    ++growth_.insertedEnds, growth_.nearPeakEnds += std::max(sigma / strength_.ft, std::fabs(tau) / fs) >= 0.9;
     offset0_[4 * E.joint + 2 * E.end] = d0, offset0_[4 * E.joint + 2 * E.end + 1] = s0;
   }
 }
@@ -488,7 +488,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
       const std::int32_t e1 = allJointElements_[2 * k], e2 = allJointElements_[2 * k + 1];
       const auto s1 = elementStress(e1), s2 = elementStress(e2);
       const double T[3] = {0.5 * (s1[0] + s2[0]), 0.5 * (s1[1] + s2[1]), 0.5 * (s1[2] + s2[2])};
-      // The kernel's geometry (joint_law.hpp): mean edge direction u, normal n from 1 to 2.
+      // The kernel's geometry (laws/munjiza_mixed.hpp): mean edge direction u, normal n from 1 to 2.
       const double tx = 0.5 * (X[2 * J.b1] - X[2 * J.a1] + X[2 * J.b2] - X[2 * J.a2]);
       const double ty = 0.5 * (X[2 * J.b1 + 1] - X[2 * J.a1 + 1] + X[2 * J.b2 + 1] - X[2 * J.a2 + 1]);
       const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L, nx = uy, ny = -ux;
@@ -517,7 +517,7 @@ void FdemSystem::joinZone(const std::vector<std::int32_t>& elements, double lamb
   std::copy(offset0_.begin() + 4 * first, offset0_.end(), jointState_.offset.begin() + 4 * first);
   if (nj > first) jointState_.offsetBegin = std::min(jointState_.offsetBegin, first);
   jointDamagedSeen_.resize(nj, 0);
-  if (!elasticLaw_) energy_.inserted += JointStrainEnergyFracture(first, nj, joints_.data(), par_.fracture, jointState_, X);
+  energy_.inserted += law_->storedEnergy(first, nj, joints_.data(), lawMaterial_.get(), jointState_, X);
   rebuildZoneMaps();
   rebuildTies();
   contactDirty_ = candidatesDirty_ = par_.contact;
@@ -543,14 +543,14 @@ void FdemSystem::relaxOffsets() {
   const double* X = state_.data();  // (the leaders: leadJoints_)
   std::size_t keep = 0;
   for (const std::int32_t j : relaxing_) {
-    const double W0 = trackEnergy_ ? JointStrainEnergyFracture(j, j + 1, leadJoints_.data(), par_.fracture, jointState_, X) : 0.0;
+    const double W0 = trackEnergy_ ? law_->storedEnergy(j, j + 1, leadJoints_.data(), lawMaterial_.get(), jointState_, X) : 0.0;
     const std::size_t age = stepCount_ - relaxStart_[j];
     const double s = age >= static_cast<std::size_t>(growth_.relaxSteps)
                          ? 0.0
                          : 1.0 - static_cast<double>(age) / static_cast<double>(growth_.relaxSteps);
     for (int q = 0; q < 4; ++q) jointState_.offset[4 * j + q] = offset0_[4 * j + q] * s;
     if (trackEnergy_)
-      energy_.inserted += JointStrainEnergyFracture(j, j + 1, leadJoints_.data(), par_.fracture, jointState_, X) - W0;
+      energy_.inserted += law_->storedEnergy(j, j + 1, leadJoints_.data(), lawMaterial_.get(), jointState_, X) - W0;
     if (s > 0) relaxing_[keep++] = j;
   }
   relaxing_.resize(keep);
@@ -651,7 +651,7 @@ void FdemSystem::refreshContactCandidates() {
     const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
     if (jointState_.broken[j] == 3) ++broken;
     // A face pair stays with its joint until an end breaks: the joint carries the closing
-    // penalty whatever its damage (joint_law.hpp), and two triangles on either side of a straight
+    // penalty whatever its damage (laws/munjiza_mixed.hpp), and two triangles on either side of a straight
     // edge cannot overlap by sliding along it, only by the closure, which p_c = p_n a/(6h) hands
     // over without a jump. (Contact on top of a damaged joint doubled the closing stiffness and
     // was most of the contact work before anything broke.)
@@ -787,8 +787,8 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
   if (count) {
     for (std::size_t j = 0; j < joints_.size(); ++j)
       if ((removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) && jointState_.broken[j] != 3) {
-        if (!elasticLaw_)  // the energy still stored in the joint leaves with the element
-          counters_.removedEnergy += JointStrainEnergyFracture(j, j + 1, joints_.data(), par_.fracture, jointState_, X);
+        // the energy still stored in the joint leaves with the element
+        counters_.removedEnergy += law_->storedEnergy(j, j + 1, joints_.data(), lawMaterial_.get(), jointState_, X);
         jointState_.broken[j] = 3;
       }
     rebuildActive();
@@ -839,10 +839,9 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     if (bad) *bad = static_cast<std::size_t>(activeIds_[b]);
     return false;
   }
-  // "elastic" takes the intact JointMaterial, the other laws the FractureMaterial.
-  const void* material = elasticLaw_ ? static_cast<const void*>(&par_.joint) : static_cast<const void*>(&par_.fracture);
+  const void* material = lawMaterial_.get();  // the law's own (joint_law.hpp)
   if (advance) {
-    const std::size_t broke = law_(0, joints_.size(), joints, material, jointState_, x, f, time_);
+    const std::size_t broke = law_->forces(0, joints_.size(), joints, material, jointState_, x, f, time_);
     if (jointState_.onsets != onsetsRelaxSeen_) {  // an inserted joint's damage onset starts its relaxation
       onsetsRelaxSeen_ = jointState_.onsets;
       if (growth_.relaxSteps > 0 && jointState_.offsetBegin < joints_.size()) noteRelaxStarts();
@@ -858,7 +857,7 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     onsetsSeen_ = jointState_.onsets;
   } else {
     scratchState_ = jointState_;  // (no allocation once sized)
-    law_(0, joints_.size(), joints, material, scratchState_, x, f, time_);
+    law_->forces(0, joints_.size(), joints, material, scratchState_, x, f, time_);
   }
   if (par_.contact && advance) {
     if (contactDirty_) refreshContactCandidates();
@@ -1063,9 +1062,7 @@ double FdemSystem::kineticEnergy() const {
 double FdemSystem::strainEnergy() const {
   const double* X = state_.data();  // (the leaders: the lead connectivity)
   double W = CstStrainEnergy(activeRef_.size(), activeLeadConn_.data(), activeRef_.data(), par_.cst, X);
-  W += elasticLaw_
-           ? JointStrainEnergy(0, joints_.size(), leadJoints_.data(), par_.joint, X)
-           : JointStrainEnergyFracture(0, joints_.size(), leadJoints_.data(), par_.fracture, jointState_, X);
+  W += law_->storedEnergy(0, joints_.size(), leadJoints_.data(), lawMaterial_.get(), jointState_, X);
   if (par_.contact && !contactCandidates_.empty()) W += contact_.potentialEnergy(leadConn_.data(), X);
   return W;
 }

@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,11 +41,9 @@ struct FdemParameters {
   // is its dynamics (stress release, contact, friction), not the damping's drag. The damping
   // stands in for the quasi-static loading of the intact rock, which is what it is for.
   bool dampBondedOnly = false;
-  // The joint law by its registry name (joint_law.hpp): "elastic" (intact, never breaks) or
-  // "munjiza-mixed" (softening and breakage); its material (p_n, p_t, f_t as `joint`, and G_I,
-  // c, tan phi, G_II, the softening length rule).
-  std::string jointLaw = "elastic";
-  FractureMaterial fracture;
+  // The joint law by its registry name with its own parameters (joint_law.hpp; laws/): "elastic"
+  // (intact, never breaks) by default, or e.g. JointLawChoice::Of<MunjizaMixedLaw>(parameters).
+  JointLawChoice jointLaw;
   // Contact (contact.hpp) among the fracture zone's elements and the continuum elements touching
   // the zone; pairs still held by their joints are excluded (heldTogether).
   bool contact = false;
@@ -338,8 +337,9 @@ class FdemSystem {
   std::vector<CstReference> ref_;
   std::vector<Joint> joints_;
   // Fracture: the law, its state (and a scratch copy for evaluations that must not advance it).
-  JointLawKernel law_ = nullptr;
-  bool elasticLaw_ = true;
+  const JointLawEntry* law_ = nullptr;
+  std::shared_ptr<const void> lawMaterial_;  // what the law's kernel reads (JointLawMaterial)
+  JointStrength strength_;                   // its Mohr-Coulomb strength (the zone's growth)
   JointState jointState_, scratchState_;
   std::vector<std::int32_t> jointElements_;      // 2 per joint
   std::vector<std::int32_t> zoneEdgeJoints_;     // see zoneEdgeJoints()

@@ -40,7 +40,6 @@
 #include <cmath>
 #include <limits>
 
-#include "physics/fdem/joint_law.hpp"
 
 namespace breakout::fdem {
 
@@ -53,35 +52,6 @@ inline double FailureUtilisation(double sxx, double syy, double sxy, double cohe
   const double shear = reach > 0 ? R / reach : std::numeric_limits<double>::infinity();
   const double tension = ft > 0 ? (s + R) / ft : 0.0;
   return std::max(shear, tension);
-}
-
-// The reference offsets (delta_0, s_0) of an intact end of length scale h whose intact law
-// (JointEndIntactTraction) gives the tractions (sigma, tau): the law's inverse.
-//   closed (sigma < 0): sigma = p_n delta/h                        -> delta_0 = sigma h / p_n
-//   open:               sigma = f_t (2q - q^2), q = p_n delta/(2 h f_t) -> q = 1 - sqrt(1 - sigma/f_t)
-//   shear:              tau = f_s (2a' - a'^2), a' = p_t |s|/(2 h f_s)  -> a' = 1 - sqrt(1 - |tau|/f_s)
-// with f_s = c + max(0, -sigma) tan(phi). A traction at or beyond the peak is held just below it
-// (the growth rule converts elements well before; the caller counts such ends).
-inline bool IntactEndOffsets(const FractureMaterial& m, double h, double sigma, double tau, double& delta0,
-                             double& s0) {
-  constexpr double kBelowPeak = 0.999;
-  bool clipped = false;
-  if (sigma < 0) {
-    delta0 = sigma * h / m.pn;
-  } else {
-    double r = sigma / m.ft;
-    if (r > kBelowPeak) r = kBelowPeak, clipped = true;
-    delta0 = (1.0 - std::sqrt(1.0 - r)) * 2.0 * h * m.ft / m.pn;
-  }
-  const double fs = m.cohesion + std::max(0.0, -sigma) * m.tanPhi;
-  if (fs <= 0) {
-    s0 = 0;
-    return !clipped && tau == 0;
-  }
-  double r = std::fabs(tau) / fs;
-  if (r > kBelowPeak) r = kBelowPeak, clipped = true;
-  s0 = std::copysign((1.0 - std::sqrt(1.0 - r)) * 2.0 * h * fs / m.pt, tau);
-  return !clipped;
 }
 
 }  // namespace breakout::fdem
