@@ -4,6 +4,7 @@
 // refinement: displacement 2 (P1) and 3 (P2, curved cells), P1 stress 1.
 #include "physics/analytic/elasticity.hpp"
 #include "physics/elasticity/static_fe.hpp"
+#include "poro_cases.hpp"
 #include "support.hpp"
 
 using namespace breakout;
@@ -12,11 +13,7 @@ using analytic::TractionConvention;
 
 namespace {
 
-struct Case {
-  const char* name;
-  double P_o, confinement;
-  TractionConvention convention;
-};
+using Case = PoroCase;  // (poro_cases.hpp)
 
 void Study(const Case& c, int degree, int levels, std::vector<double>& uErr, std::vector<double>& sErr) {
   for (int level = 0; level < levels; ++level) {
@@ -50,18 +47,10 @@ void Study(const Case& c, int degree, int levels, std::vector<double>& uErr, std
   }
 }
 
-const Case kCases[] = {
-    {"Lame (case b)", 0.0, 1e6, TractionConvention::Effective},
-    {"poro case a, effective", 1e6, 0.0, TractionConvention::Effective},
-    {"poro case a, total", 1e6, 0.0, TractionConvention::Total},
-    {"poro case c, effective", 1e6, 1e6, TractionConvention::Effective},
-    {"poro case c, total", 1e6, 1e6, TractionConvention::Total},
-};
-
 }  // namespace
 
 TEST(StaticFE, P1DisplacementSecondOrderStressFirstOrder) {
-  for (const auto& c : kCases) {
+  for (const auto& c : kPoroCases) {
     std::vector<double> u, s;
     Study(c, 1, 4, u, s);
     ASSERT_EQ(u.size(), 4u);
@@ -75,7 +64,7 @@ TEST(StaticFE, P1DisplacementSecondOrderStressFirstOrder) {
 // refused: PETSc 3.18 crashes integrating boundary terms on them). Recorded, and P2 must still be
 // more accurate than P1 on the same mesh.
 TEST(StaticFE, P2OnStraightCellsIsSecondOrderAndMoreAccurateThanP1) {
-  for (const auto& c : {kCases[0], kCases[4]}) {
+  for (const auto& c : {kPoroCases[0], kPoroCases[4]}) {
     std::vector<double> u2, s2, u1, s1;
     Study(c, 2, 4, u2, s2);
     Study(c, 1, 4, u1, s1);

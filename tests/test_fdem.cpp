@@ -14,6 +14,7 @@
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/perturb.hpp"
 #include "physics/fdem/system.hpp"
+#include "poro_cases.hpp"
 #include "support.hpp"
 
 using namespace breakout;
@@ -155,24 +156,6 @@ TEST(FdemMesh, InterfaceBetweenZonesPassesAUniformStrain) {
   EXPECT_GT(interfaceJoints, 5u);
 }
 
-namespace {
-
-struct Case {
-  const char* name;
-  double P_o, confinement;
-  TractionConvention convention;
-};
-
-const Case kCases[] = {
-    {"Lame (case b)", 0.0, 1e6, TractionConvention::Effective},
-    {"poro case a, effective", 1e6, 0.0, TractionConvention::Effective},
-    {"poro case a, total", 1e6, 0.0, TractionConvention::Total},
-    {"poro case c, effective", 1e6, 1e6, TractionConvention::Effective},
-    {"poro case c, total", 1e6, 1e6, TractionConvention::Total},
-};
-
-}  // namespace
-
 // The analytic solutions are small-strain; the FDEM triangle is finite-strain (B = F F^T), which
 // at the report's 1 MPa (strain 2e-4) differs from them by O(strain) -- comparable to the P1
 // error on fine meshes. The order study therefore runs the same cases at 10 kPa (strain 2e-6,
@@ -185,7 +168,7 @@ constexpr double kLinearLoad = 1e-2;
 // Bonded FDEM (shared nodes) against the exact solutions: observed orders on four meshes, and
 // the distance to the static P1 FE solution on the same mesh.
 TEST(FdemVerification, BondedFdemConvergesLikeP1OnTheCylinderCases) {
-  for (const auto& c : kCases) {
+  for (const auto& c : kPoroCases) {
     std::vector<double> u, s, gap;
     for (int level = 0; level < 4; ++level) {
       auto mesh = MakeMesh(PETSC_COMM_WORLD, QuarterAnnulus(0.4, level), "fdem-verify");
