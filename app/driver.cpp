@@ -277,11 +277,11 @@ PetscErrorCode WallHoopAgainstReference(MPI_Comm comm, const Mesh& mesh, const R
   PetscCallMPI(MPI_Allreduce(&local, &wall, 1, MPI_DOUBLE, MPI_MAX, comm));
   if (!(wall > -PETSC_MAX_REAL)) PetscFunctionReturn(0);
   double want = NAN;
-  if (r.reference == "kirsch") {
+  if (r.reference == Reference::Kirsch) {
     analytic::Kirsch kk;
     kk.m = problem.material, kk.a = problem.flow.R_w, kk.S_x = problem.S_x, kk.S_y = problem.S_y, kk.P_i = wellEff;
     want = kk.stress(kk.a, angle).tt;
-  } else if (r.reference == "poro_cylinder") {
+  } else if (r.reference == Reference::PoroCylinder) {
     analytic::PoroCylinder pc;
     pc.m = problem.material, pc.flow = problem.flow, pc.alpha = problem.alpha, pc.P_mw = problem.wellPressure;
     pc.S_c = problem.confinement, pc.convention = problem.convention;
@@ -291,7 +291,7 @@ PetscErrorCode WallHoopAgainstReference(MPI_Comm comm, const Mesh& mesh, const R
   PetscCall(PetscPrintf(comm, "mechanics: effective hoop stress at the wall (angle %g deg) %.5g Pa%s", o.out.profileAngleDeg,
                         wall, std::isnan(want) ? "\n" : ""));
   if (!std::isnan(want))
-    PetscCall(PetscPrintf(comm, ", %s %.5g Pa: relative error %.3e\n", r.reference.c_str(), want,
+    PetscCall(PetscPrintf(comm, ", %s %.5g Pa: relative error %.3e\n", ReferenceName(r.reference), want,
                           std::fabs(wall - want) / std::fabs(want)));
   PetscFunctionReturn(0);
 }
@@ -354,10 +354,10 @@ PetscErrorCode MechanicsPhase(MPI_Comm comm, const Mesh& mesh, RunOptions& o, co
   if (o.mech.kind == MechKind::Fe) PetscCall(RunStaticFe(mesh, o.mech, mech.result));
   else PetscCall(FdemPhase(mesh, o, stage, flow, mech));
   const MechanicsResult& r = mech.result;
-  if (!r.reference.empty())
+  if (r.reference != Reference::None)
     PetscCall(PetscPrintf(comm, "mechanics: against the %s solution, relative L2 error of u %.4e, of the hoop "
                           "effective stress %.4e\n",
-                          r.reference.c_str(), r.uError, r.hoopError));
+                          ReferenceName(r.reference), r.uError, r.hoopError));
   PetscCall(WallHoopAgainstReference(comm, mesh, o, mech));
   PetscCall(PetscLogStagePop());
   clock.stages.add("mechanics", WallTime() - t0);

@@ -107,12 +107,18 @@ bool CountsFracture(const FdemOptions& fdem);
 PetscErrorCode FdemOptionsFromOptions(MPI_Comm comm, const MechanicsOptions& mech, FdemOptions& opts);
 
 // What a mechanics solve hands to the output and to summary.json.
+// The analytic solutions a run is compared with (physics/analytic/elasticity.hpp).
+enum class Reference { None, PoroCylinder, Kirsch };
+inline const char* ReferenceName(Reference r) {  // as summary.json and the log name it
+  return r == Reference::PoroCylinder ? "poro_cylinder" : r == Reference::Kirsch ? "kirsch" : "";
+}
+
 struct MechanicsResult {
   std::vector<double> vertexDisplacement;  // 2 per local vertex
   std::vector<double> cellStress;          // effective (xx, yy, xy) per local cell
   std::vector<double> cellPressure;        // pore pressure at the centroid
   double uError = NAN, hoopError = NAN;    // relative L2 errors against the analytic reference
-  std::string reference;                   // which reference ("" if none applies)
+  Reference reference = Reference::None;   // which analytic reference applies
   Json json;                               // method-specific figures for summary.json
 };
 
@@ -137,7 +143,7 @@ struct FdemSeries {
 
 // The analytic reference that matches the problem on this mesh, if any: the poroelastic cylinder
 // (disc/quarter disc, Thiem or dry) or Kirsch (square or KirschExact outer load).
-std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& opts);
+Reference ReferenceFor(const Mesh& mesh, const MechanicsOptions& opts);
 
 namespace fdem {
 class FdemSystem;

@@ -577,7 +577,7 @@ bool CountsFracture(const FdemOptions& fo) {
   return fdem::JointLawBreaks(fo.jointLaw.name) || fo.removalDiameter > 0 || fo.produced == FdemOptions::Produced::Transport;
 }
 
-std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {
+Reference ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {
   const auto& p = o.problem;
   // The references are for a circular hole of radius R_w centred at the origin: a user's mesh is
   // compared with them only if its 'well' is that circle (to 1e-3 of R_w, on its vertices).
@@ -586,11 +586,11 @@ std::string ReferenceFor(const Mesh& mesh, const MechanicsOptions& o) {
     const double R = mesh.geometry.R_w;
     if (LabelVertexRadii(mesh, "well", rMin, rMax) || rMin > rMax || std::fabs(rMin - R) > 1e-3 * R ||
         std::fabs(rMax - R) > 1e-3 * R)
-      return "";
+      return Reference::None;
   }
-  if (p.outerLoad != ElasticityProblem::OuterLoad::Pressure) return "kirsch";
-  if (mesh.geometry.circularOuter() && p.velocities.empty() && p.fixedPoints.empty()) return "poro_cylinder";
-  return "";
+  if (p.outerLoad != ElasticityProblem::OuterLoad::Pressure) return Reference::Kirsch;
+  if (mesh.geometry.circularOuter() && p.velocities.empty() && p.fixedPoints.empty()) return Reference::PoroCylinder;
+  return Reference::None;
 }
 
 }  // namespace breakout

@@ -279,9 +279,9 @@ Json MechanicsJson(const RunOptions& o, const MechanicsOutcome& mech) {
       .set("confinement_Pa", pr.confinement)
       .set("well_pressure_Pa", pr.wellPressure);
   m.set("wall_hoop_effective_stress_Pa", mech.wallHoop).set("profile_angle_deg", o.out.profileAngleDeg);
-  if (!r.reference.empty()) {
+  if (r.reference != Reference::None) {
     Json e;
-    e.set("reference", r.reference)
+    e.set("reference", ReferenceName(r.reference))
         .set("u_l2_relative_error", r.uError)
         .set("hoop_effective_stress_l2_relative_error", r.hoopError)
         .set("wall_hoop_effective_stress_exact_Pa", mech.wallHoopExact)

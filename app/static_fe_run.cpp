@@ -97,8 +97,8 @@ PetscErrorCode RunStaticFe(const Mesh& mesh, const MechanicsOptions& o, Mechanic
   r.cellPressure.resize(mesh.cellVertices.size() / 3);
   for (size_t c = 0; c < r.cellPressure.size(); ++c) r.cellPressure[c] = CellPressure(mesh, o.problem, c);
   r.reference = ReferenceFor(mesh, o);
-  if (r.reference == "poro_cylinder") PetscCall(fe.errors(PoroReference(o.problem), r.uError, r.hoopError));
-  if (r.reference == "kirsch") PetscCall(fe.errors(KirschReference(o.problem), r.uError, r.hoopError));
+  if (r.reference == Reference::PoroCylinder) PetscCall(fe.errors(PoroReference(o.problem), r.uError, r.hoopError));
+  if (r.reference == Reference::Kirsch) PetscCall(fe.errors(KirschReference(o.problem), r.uError, r.hoopError));
   r.json.set("method", "fe").set("degree", o.feDegree).set("unknowns", static_cast<long>(fe.globalDofs()))
       .set("solve_s", solveTime);
   PetscCall(PetscPrintf(comm, "mechanics: static FE P%d, %" PetscInt_FMT " unknowns, solved in %.3g s\n", o.feDegree,

@@ -255,7 +255,7 @@ TEST(FdemVerification, KirschWithExactTractionsConverges) {
     p.S_x = -12.76e6 * kLinearLoad, p.S_y = -25.51e6 * kLinearLoad;
     MechanicsResult r;
     ASSERT_PETSC(RunFdem(*mesh, o, Quiet(), r));
-    ASSERT_EQ(r.reference, "kirsch");
+    ASSERT_EQ(r.reference, Reference::Kirsch);
     u.push_back(r.uError);
     s.push_back(r.hoopError);
     PetscPrintf(PETSC_COMM_WORLD, "FDEM Kirsch, exact tractions: level %d, %zu cells, u L2 rel. error %.4e (order %s), "

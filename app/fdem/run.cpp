@@ -253,8 +253,8 @@ void ResultsOnPlex(const Mesh& mesh, const fdem::FdemMesh& fm, const fdem::FdemS
 // reference says nothing about a run that fractures).
 void ErrorsAgainstReference(const Mesh& mesh, const MechanicsOptions& o, const FdemOptions& fo,
                             const fdem::FdemSystem& sys, MechanicsResult& r) {
-  r.reference = !fdem::JointLawBreaks(fo.jointLaw.name) && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : "";
-  if (r.reference == "poro_cylinder") {
+  r.reference = !fdem::JointLawBreaks(fo.jointLaw.name) && fo.removalDiameter == 0 ? ReferenceFor(mesh, o) : Reference::None;
+  if (r.reference == Reference::PoroCylinder) {
     const analytic::PoroCylinder exact = PoroReference(o.problem);
     fdem::FdemErrors(
         sys,
@@ -263,7 +263,7 @@ void ErrorsAgainstReference(const Mesh& mesh, const MechanicsOptions& o, const F
           return std::array<double, 2>{ur * x / rr, ur * y / rr};
         },
         [&](double x, double y) { return exact.effectiveStress(std::hypot(x, y)).tt; }, r.uError, r.hoopError);
-  } else if (r.reference == "kirsch") {
+  } else if (r.reference == Reference::Kirsch) {
     const analytic::Kirsch exact = KirschReference(o.problem);
     fdem::FdemErrors(
         sys,
