@@ -72,7 +72,7 @@ PetscErrorCode ReadRunOptions(MPI_Comm comm, const std::string& optionsFile, Run
   PetscCall(DarcyOptionsFromOptions(comm, o.darcy));
   PetscCall(MeshOptionsFromOptions(comm, o.darcy.degree, o.mesh));
   PetscCall(PermeabilityOptionsFromOptions(comm, o.perm));
-  PetscCall(MechanicsOptionsFromOptions(comm, nullptr, o.mech));
+  PetscCall(MechanicsOptionsFromOptions(comm, o.mech));
   PetscCall(FdemOptionsFromOptions(comm, o.mech, o.fdem));
   PetscCall(CheckpointOptionsFromOptions(comm, o.checkpoint));
   PetscCall(coupling::CouplingOptionsFromOptions(comm, o.couple));
@@ -321,7 +321,7 @@ PetscErrorCode MeshPhase(MPI_Comm comm, RunOptions& o, RunPlan& plan, const Outp
     PetscCall(CheckThiemApplies(mesh, o.mech.flowGiven));
   // The pore pressure decides whether 'well' and 'outer' carry loads (ElasticityProblem::labels).
   o.mech.problem.flow.P_o = o.darcy.P_o, o.mech.problem.flow.P_w = o.darcy.P_w;
-  if (plan.mech) PetscCall(MechanicsOptionsFromOptions(comm, &mesh, o.mech));  // the load labels exist
+  if (plan.mech) PetscCall(RequireMechanicsLabels(mesh, o.mech));
   PetscCall(PetscLogStagePop());
   clock.stages.add("mesh", WallTime() - t0);
   plan.pending.erase(plan.pending.begin(), plan.pending.begin() + 2);  // dm_, petscpartitioner_: read with the mesh

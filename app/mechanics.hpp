@@ -100,7 +100,11 @@ struct FdemOptions {
   bool speedLog = false;
 };
 
-PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& opts);
+// The -mech_ and -load_ options, read once (before the mesh exists).
+PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, MechanicsOptions& opts);
+// Once the mesh is read and the pore pressure known (it decides whether 'well' and 'outer' carry
+// loads): every label the loads and constraints name exists.
+PetscErrorCode RequireMechanicsLabels(const Mesh& mesh, const MechanicsOptions& opts);
 // Whether an FDEM run counts fracture and solids: its joint law breaks, or a definition of
 // produced (the removal circle, transport) removes elements.
 bool CountsFracture(const FdemOptions& fdem);

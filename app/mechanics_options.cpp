@@ -33,18 +33,6 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 
 }  // namespace
 
-std::vector<std::string> ElasticityProblem::labels() const {
-  // 'well' and 'outer' where something acts on them: a solid specimen (no hole) loaded by
-  // platens needs neither.
-  const bool wet = flow.P_o != 0 || flow.P_w != 0 || !vertexPressure.empty();
-  std::vector<std::string> l;
-  if (wellPressure != 0 || wet) l.push_back("well");
-  if (confinement != 0 || outerLoad != OuterLoad::Pressure || wet) l.push_back("outer");
-  for (const auto& r : rollers) l.push_back(r.first);
-  for (const auto& v : velocities) l.push_back(v.label);
-  return l;
-}
-
 namespace {
 
 // The option values of the -load_ group as given, before they are parsed and checked.
@@ -232,7 +220,7 @@ PetscErrorCode ParseLoads(MPI_Comm comm, MechanicsOptions& o, const LoadInput& i
 
 }  // namespace
 
-PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, MechanicsOptions& o) {
+PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, MechanicsOptions& o) {
   ElasticityProblem& p = o.problem;
   LoadInput in;
   PetscFunctionBeginUser;
@@ -263,9 +251,13 @@ PetscErrorCode MechanicsOptionsFromOptions(MPI_Comm comm, const Mesh* mesh, Mech
                "give -load_staged or -load_ramp_time/-load_schedule, not both");
   }
   PetscCheck(o.stageFirst >= 0, comm, PETSC_ERR_USER_INPUT, "-load_stage_first must be >= 0, got %g", o.stageFirst);
-  if (mesh && o.kind != MechKind::None) {
-    for (const auto& l : p.labels()) PetscCall(RequireLabel(*mesh, l, "a mechanical load or constraint"));
-  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RequireMechanicsLabels(const Mesh& mesh, const MechanicsOptions& o) {
+  PetscFunctionBeginUser;
+  if (o.kind != MechKind::None)
+    for (const auto& l : o.problem.labels()) PetscCall(RequireLabel(mesh, l, "a mechanical load or constraint"));
   PetscFunctionReturn(0);
 }
 

@@ -9,6 +9,19 @@
 
 namespace breakout {
 
+std::vector<std::string> ElasticityProblem::labels() const {
+  // 'well' and 'outer' where something acts on them: a solid specimen (no hole) loaded by
+  // platens needs neither.
+  const bool wet = flow.P_o != 0 || flow.P_w != 0 || !vertexPressure.empty();
+  std::vector<std::string> l;
+  if (wellPressure != 0 || wet) l.push_back("well");
+  if (confinement != 0 || outerLoad != OuterLoad::Pressure || wet) l.push_back("outer");
+  for (const auto& r : rollers) l.push_back(r.first);
+  for (const auto& v : velocities) l.push_back(v.label);
+  return l;
+}
+
+
 namespace {
 
 PetscErrorCode Zero(PetscInt, PetscReal, const PetscReal[], PetscInt Nc, PetscScalar* u, void*) {
