@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from twc_sequence import t975, welch  # noqa: E402
+from twc_sequence import first_order_fit, t975, welch  # noqa: E402
 
 C, TAN_PHI, FT = 3.5e6, 0.39, 0.81e6  # the cases' joints (Table 3.2.3.1)
 PHI = math.atan(TAN_PHI)
@@ -67,6 +67,8 @@ def main():
     ap.add_argument("--run", action="store_true")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--csv")
+    ap.add_argument("--members-csv", help="one row per member (scene, nominal and member h, strength, wall time): "
+                    "the ensembles' raw data, to commit beside the table")
     a = ap.parse_args()
     sizes = [float(x) for x in a.sizes.split(",")]
     if a.run:
@@ -76,7 +78,7 @@ def main():
                 if dt:
                     print(f"ran {out} in {dt:.0f} s", flush=True)
     _, _, strength, reference, name = SCENES[a.scene]
-    rows, values = [], {}
+    rows, values, member_rows = [], {}, []
     print(f"| {a.scene} | h [mm] | members | strength [MPa]: mean ± 95 % (sd) | / {name} | wall time per member [s] |")
     print("|---|---|---|---|---|---|")
     for h in sizes:
@@ -88,6 +90,7 @@ def main():
             s = json.load(open(path))
             vals.append(strength(s["mechanics"]))
             walls.append(s["wall_time_s"]["total"])
+            member_rows.append((a.scene, h * 1e3, h * 1e3 * (1 + k * STEP), vals[-1] / 1e6, walls[-1]))
         if len(vals) < 2:
             continue
         n = len(vals)
@@ -103,6 +106,25 @@ def main():
     for coarse, fine in zip(hs, hs[1:]):
         d = welch(values[coarse], values[fine])
         print(f"{coarse * 1e3:g} mm against {fine * 1e3:g} mm: {d[0]:+.1f} % ± {d[1]:.1f} % of the finer mean")
+    if len(hs) >= 2:  # the first-order limit h -> 0 (twc_sequence.py --extrapolate's rule)
+        pts = []
+        for h in hs:
+            v = values[h]
+            n = len(v)
+            mean = sum(v) / n
+            sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (n - 1))
+            pts.append((h * 1e3, mean / 1e6, sd / 1e6 / math.sqrt(n), n))
+        A, B, half, _, _, fit = first_order_fit(pts)
+        finest = min(pts)
+        print(f"first-order limit y = a + b h over {', '.join(f'{h * 1e3:g}' for h in hs)} mm: a = {A:.3f} ± {half:.3f} "
+              f"MPa ({A * 1e6 / reference:.3f} of {name}), b = {B:.3f} MPa/mm; finest mesh against a "
+              f"{100 * (finest[1] - A) / A:+.1f} %; chi^2 {fit}")
+    if a.members_csv:
+        with open(a.members_csv, "w") as fh:
+            fh.write("scene,h_nominal_mm,h_mm,strength_MPa,wall_s\n")
+            for r in member_rows:
+                fh.write(",".join(f"{x:.6g}" if isinstance(x, float) else str(x) for x in r) + "\n")
+        print(f"wrote {a.members_csv}")
     if a.csv:
         with open(a.csv, "w") as fh:
             fh.write("scene,h_mm,members,strength_MPa_mean,strength_MPa_ci95,strength_MPa_sd,ratio_to_reference,"

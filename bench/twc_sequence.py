@@ -483,6 +483,24 @@ def threshold_plot(members, path):
 CHI2_95 = {1: 3.841, 2: 5.991, 3: 7.815, 4: 9.488}  # the chi^2 distribution's 0.95 quantile
 
 
+def first_order_fit(pts):
+    """y = a + b h through points (h, mean, standard error, members) by weighted least squares
+    (weights 1/se^2): a, b, the 95 % half-width of a (Student's t on the smallest ensemble's n - 1),
+    chi^2 of the misfit on n - 2 degrees of freedom, and that verdict as text ("ok" at or below
+    its 0.95 quantile, "poor" above)."""
+    S = Sx = Sxx = Sy = Sxy = 0.0
+    for h, y, se, _ in pts:
+        w = 1 / (se * se)
+        S, Sx, Sxx, Sy, Sxy = S + w, Sx + w * h, Sxx + w * h * h, Sy + w * y, Sxy + w * h * y
+    det = S * Sxx - Sx * Sx
+    A, B = (Sxx * Sy - Sx * Sxy) / det, (S * Sxy - Sx * Sy) / det
+    chi2 = sum(((y - A - B * h) / se) ** 2 for h, y, se, _ in pts)
+    df = len(pts) - 2
+    half = t975(max(1, min(n for *_, n in pts) - 1)) * math.sqrt(Sxx / det)
+    fit = f"{chi2:.2f} ({df})" + ("" if df == 0 else " ok" if chi2 <= CHI2_95.get(df, 2 * df + 3) else " poor")
+    return A, B, half, chi2, df, fit
+
+
 def extrapolate(members, sizes):  # returns {(variant, quantity): (a, 95 % half-width)}
     """Richardson's extrapolation on intervals: the ensemble means y_i at sizes h_i, with standard
     errors s_i = sd_i / sqrt(n_i), fitted to y = a + b h by weighted least squares (weights 1/s_i^2).
@@ -509,18 +527,8 @@ def extrapolate(members, sizes):  # returns {(variant, quantity): (a, 95 % half-
                 pts.append((h, mean * scale, sd * scale / math.sqrt(n), n))
             if len(pts) < 2:
                 continue
-            S = Sx = Sxx = Sy = Sxy = 0.0
-            for h, y, se, _ in pts:
-                w = 1 / (se * se)
-                S, Sx, Sxx, Sy, Sxy = S + w, Sx + w * h, Sxx + w * h * h, Sy + w * y, Sxy + w * h * y
-            det = S * Sxx - Sx * Sx
-            A, B = (Sxx * Sy - Sx * Sxy) / det, (S * Sxy - Sx * Sy) / det
-            varA = Sxx / det
-            chi2 = sum(((y - A - B * h) / se) ** 2 for h, y, se, _ in pts)
-            df = len(pts) - 2
-            half = t975(max(1, min(n for *_, n in pts) - 1)) * math.sqrt(varA)
+            A, B, half, chi2, df, fit = first_order_fit(pts)
             finest = min(pts)
-            fit = f"{chi2:.2f} ({df})" + ("" if df == 0 else " ok" if chi2 <= CHI2_95.get(df, 2 * df + 3) else " poor")
             print(f"| {variant} | {label} | {A:.2f} ± {half:.2f} | {B:.2f} | {100 * (finest[1] - A) / A:+.1f} | {fit} |")
             limits[(variant, key)] = (A, half)
     return limits
