@@ -404,7 +404,7 @@ PetscErrorCode ReadJointLaw(PetscOptionItems* PetscOptionsObject, FdemOptions& o
     const std::string bad = entry.check(parameters.get());
     PetscCheck(bad.empty(), comm, PETSC_ERR_USER_INPUT, "%s", bad.c_str());
     if (entry.name == o.jointLaw.name) {
-      o.jointLaw.parameters = parameters;
+      o.jointLaw.parameters = parameters, o.jointLaw.parametersType = entry.parametersType;
     } else {
       for (const auto& opt : reader.setOptions)
         PetscCall(PetscPrintf(comm, "fdem: warning: -fdem_%s is an option of the joint law %s; this run's "

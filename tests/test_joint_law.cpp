@@ -731,6 +731,10 @@ TEST(JointLaw, RegistryFindsBuiltInAndUserLaws) {
       for (double v : f) EXPECT_EQ(v, 0.0);
     }
   }
+  // Parameters of one law under another's name are refused, not reinterpreted.
+  JointLawChoice mismatched = JointLawChoice::Of<BrittleTestLaw>({});
+  mismatched.name = "munjiza-mixed";
+  EXPECT_EQ(JointLawMaterial(mismatched, shared), nullptr);
   // What a run decides from the law (fracture, contact, solids, the elastic references):
   EXPECT_TRUE(JointLawBreaks("munjiza-mixed"));
   EXPECT_FALSE(JointLawBreaks("elastic"));

@@ -100,10 +100,15 @@ using JointLawEnergy = double (*)(std::size_t begin, std::size_t end, const Join
 using JointLawOffsets = bool (*)(const void* material, double h, double sigma, double tau, double& delta0,
                                  double& s0);
 
+// One address per type: what a law's type-erased parameters are checked against.
+template <class T>
+inline constexpr char kTypeTag = 0;
+
 // A registered law, its types erased: what the registry holds and the system calls.
 struct JointLawEntry {
   std::string name, help;
   bool breaks = false;
+  const void* parametersType = nullptr;                               // &kTypeTag<its Parameters>
   std::shared_ptr<void> (*defaults)() = nullptr;                      // a Parameters with its defaults
   void (*visit)(void* parameters, ParameterVisitor&) = nullptr;
   std::string (*check)(const void* parameters) = nullptr;
@@ -131,7 +136,7 @@ JointLawEntry JointLawEntryFor() {
   using P = typename Law::Parameters;
   using M = typename Law::Material;
   JointLawEntry e;
-  e.name = Law::kName, e.help = Law::kHelp, e.breaks = Law::kBreaks;
+  e.name = Law::kName, e.help = Law::kHelp, e.breaks = Law::kBreaks, e.parametersType = &kTypeTag<P>;
   e.defaults = []() -> std::shared_ptr<void> { return std::make_shared<P>(); };
   e.visit = [](void* p, ParameterVisitor& v) { static_cast<P*>(p)->visit(v); };
   e.check = [](const void* p) { return Law::Check(*static_cast<const P*>(p)); };
@@ -167,18 +172,21 @@ const JointLawEntry* FindJointLaw(const std::string& name);  // nullptr for an u
 bool JointLawBreaks(const std::string& name);                 // false for an unknown name
 std::vector<std::string> JointLawNames();
 
-// The law a run uses: its name and its parameters (nullptr: the law's defaults).
+// The law a run uses: its name and its parameters (nullptr: the law's defaults), with the type
+// they are of (JointLawMaterial refuses parameters of another law's type).
 struct JointLawChoice {
   std::string name = "elastic";
   std::shared_ptr<const void> parameters;
+  const void* parametersType = nullptr;
   template <class Law>
   static JointLawChoice Of(const typename Law::Parameters& p) {
-    return {Law::kName, std::make_shared<const typename Law::Parameters>(p)};
+    return {Law::kName, std::make_shared<const typename Law::Parameters>(p), &kTypeTag<typename Law::Parameters>};
   }
 };
 
 // The material the choice's kernel reads, built from the joints' shared material (nullptr for an
-// unknown law); strength: its Mohr-Coulomb strength (zero for a law that never breaks).
+// unknown law, or parameters of another law's type); strength: its Mohr-Coulomb strength (zero
+// for a law that never breaks).
 std::shared_ptr<const void> JointLawMaterial(const JointLawChoice& law, const JointMaterial& shared,
                                              JointStrength* strength = nullptr);
 

@@ -42,7 +42,7 @@ std::vector<std::string> JointLawNames() {
 std::shared_ptr<const void> JointLawMaterial(const JointLawChoice& law, const JointMaterial& shared,
                                              JointStrength* strength) {
   const JointLawEntry* entry = FindJointLaw(law.name);
-  if (!entry) return nullptr;
+  if (!entry || (law.parameters && law.parametersType != entry->parametersType)) return nullptr;
   const std::shared_ptr<void> defaults = law.parameters ? nullptr : entry->defaults();
   auto material = entry->material(shared, law.parameters ? law.parameters.get() : defaults.get());
   if (strength) *strength = entry->strength ? entry->strength(material.get()) : JointStrength{};

@@ -87,6 +87,7 @@ std::string FdemSystem::initJoints(const FdemMesh& mesh) {
     return "unknown joint law '" + par_.jointLaw.name + "' (registered: " + names + ")";
   }
   lawMaterial_ = JointLawMaterial(par_.jointLaw, par_.joint, &strength_);  // built once, not per step
+  if (!lawMaterial_) return "joint law '" + par_.jointLaw.name + "' was given the parameters of another law";
   zone_ = mesh.fractureZone;
   zone_.resize(ne, 0);
   allJoints_.clear(), allJointElements_.clear(), activeJointOf_.clear(), elementJoints_.clear();
