@@ -507,6 +507,10 @@ PetscErrorCode CheckFdemOptions(MPI_Comm comm, const MechanicsOptions& mech, con
   PetscCheck(o.zoneGrowth >= 0 && o.zoneGrowth < 1, comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth must lie in [0, 1) (a fraction of the failure envelope; 0: a fixed zone), got %g",
              o.zoneGrowth);
+  PetscCheck(o.zoneGrowth == 0 || !fdem::JointLawBreaks(o.jointLaw.name) || fdem::FindJointLaw(o.jointLaw.name)->strength,
+             comm, PETSC_ERR_USER_INPUT,
+             "-fdem_zone_growth %g needs a joint law with a strength to approach; -fdem_joint_law %s has none",
+             o.zoneGrowth, o.jointLaw.name.c_str());
   PetscCheck(o.zoneGrowth == 0 || fdem::JointLawBreaks(o.jointLaw.name), comm, PETSC_ERR_USER_INPUT,
              "-fdem_zone_growth %g needs a breaking joint law (-fdem_joint_law munjiza-mixed): the elastic law never "
              "fails, so there is nothing to grow towards",

@@ -106,7 +106,7 @@ def main():
     for coarse, fine in zip(hs, hs[1:]):
         d = welch(values[coarse], values[fine])
         print(f"{coarse * 1e3:g} mm against {fine * 1e3:g} mm: {d[0]:+.1f} % ± {d[1]:.1f} % of the finer mean")
-    if len(hs) >= 2:  # the first-order limit h -> 0 (twc_sequence.py --extrapolate's rule)
+    if len(hs) >= 3:  # the first-order limit h -> 0 (twc_sequence.py --extrapolate's rule; a test of it needs 3)
         pts = []
         for h in hs:
             v = values[h]

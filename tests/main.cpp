@@ -20,9 +20,10 @@ int main(int argc, char** argv) {
   const int result = RUN_ALL_TESTS();
   // Leave nothing behind in /tmp unless a failure needs it looked at.
   const std::string& dir = breakout::test::TempDirSlot();
-  MPI_Barrier(PETSC_COMM_WORLD);  // every rank is done with the folder
+  int worst = result;  // every rank is done with the folder, and a failure on any rank keeps it
+  MPI_Allreduce(&result, &worst, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
   if (rank == 0 && !dir.empty()) {
-    if (result == 0)
+    if (worst == 0)
       breakout::RemoveTree(dir);
     else
       std::fprintf(stderr, "test files kept in %s\n", dir.c_str());

@@ -419,6 +419,56 @@ TEST(ContactSearch, CountingSortedListOfAManyPairSearch) {
   EXPECT_TRUE(got == ref) << got.size() << " vs " << ref.size();
 }
 
+// ContactModel::forces clips the edges of 128-pair chunks together, in vector lanes, and applies
+// them pair by pair afterwards: its forces must be, bit for bit, those of PairForces called pair
+// by pair in the list's order and scattered in that order (the same operations in the same
+// order; -ffp-contract=off). A random soup with many overlaps (far more than one chunk of
+// overlapping pairs) and a few degenerate triangles (zero area: contactors only).
+TEST(ContactForce, ChunkedNarrowPhaseEqualsPairByPairBitForBit) {
+  Soup s = RandomSoup(800, 21, 0.03, 0.08);
+  for (int d = 0; d < 6; ++d) {  // collinear nodes: twice the area is 0
+    const double cx = 0.1 + 0.15 * d, cy = 0.5;
+    const int a = s.addNode(cx, cy), b = s.addNode(cx + 0.04, cy + 0.01), c = s.addNode(cx + 0.08, cy + 0.02);
+    s.conn.insert(s.conn.end(), {a, b, c});
+  }
+  std::vector<std::int32_t> cand(s.elements());
+  for (std::size_t e = 0; e < cand.size(); ++e) cand[e] = static_cast<std::int32_t>(e);
+  const double pc = 2.35e11;
+  ContactModel model(ContactParameters{pc, 0.0, 0.0}, 0.01);
+  model.update(cand.data(), cand.size(), s.conn.data(), s.x.data(), nullptr, nullptr, true);
+  std::vector<double> f(s.x.size(), 0.0), fref(s.x.size(), 0.0), v(s.x.size(), 0.0);
+  const ContactStep st = model.forces(s.conn.data(), s.x.data(), v.data(), 0.0, f.data());
+  std::size_t touching = 0, degenerateTouching = 0;
+  for (const ContactPair& P : model.pairs()) {
+    double a[6], b[6], fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
+    const std::int32_t* na = &s.conn[3 * P.a];
+    const std::int32_t* nb = &s.conn[3 * P.b];
+    for (int q = 0; q < 3; ++q) {
+      a[2 * q] = s.x[2 * na[q]], a[2 * q + 1] = s.x[2 * na[q] + 1];
+      b[2 * q] = s.x[2 * nb[q]], b[2 * q + 1] = s.x[2 * nb[q] + 1];
+    }
+    const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
+    std::uint8_t axis = 6;
+    if (!contact_detail::PairForces(a, b, A2a, A2b, A2a > 0 ? 1.0 / A2a : 0.0, A2b > 0 ? 1.0 / A2b : 0.0, pc, fa, fb,
+                                    nullptr, axis))
+      continue;
+    ++touching, degenerateTouching += !(A2a > 0) || !(A2b > 0);
+    for (int q = 0; q < 3; ++q) {
+      fref[2 * na[q]] += fa[2 * q], fref[2 * na[q] + 1] += fa[2 * q + 1];
+      fref[2 * nb[q]] += fb[2 * q], fref[2 * nb[q] + 1] += fb[2 * q + 1];
+    }
+  }
+  ASSERT_GT(touching, 3 * 128u) << "several chunks of overlapping pairs";
+  EXPECT_GT(degenerateTouching, 0u) << "a degenerate triangle overlaps something";
+  EXPECT_EQ(st.touching, touching);
+  std::size_t nonzero = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    ASSERT_EQ(f[i], fref[i]) << "component " << i;  // exact: the same bits
+    nonzero += f[i] != 0;
+  }
+  EXPECT_GT(nonzero, f.size() / 4);
+}
+
 // The search rule: after every node moved by less than b/2 per component, the old list still holds
 // every pair whose exact (uninflated) boxes overlap, and needsSearch says no; one node moved by
 // more than b/2 makes it say yes.

@@ -684,14 +684,17 @@ TEST(JointLaw, RegistryFindsBuiltInAndUserLaws) {
   EXPECT_NE(std::find(names.begin(), names.end(), "munjiza-mixed"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "elastic"), names.end());
 
+  const bool had = std::find(names.begin(), names.end(), "test-brittle") != names.end();  // (a repeated run)
+  const JointLawEntry* elastic = FindJointLaw("elastic");
   RegisterJointLaw<BrittleTestLaw>();  // the one line that adds a law
   const JointLawEntry* law = FindJointLaw("test-brittle");
   ASSERT_NE(law, nullptr);
   EXPECT_TRUE(law->breaks);
   EXPECT_EQ(law->insertionOffsets, nullptr);
-  EXPECT_EQ(JointLawNames().size(), names.size() + 1);
+  EXPECT_EQ(JointLawNames().size(), names.size() + !had);
+  EXPECT_EQ(FindJointLaw("elastic"), elastic);  // an entry stays where it was when a law is added
   RegisterJointLaw<BrittleTestLaw>();  // replaces, does not duplicate
-  EXPECT_EQ(JointLawNames().size(), names.size() + 1);
+  EXPECT_EQ(JointLawNames().size(), names.size() + !had);
 
   // Its option, read as every law's are, by the application's one options pass.
   PetscOptionsSetValue(nullptr, "-fdem_joint_law", "test-brittle");

@@ -30,9 +30,11 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "physics/fdem/joint.hpp"
@@ -100,9 +102,10 @@ using JointLawEnergy = double (*)(std::size_t begin, std::size_t end, const Join
 using JointLawOffsets = bool (*)(const void* material, double h, double sigma, double tau, double& delta0,
                                  double& s0);
 
-// One address per type: what a law's type-erased parameters are checked against.
+// One address per type: what a law's type-erased parameters are checked against (not const, so
+// that no linker folds two of them into one).
 template <class T>
-inline constexpr char kTypeTag = 0;
+inline char kTypeTag = 0;
 
 // A registered law, its types erased: what the registry holds and the system calls.
 struct JointLawEntry {
@@ -158,10 +161,13 @@ JointLawEntry JointLawEntryFor() {
   return e;
 }
 
-// The registry: the built-in laws (joint_laws.cpp, one line each) and those registered since.
-std::vector<JointLawEntry>& JointLawRegistry();
+// The registry: the built-in laws (joint_laws.cpp, one line each) and those registered since. A
+// deque, so that the entries FindJointLaw hands out stay where they are when a law is added.
+const std::deque<JointLawEntry>& JointLawRegistry();
 
-// Registers (or replaces) a law. Not thread-safe: register at start-up, as with PETSc's XXXRegister.
+// Registers (or replaces) a law. Not thread-safe: register at start-up, as with PETSc's
+// XXXRegister; replacing a law that a system already uses is not allowed (its material was built
+// by the old entry).
 void RegisterJointLaw(const JointLawEntry& entry);
 template <class Law>
 void RegisterJointLaw() {

@@ -5,21 +5,25 @@
 
 namespace breakout::fdem {
 
-std::vector<JointLawEntry>& JointLawRegistry() {
-  static std::vector<JointLawEntry> laws{
+namespace {
+std::deque<JointLawEntry>& Registry() {
+  static std::deque<JointLawEntry> laws{
       JointLawEntryFor<MunjizaMixedLaw>(),
       JointLawEntryFor<ElasticLaw>(),
   };
   return laws;
 }
+}  // namespace
+
+const std::deque<JointLawEntry>& JointLawRegistry() { return Registry(); }
 
 void RegisterJointLaw(const JointLawEntry& entry) {
-  for (auto& l : JointLawRegistry())
+  for (auto& l : Registry())
     if (l.name == entry.name) {
       l = entry;
       return;
     }
-  JointLawRegistry().push_back(entry);
+  Registry().push_back(entry);
 }
 
 const JointLawEntry* FindJointLaw(const std::string& name) {

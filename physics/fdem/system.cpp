@@ -351,7 +351,8 @@ std::size_t FdemSystem::growZone(double lambda) { return growZone(true, lambda);
 
 // stress: the stress rule too (else only the damage at the edge, which step() applies at once).
 std::size_t FdemSystem::growZone(bool stress, double lambda) {
-  if (!growable() || growth_.threshold <= 0) return 0;
+  // (A law without a strength has no envelope to approach: the zone does not grow.)
+  if (!growable() || growth_.threshold <= 0 || !law_ || !law_->strength) return 0;
   const std::size_t ne = ref_.size();
   std::vector<std::uint8_t>& join = joinMark_;
   join.assign(ne, 0);
@@ -458,7 +459,7 @@ void FdemSystem::insertEndOffsets(NewJointEnd* ends, std::size_t count, const st
     if (law_->insertionOffsets && !law_->insertionOffsets(lawMaterial_.get(), J.h, sigma, tau, d0, s0))
       ++growth_.clippedEnds;
     const double fs = strength_.cohesion + std::max(0.0, -sigma) * strength_.tanPhi;
-    ++growth_.insertedEnds, growth_.nearPeakEnds += std::max(sigma / strength_.ft, std::fabs(tau) / fs) >= 0.9;
+    ++growth_.insertedEnds, growth_.nearPeakEnds += fs > 0 && std::max(sigma / strength_.ft, std::fabs(tau) / fs) >= 0.9;
     offset0_[4 * E.joint + 2 * E.end] = d0, offset0_[4 * E.joint + 2 * E.end + 1] = s0;
   }
 }
@@ -788,8 +789,10 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
   if (count) {
     for (std::size_t j = 0; j < joints_.size(); ++j)
       if ((removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) && jointState_.broken[j] != 3) {
-        // the energy still stored in the joint leaves with the element
-        counters_.removedEnergy += law_->storedEnergy(j, j + 1, joints_.data(), lawMaterial_.get(), jointState_, X);
+        // The energy still stored in the joint leaves with the element. (A law that never breaks,
+        // "elastic", does not read the state: its joints keep acting and keep their energy.)
+        if (law_->breaks)
+          counters_.removedEnergy += law_->storedEnergy(j, j + 1, joints_.data(), lawMaterial_.get(), jointState_, X);
         jointState_.broken[j] = 3;
       }
     rebuildActive();
