@@ -308,8 +308,13 @@ inline bool EdgeForces(const double* c, const double (*l)[3], double pc, double*
   bool any = false;
   for (int v = 0; v < 3; ++v) {
     const int w = v == 2 ? 0 : v + 1;
+    const double* a = l[v];
+    const double* b = l[w];
+    // One edge at a time, an edge outside a line l_m = 0 is skipped before any division (the
+    // batch does the whole clipping for every edge instead: in lanes that is cheaper).
+    if (std::min(std::min(std::max(a[0], b[0]), std::max(a[1], b[1])), std::max(a[2], b[2])) <= 0) continue;
     double Q, M;
-    if (!EdgeIntegrals(l[v], l[w], Q, M)) continue;
+    if (!EdgeIntegrals(a, b, Q, M)) continue;
     EdgeForce(c, v, w, l[v], l[w], Q, M, pc, fc, ft, sign, acc);
     any = true;
   }
@@ -788,122 +793,155 @@ class ContactModel {
     auto release = [&](Spring& h) {
       if (h.ux != 0 || h.uy != 0) dissipation += releaseSpring(h, kt);
     };
+    // A pair that touches: its friction and the scatter of its forces into f.
+    auto touched = [&](std::size_t k, const double* a, const double* b, const std::int32_t* na, const std::int32_t* nb,
+                       double A2a, double A2b, double invA2a, double invA2b, double* fa, double* fb,
+                       const contact_detail::Accumulator& acc) {
+      ++touching;
+      if (energy) normalEnergy += ContactPairPotential(a, b, pc);
+      const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
+      if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
+        const double invFn = 1.0 / Fn, invW = 1.0 / acc.w;  // two divisions, not four
+        const double nx = acc.rx * invFn, ny = acc.ry * invFn, tx = -ny, ty = nx;
+        const double px = acc.wx * invW, py = acc.wy * invW;
+        double wa[3], wb[3];
+        contact_detail::Barycentric(a, invA2a, px, py, wa);
+        contact_detail::Barycentric(b, invA2b, px, py, wb);
+        double vt = 0;
+        for (int q = 0; q < 3; ++q)
+          vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
+        const double u0 = hist_[k].ux * tx + hist_[k].uy * ty;
+        double us = u0 + vt * dt;
+        const double cap = mu * Fn;
+        if (kt * std::fabs(us) > cap) {  // slip: back to the cap
+          // Dissipated: the work of the pair's force over this step's slip minus the spring's
+          // gain. The central-difference update does the work of the mean of the forces before
+          // and after the step, -k_t (u0 + uc)/2 per unit of slip (us - u0), so the step
+          // dissipates k_t (u0 + uc)(us - u0)/2 - k_t (uc^2 - u0^2)/2 = k_t (u0 + uc)(us - uc)/2:
+          // mu |F_n| times the slip while the pair slides at a steady cap (u0 = uc), and what
+          // the integrator does, not the continuum's slider, at the first slip of a pair, when
+          // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
+          // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
+          const double uc = std::copysign(cap / kt, us);
+          dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
+          us = uc;
+        }
+        hist_[k].ux = us * tx, hist_[k].uy = us * ty;
+        tangentialEnergy += 0.5 * kt * us * us;
+        const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
+        for (int q = 0; q < 3; ++q) {
+          fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
+          fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
+        }
+      } else {
+        release(hist_[k]);
+      }
+      for (int q = 0; q < 3; ++q) {
+        f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
+        f[2 * nb[q]] += fb[2 * q], f[2 * nb[q] + 1] += fb[2 * q + 1];
+      }
+    };
     // The narrow phase runs in chunks of the list, in three passes: (1) the exact box and the
     // separating-axis tests, the edges of the pairs that overlap written out in structure-of-arrays
     // form; (2) their clipping and integrals in vector lanes (EdgeIntegralsBatch); (3) in the
     // list's order, the edge forces, friction and the scatter into f. Pass 3 does what PairForces
     // does pair by pair, with the same operations in the same order: the same bits.
-    const std::size_t chunk = kChunk;
-    slot_.resize(chunk), overlap_.resize(chunk);
-    for (auto* col : {&ea0_, &ea1_, &ea2_, &eb0_, &eb1_, &eb2_, &eq_, &em_}) col->resize(6 * chunk);
-    for (std::size_t k0 = 0; k0 < P.size(); k0 += chunk) {
-      const std::size_t k1 = std::min(P.size(), k0 + chunk);
-      std::size_t no = 0, ne = 0;
-      auto addEdges = [&](const double (*l)[3]) {
-        for (int v = 0; v < 3; ++v, ++ne) {
-          const double* s0 = l[v];
-          const double* s1 = l[v == 2 ? 0 : v + 1];
-          ea0_[ne] = s0[0], ea1_[ne] = s0[1], ea2_[ne] = s0[2];
-          eb0_[ne] = s1[0], eb1_[ne] = s1[1], eb2_[ne] = s1[2];
-        }
-      };
-      for (std::size_t k = k0; k < k1; ++k) {
-        slot_[k - k0] = -1;
-        const double* Ba = &box_[4 * P[k].a];
-        const double* Bb = &box_[4 * P[k].b];
-        if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) continue;
-        Overlap& o = overlap_[no];
-        const std::int32_t* na = conn + 3 * P[k].a;
-        const std::int32_t* nb = conn + 3 * P[k].b;
-        for (int q = 0; q < 3; ++q) {
-          o.a[2 * q] = x[2 * na[q]], o.a[2 * q + 1] = x[2 * na[q] + 1];
-          o.b[2 * q] = x[2 * nb[q]], o.b[2 * q + 1] = x[2 * nb[q] + 1];
-        }
-        const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
-        if (contact_detail::PairSeparated(o.a, o.b, A2a, A2b, area_[2 * P[k].a + 1], area_[2 * P[k].b + 1], o.la, o.lb,
-                                          axis_[k]))
-          continue;
-        o.edge = ne;
-        if (A2b > 0) addEdges(o.la);
-        if (A2a > 0) addEdges(o.lb);
-        slot_[k - k0] = static_cast<std::int32_t>(no++);
-      }
-      contact_detail::EdgeIntegralsBatch(ne, ea0_.data(), ea1_.data(), ea2_.data(), eb0_.data(), eb1_.data(),
-                                         eb2_.data(), eq_.data(), em_.data());
-      for (std::size_t k = k0; k < k1; ++k) {
-        if (slot_[k - k0] < 0) {
-          release(hist_[k]);
-          continue;
-        }
-        const Overlap& o = overlap_[slot_[k - k0]];
-        const double* a = o.a;
-        const double* b = o.b;
-        const std::int32_t* na = conn + 3 * P[k].a;
-        const std::int32_t* nb = conn + 3 * P[k].b;
-        const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
-        const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
-        double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
-        contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
-        contact_detail::Accumulator* accp = mu > 0 ? &acc : nullptr;
-        bool any = false;
-        std::size_t e = o.edge;
-        auto oneWay = [&](const double* c, const double (*l)[3], double* fc, double* ft, double sign) {
-          for (int v = 0; v < 3; ++v, ++e) {
-            if (!(eq_[e] > 0)) continue;
-            const int w = v == 2 ? 0 : v + 1;
-            contact_detail::EdgeForce(c, v, w, l[v], l[w], eq_[e], em_[e], pc, fc, ft, sign, accp);
-            any = true;
+    if constexpr (kBatchedNarrowPhase) {
+      const std::size_t chunk = kChunk;
+      slot_.resize(chunk), overlap_.resize(chunk);
+      for (auto* col : {&ea0_, &ea1_, &ea2_, &eb0_, &eb1_, &eb2_, &eq_, &em_}) col->resize(6 * chunk);
+      for (std::size_t k0 = 0; k0 < P.size(); k0 += chunk) {
+        const std::size_t k1 = std::min(P.size(), k0 + chunk);
+        std::size_t no = 0, ne = 0;
+        auto addEdges = [&](const double (*l)[3]) {
+          for (int v = 0; v < 3; ++v, ++ne) {
+            const double* s0 = l[v];
+            const double* s1 = l[v == 2 ? 0 : v + 1];
+            ea0_[ne] = s0[0], ea1_[ne] = s0[1], ea2_[ne] = s0[2];
+            eb0_[ne] = s1[0], eb1_[ne] = s1[1], eb2_[ne] = s1[2];
           }
         };
-        if (A2b > 0) oneWay(a, o.la, fa, fb, +1.0);
-        if (A2a > 0) oneWay(b, o.lb, fb, fa, -1.0);
-        if (!any) {
+        for (std::size_t k = k0; k < k1; ++k) {
+          slot_[k - k0] = -1;
+          const double* Ba = &box_[4 * P[k].a];
+          const double* Bb = &box_[4 * P[k].b];
+          if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) continue;
+          Overlap& o = overlap_[no];
+          const std::int32_t* na = conn + 3 * P[k].a;
+          const std::int32_t* nb = conn + 3 * P[k].b;
+          for (int q = 0; q < 3; ++q) {
+            o.a[2 * q] = x[2 * na[q]], o.a[2 * q + 1] = x[2 * na[q] + 1];
+            o.b[2 * q] = x[2 * nb[q]], o.b[2 * q + 1] = x[2 * nb[q] + 1];
+          }
+          const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
+          if (contact_detail::PairSeparated(o.a, o.b, A2a, A2b, area_[2 * P[k].a + 1], area_[2 * P[k].b + 1], o.la, o.lb,
+                                            axis_[k]))
+            continue;
+          o.edge = ne;
+          if (A2b > 0) addEdges(o.la);
+          if (A2a > 0) addEdges(o.lb);
+          slot_[k - k0] = static_cast<std::int32_t>(no++);
+        }
+        contact_detail::EdgeIntegralsBatch(ne, ea0_.data(), ea1_.data(), ea2_.data(), eb0_.data(), eb1_.data(),
+                                           eb2_.data(), eq_.data(), em_.data());
+        for (std::size_t k = k0; k < k1; ++k) {
+          if (slot_[k - k0] < 0) {
+            release(hist_[k]);
+            continue;
+          }
+          const Overlap& o = overlap_[slot_[k - k0]];
+          const double* a = o.a;
+          const double* b = o.b;
+          const std::int32_t* na = conn + 3 * P[k].a;
+          const std::int32_t* nb = conn + 3 * P[k].b;
+          const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
+          const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
+          double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
+          contact_detail::Accumulator acc;  // the resultant and contact point: only friction needs them
+          contact_detail::Accumulator* accp = mu > 0 ? &acc : nullptr;
+          bool any = false;
+          std::size_t e = o.edge;
+          auto oneWay = [&](const double* c, const double (*l)[3], double* fc, double* ft, double sign) {
+            for (int v = 0; v < 3; ++v, ++e) {
+              if (!(eq_[e] > 0)) continue;
+              const int w = v == 2 ? 0 : v + 1;
+              contact_detail::EdgeForce(c, v, w, l[v], l[w], eq_[e], em_[e], pc, fc, ft, sign, accp);
+              any = true;
+            }
+          };
+          if (A2b > 0) oneWay(a, o.la, fa, fb, +1.0);
+          if (A2a > 0) oneWay(b, o.lb, fb, fa, -1.0);
+          if (!any) {
+            release(hist_[k]);
+            continue;
+          }
+          touched(k, a, b, na, nb, A2a, A2b, invA2a, invA2b, fa, fb, acc);
+        }
+      }
+    } else {  // one pair at a time (PairForces): the same bits
+      for (std::size_t k = 0; k < P.size(); ++k) {
+        const double* Ba = &box_[4 * P[k].a];
+        const double* Bb = &box_[4 * P[k].b];
+        if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) {
           release(hist_[k]);
           continue;
         }
-        ++touching;
-        if (energy) normalEnergy += ContactPairPotential(a, b, pc);
-        const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
-        if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
-          const double invFn = 1.0 / Fn, invW = 1.0 / acc.w;  // two divisions, not four
-          const double nx = acc.rx * invFn, ny = acc.ry * invFn, tx = -ny, ty = nx;
-          const double px = acc.wx * invW, py = acc.wy * invW;
-          double wa[3], wb[3];
-          contact_detail::Barycentric(a, invA2a, px, py, wa);
-          contact_detail::Barycentric(b, invA2b, px, py, wb);
-          double vt = 0;
-          for (int q = 0; q < 3; ++q)
-            vt += wa[q] * (v[2 * na[q]] * tx + v[2 * na[q] + 1] * ty) - wb[q] * (v[2 * nb[q]] * tx + v[2 * nb[q] + 1] * ty);
-          const double u0 = hist_[k].ux * tx + hist_[k].uy * ty;
-          double us = u0 + vt * dt;
-          const double cap = mu * Fn;
-          if (kt * std::fabs(us) > cap) {  // slip: back to the cap
-            // Dissipated: the work of the pair's force over this step's slip minus the spring's
-            // gain. The central-difference update does the work of the mean of the forces before
-            // and after the step, -k_t (u0 + uc)/2 per unit of slip (us - u0), so the step
-            // dissipates k_t (u0 + uc)(us - u0)/2 - k_t (uc^2 - u0^2)/2 = k_t (u0 + uc)(us - uc)/2:
-            // mu |F_n| times the slip while the pair slides at a steady cap (u0 = uc), and what
-            // the integrator does, not the continuum's slider, at the first slip of a pair, when
-            // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
-            // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
-            const double uc = std::copysign(cap / kt, us);
-            dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
-            us = uc;
-          }
-          hist_[k].ux = us * tx, hist_[k].uy = us * ty;
-          tangentialEnergy += 0.5 * kt * us * us;
-          const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
-          for (int q = 0; q < 3; ++q) {
-            fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
-            fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
-          }
-        } else {
-          release(hist_[k]);
-        }
+        const std::int32_t* na = conn + 3 * P[k].a;
+        const std::int32_t* nb = conn + 3 * P[k].b;
+        double a[6], b[6];
         for (int q = 0; q < 3; ++q) {
-          f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
-          f[2 * nb[q]] += fb[2 * q], f[2 * nb[q] + 1] += fb[2 * q + 1];
+          a[2 * q] = x[2 * na[q]], a[2 * q + 1] = x[2 * na[q] + 1];
+          b[2 * q] = x[2 * nb[q]], b[2 * q + 1] = x[2 * nb[q] + 1];
         }
+        double fa[6] = {0, 0, 0, 0, 0, 0}, fb[6] = {0, 0, 0, 0, 0, 0};
+        const double A2a = area_[2 * P[k].a], A2b = area_[2 * P[k].b];
+        const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
+        contact_detail::Accumulator acc;
+        if (!contact_detail::PairForces(a, b, A2a, A2b, invA2a, invA2b, pc, fa, fb, mu > 0 ? &acc : nullptr, axis_[k])) {
+          release(hist_[k]);
+          continue;
+        }
+        touched(k, a, b, na, nb, A2a, A2b, invA2a, invA2b, fa, fb, acc);
       }
     }
     st.touching = touching, st.dissipation = dissipation;
@@ -950,6 +988,14 @@ class ContactModel {
   // forces()'s scratch (not state): per chunk of the pair list, each pair's slot among the
   // overlapping ones (-1: apart), their coordinates and barycentrics, and their edges in columns.
   static constexpr std::size_t kChunk = 128;
+  // The batch pays where a vector holds 4 or more doubles: on a target with no AVX (2 lanes) every
+  // edge doing the whole clipping cost 1.20-1.27 times the one-pair path (contact_bench), so that
+  // path runs there. Both give the same bits (ContactForce.ChunkedNarrowPhaseEqualsPairByPairBitForBit).
+#if defined(__AVX__)
+  static constexpr bool kBatchedNarrowPhase = true;
+#else
+  static constexpr bool kBatchedNarrowPhase = false;
+#endif
   struct Overlap {
     double a[6], b[6], la[3][3], lb[3][3];
     std::size_t edge;  // the first of its edges in the columns
