@@ -8,7 +8,12 @@ interval, the ratio emergent/input and the wall time per member.
   python3 bench/specimen_realizations.py --root /tmp/spec --run --jobs 2 --scene ucs --sizes 5e-3,2.5e-3 --members 8
   python3 bench/specimen_realizations.py --root /tmp/spec --scene ucs --sizes 5e-3,2.5e-3 --csv docs/ucs-realizations.csv
 
-Run folders are ROOT/<scene>-<h in mm>-<k>; one whose summary.json exists is not run again.
+Run folders are ROOT/<scene>-<h in mm>-<k> (ROOT/<scene>-r<rate>-... at --rate, a fraction of the
+case's platen speed, to the same platen travel); one whose summary.json exists is not run again.
+The platen rate member by member (the same meshes at half the speed):
+
+  python3 bench/specimen_realizations.py --root /tmp/spec --run --scene ucs --sizes 2.5e-3 --rate 0.5
+  python3 bench/specimen_realizations.py --root /tmp/spec --scene ucs --sizes 2.5e-3 --paired-rate 0.5
 """
 import argparse
 import json
@@ -26,10 +31,11 @@ from twc_sequence import first_order_fit, t975, welch  # noqa: E402
 C, TAN_PHI, FT = 3.5e6, 0.39, 0.81e6  # the cases' joints (Table 3.2.3.1)
 PHI = math.atan(TAN_PHI)
 SCENES = {
-    # case file, extra options, the strength from a summary, the reference and its name
-    "ucs": ("cases/ucs/ucs.yaml", [], lambda m: m["peak_platen_stress_Pa_bottom"],
+    # case file, the top platen's speed [m/s] and the run's end time [s] at the case's rate, the strength from
+    # a summary, the reference and its name
+    "ucs": ("cases/ucs/ucs.yaml", 0.05, 8.8e-3, lambda m: m["peak_platen_stress_Pa_bottom"],
             2 * C * math.cos(PHI) / (1 - math.sin(PHI)), "Mohr-Coulomb UCS"),
-    "brazilian": ("cases/brazilian/brazilian.yaml", ["-fdem_max_time", "14e-3"],
+    "brazilian": ("cases/brazilian/brazilian.yaml", 0.02, 14e-3,
                   lambda m: 2 * m["peak_platen_force_N_per_m_bottom"] / (math.pi * 0.2), FT, "f_t"),
 }
 STEP = 0.01  # realization k has h (1 + k STEP), k = 0, +1, -1, +2, -2, ...
@@ -39,15 +45,18 @@ def offsets(n):
     return [0] + [s * (i // 2 + 1) for i, s in zip(range(n - 1), [1, -1] * n)]
 
 
-def folder(root, scene, h, k):
-    return os.path.join(root, f"{scene}-{h * 1e3:g}mm-{k}")
+def folder(root, scene, h, k, rate=1.0):
+    tag = "" if rate == 1.0 else f"-r{rate:g}"
+    return os.path.join(root, f"{scene}{tag}-{h * 1e3:g}mm-{k}")
 
 
-def run_one(exe, root, scene, h, k):
-    out = folder(root, scene, h, k)
+def run_one(exe, root, scene, h, k, rate=1.0):
+    """Member k at `rate` times the case's platen speed, run to the same platen travel."""
+    out = folder(root, scene, h, k, rate)
     if os.path.exists(os.path.join(out, "summary.json")):
         return out, 0.0
-    case, extra = SCENES[scene][0], SCENES[scene][1]
+    case, speed, end = SCENES[scene][:3]
+    extra = ["-load_velocity", f"top:y:{-speed * rate!r},bottom:y:0", "-fdem_max_time", repr(end / rate)]
     cmd = [exe, "-options_file", os.path.join(REPO, case), "-mesh_h", repr(h * (1 + k * STEP)), "-output_dir", out,
            "-output_series_every", "0", "-quiet"] + extra
     t0 = time.time()
@@ -66,6 +75,10 @@ def main():
     ap.add_argument("--members", type=int, default=8)
     ap.add_argument("--run", action="store_true")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--rate", type=float, default=1.0, help="the platen speed as a fraction of the case's (the run "
+                    "ends at the same platen travel); folders <scene>-r<rate>-...")
+    ap.add_argument("--paired-rate", type=float, help="compare member by member with the same meshes at this rate: "
+                    "the change of the strength in %% of this --rate's, mean ± 95 %%")
     ap.add_argument("--csv")
     ap.add_argument("--members-csv", help="one row per member (scene, nominal and member h, strength, wall time): "
                     "the ensembles' raw data, to commit beside the table")
@@ -74,17 +87,17 @@ def main():
     if a.run:
         todo = [(h, k) for k in offsets(a.members) for h in sizes]
         with ThreadPoolExecutor(a.jobs) as pool:
-            for out, dt in pool.map(lambda t: run_one(a.exe, a.root, a.scene, *t), todo):
+            for out, dt in pool.map(lambda t: run_one(a.exe, a.root, a.scene, *t, a.rate), todo):
                 if dt:
                     print(f"ran {out} in {dt:.0f} s", flush=True)
-    _, _, strength, reference, name = SCENES[a.scene]
+    _, _, _, strength, reference, name = SCENES[a.scene]
     rows, values, member_rows = [], {}, []
     print(f"| {a.scene} | h [mm] | members | strength [MPa]: mean ± 95 % (sd) | / {name} | wall time per member [s] |")
     print("|---|---|---|---|---|---|")
     for h in sizes:
         vals, walls = [], []
         for k in offsets(a.members):
-            path = os.path.join(folder(a.root, a.scene, h, k), "summary.json")
+            path = os.path.join(folder(a.root, a.scene, h, k, a.rate), "summary.json")
             if not os.path.exists(path):
                 continue
             s = json.load(open(path))
@@ -119,6 +132,21 @@ def main():
         print(f"first-order limit y = a + b h over {', '.join(f'{h * 1e3:g}' for h in hs)} mm: a = {A:.3f} ± {half:.3f} "
               f"MPa ({A * 1e6 / reference:.3f} of {name}), b = {B:.3f} MPa/mm; finest mesh against a "
               f"{100 * (finest[1] - A) / A:+.1f} %; chi^2 {fit}")
+    if a.paired_rate is not None:
+        for h in sizes:
+            d = []
+            for k in offsets(a.members):
+                p, q = (os.path.join(folder(a.root, a.scene, h, k, r), "summary.json") for r in (a.rate, a.paired_rate))
+                if os.path.exists(p) and os.path.exists(q):
+                    sp, sq = (strength(json.load(open(x))["mechanics"]) for x in (p, q))
+                    d.append(100 * (sq - sp) / sp)
+            if len(d) >= 2:
+                n = len(d)
+                mean = sum(d) / n
+                sd = math.sqrt(sum((x - mean) ** 2 for x in d) / (n - 1))
+                print(f"{h * 1e3:g} mm, rate {a.rate:g} -> {a.paired_rate:g}: {mean:+.2f} % ± "
+                      f"{t975(n - 1) * sd / math.sqrt(n):.2f} % (sd {sd:.2f} %, {n} pairs; members "
+                      f"{', '.join(f'{x:+.1f}' for x in d)} %)")
     if a.members_csv:
         with open(a.members_csv, "w") as fh:
             fh.write("scene,h_nominal_mm,h_mm,strength_MPa,wall_s\n")
