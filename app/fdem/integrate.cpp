@@ -323,7 +323,9 @@ PetscErrorCode PostStepRules(TS ts) {
   const bool monitor = o.monitorSeconds > 0 && now - c->lastMonitor >= o.monitorSeconds;
   if (step % o.checkEvery == 0 && (c->fracture || c->mech->staged())) PetscCall(FractureCheck(ts, *c, step, t));
   if (c->flow) PetscCall(c->flow->afterStep(step));  // the cavity and the cracks, after removal
-  const bool check = step % o.checkEvery == 0 && t >= c->mech->scheduleEnd() && !c->mech->staged();
+  // The stop rule's check (the out-of-balance force and E_k/E_s: a force evaluation and the
+  // energies) only where a stop rule reads it; with -fdem_stop false only the monitor does.
+  const bool check = o.stop && step % o.checkEvery == 0 && t >= c->mech->scheduleEnd() && !c->mech->staged();
   if (!check && !monitor) PetscFunctionReturn(0);
   // Non-finite values in the viscous path are caught here (the fused step checks every step).
   const double lambda = c->loadFactor(t);

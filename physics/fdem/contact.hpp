@@ -949,24 +949,42 @@ class ContactModel {
     return st;
   }
 
-  // Elastic energy at x without touching the history: sum of W_AB plus the stored springs.
+  // Elastic energy at x without touching the history: sum of W_AB plus the stored springs. The
+  // polygon clip of W_AB runs only for the pairs that overlap: a pair whose boxes are apart, or
+  // which the separating-axis test (the forces' own) finds apart, has no common area. Most pairs
+  // in the list are apart, and the clip costs several times a pair's force.
   double potentialEnergy(const std::int32_t* conn, const double* x) const {
     double W = 0;
     const auto& P = search_.pairs();
     const double kt = par_.tangentialStiffness();
     for (std::size_t k = 0; k < P.size(); ++k) {
-      double a[6], b[6];
-      for (int q = 0; q < 3; ++q) {
-        const std::int32_t i = conn[3 * P[k].a + q], j = conn[3 * P[k].b + q];
-        a[2 * q] = x[2 * i], a[2 * q + 1] = x[2 * i + 1], b[2 * q] = x[2 * j], b[2 * q + 1] = x[2 * j + 1];
-      }
-      W += ContactPairPotential(a, b, par_.penalty);
+      W += overlapPotential(conn, x, P[k]);
       if (k < hist_.size()) W += 0.5 * kt * (hist_[k].ux * hist_[k].ux + hist_[k].uy * hist_[k].uy);
     }
     return W;
   }
 
  private:
+  double overlapPotential(const std::int32_t* conn, const double* x, const ContactPair& p) const {
+    double a[6], b[6];
+    for (int q = 0; q < 3; ++q) {
+      const std::int32_t i = conn[3 * p.a + q], j = conn[3 * p.b + q];
+      a[2 * q] = x[2 * i], a[2 * q + 1] = x[2 * i + 1], b[2 * q] = x[2 * j], b[2 * q + 1] = x[2 * j + 1];
+    }
+    if (std::max(std::max(a[0], a[2]), a[4]) < std::min(std::min(b[0], b[2]), b[4]) ||
+        std::max(std::max(b[0], b[2]), b[4]) < std::min(std::min(a[0], a[2]), a[4]) ||
+        std::max(std::max(a[1], a[3]), a[5]) < std::min(std::min(b[1], b[3]), b[5]) ||
+        std::max(std::max(b[1], b[3]), b[5]) < std::min(std::min(a[1], a[3]), a[5]))
+      return 0.0;
+    const double A2a = contact_detail::TwiceArea(a), A2b = contact_detail::TwiceArea(b);
+    double la[3][3], lb[3][3];
+    std::uint8_t axis = 6;
+    if (contact_detail::PairSeparated(a, b, A2a, A2b, A2a > 0 ? 1.0 / A2a : 0.0, A2b > 0 ? 1.0 / A2b : 0.0, la, lb,
+                                      axis))
+      return 0.0;
+    return ContactPairPotential(a, b, par_.penalty);
+  }
+
   struct Spring {
     double ux = 0, uy = 0;  // stick spring: relative tangential displacement of a against b
   };

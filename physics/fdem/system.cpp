@@ -646,24 +646,31 @@ void FdemSystem::refreshContactCandidates() {
   // Only the exclusions changed: the face pairs whose joint broke since (they leave bondedPairs_)
   // and the elements at the vertices whose joints changed are asked again, without a search.
   const bool readmit = !candidatesDirty_ && contact_.search().valid();
-  if (readmit) previousBonded_.assign(bondedPairs_.begin(), bondedPairs_.end());
-  bondedPairs_.clear();
-  std::size_t broken = 0;
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
-    if (jointState_.broken[j] == 3) ++broken;
-    // A face pair stays with its joint until an end breaks: the joint carries the closing
-    // penalty whatever its damage (laws/munjiza_mixed.hpp), and two triangles on either side of a straight
-    // edge cannot overlap by sliding along it, only by the closure, which p_c = p_n a/(6h) hands
-    // over without a jump. (Contact on top of a damaged joint doubled the closing stiffness and
-    // was most of the contact work before anything broke.)
-    if (!jointState_.broken[j] && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
+  // After damage onsets alone (most calls: an onset every ~15 steps in a fracturing UCS) the face
+  // pairs and the candidates are what they were: only the corner exclusions below change.
+  const bool rebuild = !readmit || bondsChanged_;
+  if (readmit && rebuild) previousBonded_.assign(bondedPairs_.begin(), bondedPairs_.end());
+  if (rebuild) {
+    bondedPairs_.clear();
+    std::size_t broken = 0;
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      const std::int32_t a = jointElements_[2 * j], b = jointElements_[2 * j + 1];
+      if (jointState_.broken[j] == 3) ++broken;
+      // A face pair stays with its joint until an end breaks: the joint carries the closing
+      // penalty whatever its damage (laws/munjiza_mixed.hpp), and two triangles on either side of a straight
+      // edge cannot overlap by sliding along it, only by the closure, which p_c = p_n a/(6h) hands
+      // over without a jump. (Contact on top of a damaged joint doubled the closing stiffness and
+      // was most of the contact work before anything broke.)
+      if (!jointState_.broken[j] && !removed_[a] && !removed_[b]) bondedPairs_.push_back(PairKey(a, b));
+    }
+    std::sort(bondedPairs_.begin(), bondedPairs_.end());
+    counters_.brokenJoints = broken;
+    contactCandidates_.clear();
+    for (std::size_t e = 0; e < ref_.size(); ++e)
+      if (contactRegion_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
+  } else {
+    previousBonded_.clear();  // (no face pair left the joints: nothing to mark below)
   }
-  std::sort(bondedPairs_.begin(), bondedPairs_.end());
-  counters_.brokenJoints = broken;
-  contactCandidates_.clear();
-  for (std::size_t e = 0; e < ref_.size(); ++e)
-    if (contactRegion_[e] && !removed_[e]) contactCandidates_.push_back(static_cast<std::int32_t>(e));
   if (readmit) {
     exclusionElement_.resize(ref_.size(), 0);
     marked_.clear();
@@ -685,7 +692,7 @@ void FdemSystem::refreshContactCandidates() {
     contact_.invalidate();
   }
   std::fill(exclusionVertex_.begin(), exclusionVertex_.end(), 0);
-  candidatesDirty_ = contactDirty_ = false;
+  candidatesDirty_ = contactDirty_ = bondsChanged_ = false;
 }
 
 // Books the damage onset of joint ends (once each): their vertices and pairs join contact.
@@ -796,7 +803,7 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
         jointState_.broken[j] = 3;
       }
     rebuildActive();
-    contactDirty_ = candidatesDirty_ = true;
+    contactDirty_ = candidatesDirty_ = bondsChanged_ = true;
     if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   return count;
@@ -851,7 +858,7 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
       if (growth_.relaxSteps > 0 && jointState_.offsetBegin < joints_.size()) noteRelaxStarts();
     }
     if (broke) {
-      counters_.brokenEnds += broke, contactDirty_ = true;
+      counters_.brokenEnds += broke, contactDirty_ = bondsChanged_ = true;
       if (!nodeDamping_.empty()) refreshNodeDamping();
     }
     // Which pairs the joints hold changes only at a damage onset or a break (or a joint broken

@@ -145,7 +145,7 @@ class FdemSystem {
   void breakJoint(std::size_t j) {
     jointState_.broken[j] = 3;
     jointState_.damage[2 * j] = jointState_.damage[2 * j + 1] = 1.0;
-    contactDirty_ = par_.contact;
+    contactDirty_ = par_.contact, bondsChanged_ = true;
     if (!nodeDamping_.empty()) refreshNodeDamping();
   }
   const EnergyLedger& energy() const { return energy_; }
@@ -366,6 +366,10 @@ class FdemSystem {
   std::vector<std::uint64_t> previousBonded_;  // (scratch)
   bool candidatesDirty_ = false;
   bool contactDirty_ = false;
+  // A joint broke (or an element left) since the last refresh, so the pairs the joints hold face
+  // to face changed; false: only damage onsets happened, which change the corner exclusions only.
+  // Not archived: true after a restart, where the first refresh rebuilds the list (the same list).
+  bool bondsChanged_ = true;
   std::size_t onsetsSeen_ = 0;                   // jointState_.onsets at the last scan
  public:
   // Contact exclusion (the search's predicate): pairs held by undamaged joints.
