@@ -787,3 +787,75 @@ TEST(JointLaw, NodalForcesBalanceInEveryRegime) {
   EXPECT_EQ(J.st.failureTime[0], 7.0);
   for (double v : J.f) EXPECT_EQ(v, 0.0);
 }
+
+// The chunked joint loop (vector lanes for the intact ends, the rest joint by joint) against the
+// one-by-one loop: forces and every state array bit for bit, over steps that take ends from intact
+// through damage to breakage, with and without reference offsets, across more than two chunks and a
+// partial last one, and with joints that share nodes (the scatter order matters).
+TEST(JointLaw, ChunkedJointForcesEqualOneByOneBitForBit) {
+  const FractureMaterial m = Twc();
+  const std::size_t nj = 3 * kJointChunk + 17, nn = 2 * nj + 2;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // A strip of joints: joint j ties nodes (2j, 2j + 2) of side 1 to (2j + 1, 2j + 3) of side 2, so
+  // consecutive joints share two nodes; edge length kH along x.
+  std::vector<Joint> joints(nj);
+  std::vector<double> x(2 * nn);
+  for (std::size_t j = 0; j < nj; ++j)
+    joints[j] = {static_cast<std::int32_t>(2 * j), static_cast<std::int32_t>(2 * j + 2),
+                 static_cast<std::int32_t>(2 * j + 1), static_cast<std::int32_t>(2 * j + 3), kH * (1 + 0.2 * u(rng))};
+  for (std::size_t k = 0; k < nn; ++k) x[2 * k] = kH * static_cast<double>(k / 2), x[2 * k + 1] = 0;
+  JointState a;
+  a.resize(nj);
+  // Some ends damaged already, some joints half broken or broken, offsets on the last third.
+  for (std::size_t j = 0; j < nj; ++j) {
+    if (j % 11 == 3) a.damage[2 * j] = 0.3, a.slider[2 * j].offset = 1e-9 * u(rng);
+    if (j % 13 == 5) a.broken[j] = 2, a.damage[2 * j + 1] = 1;
+    if (j % 17 == 7) a.broken[j] = 3, a.damage[2 * j] = a.damage[2 * j + 1] = 1;
+  }
+  a.offsetBegin = 2 * nj / 3;
+  for (std::size_t j = a.offsetBegin; j < nj; ++j)
+    for (int q = 0; q < 4; ++q) a.offset[4 * j + q] = 2e-9 * u(rng);
+  JointState b = a;
+  // Side 2 drifts away (-y opens: the normal points from side 1 to side 2) and along x, each node at
+  // its own rate r^4 (r uniform in [0, 1]: most slow, some fast), plus a jitter of a hundredth of
+  // the peak opening: over 400 steps the fast ends soften and break, the slowest stay intact.
+  const double dt = 2 * kH * m.ft / m.pn, LI = m.GI / (kZIntegral * m.ft);
+  std::vector<double> rate(nn);
+  for (double& r : rate) r = std::pow(0.5 * (1 + u(rng)), 4);
+  std::size_t brokeA = 0, brokeB = 0;
+  for (int step = 0; step < 400; ++step) {
+    for (std::size_t k = 1; k < nn; k += 2)
+      x[2 * k] += rate[k] * 0.002 * LI + 0.01 * dt * u(rng), x[2 * k + 1] -= rate[k] * 0.005 * LI + 0.01 * dt * u(rng);
+    std::vector<double> fa(2 * nn, 0.0), fb(2 * nn, 0.0);
+    for (auto [first, last] : {std::pair<std::size_t, std::size_t>{0, a.offsetBegin}, {a.offsetBegin, nj}}) {
+      if (first == 0) {
+        brokeA += JointForcesFractureRangeOneByOne<false>(first, last, joints.data(), m, a, x.data(), fa.data(), step);
+        brokeB += JointForcesFractureRange<false>(first, last, joints.data(), m, b, x.data(), fb.data(), step);
+      } else {
+        brokeA += JointForcesFractureRangeOneByOne<true>(first, last, joints.data(), m, a, x.data(), fa.data(), step);
+        brokeB += JointForcesFractureRange<true>(first, last, joints.data(), m, b, x.data(), fb.data(), step);
+      }
+    }
+    for (std::size_t i = 0; i < fa.size(); ++i) ASSERT_EQ(fa[i], fb[i]) << "step " << step << " dof " << i;
+    ASSERT_EQ(brokeA, brokeB);
+    ASSERT_EQ(a.onsets, b.onsets);
+    for (std::size_t i = 0; i < a.damage.size(); ++i) {
+      ASSERT_EQ(a.damage[i], b.damage[i]);
+      ASSERT_TRUE(a.slider[i].offset == b.slider[i].offset ||
+                  (std::isnan(a.slider[i].offset) && std::isnan(b.slider[i].offset)));
+      ASSERT_EQ(a.slider[i].tau, b.slider[i].tau);
+    }
+    for (std::size_t j = 0; j < nj; ++j) {
+      ASSERT_EQ(a.broken[j], b.broken[j]);
+      ASSERT_EQ(a.mode[j], b.mode[j]);
+      ASSERT_EQ(a.dissipated[j], b.dissipated[j]);
+    }
+  }
+  // The path went through every regime: ends damaged, and ends broken, in both loops alike.
+  std::size_t intactJoints = 0;
+  for (std::size_t j = 0; j < nj; ++j) intactJoints += a.broken[j] == 0 && a.damage[2 * j] == 0 && a.damage[2 * j + 1] == 0;
+  EXPECT_GT(a.onsets, nj / 4);
+  EXPECT_GT(brokeA, nj / 10);
+  EXPECT_GT(intactJoints, 0u) << "no joint stayed intact: the lanes' path was not exercised at the end";
+}

@@ -247,6 +247,21 @@ inline bool JointEndIntactTraction(const FractureMaterial& m, double invH, doubl
   return true;
 }
 
+// JointEndIntactTraction's arithmetic with every branch a select, for vector lanes: the tractions
+// are computed whatever the answer (and are the same values where it is true).
+inline bool JointEndIntactTractionSelect(const FractureMaterial& m, double invH, double delta, double slip,
+                                         double Dmax, double& sigma, double& tau) {
+  const double pen = m.pn * delta * invH;
+  const double sn = delta < 0 ? -pen : 0.0;
+  const double fs = m.cohesion + sn * m.tanPhi;
+  const double as = std::fabs(slip);
+  const double a = 0.5 * m.pt * as * invH;
+  const double q = pen * (0.5 / m.ft), open = m.ft * (2.0 * q - q * q);
+  sigma = delta < 0 ? pen : open;
+  tau = fs > 0 ? std::copysign(2.0 * a - a * a / fs, slip) : 0.0;
+  return (Dmax == 0) & (pen <= 2.0 * m.ft) & (a <= fs);  // (no short circuit: no branch in the lanes)
+}
+
 // The law of an end that JointEndIntactTraction has found not intact and that is not broken
 // (D_max < 1): softening, the slider, breakage.
 inline JointEndResult JointEndEvaluateDamaged(const FractureMaterial& m, double h, double invH, double delta,
@@ -350,56 +365,133 @@ inline double JointEndStoredEnergy(const FractureMaterial& m, double h, double d
 }
 
 
-// Adds the forces of joints [begin, end) to f (2 per node), with the geometry of JointForces
-// (joint.hpp): mean edge direction u, normal n = (u_y, -u_x) from triangle 1 to triangle 2,
-// delta = (x_two - x_one).n, s = (x_two - x_one).u at each end, trapezoidal weight L/2. Updates the
-// damage, broken bits, failure mode and time, and the dissipated energy of state (sized with
-// state.resize(number of joints)); returns the number of ends that broke in this call.
+// One joint of JointForcesFractureRange, end by end: the geometry of JointForces (joint.hpp):
+// mean edge direction u, normal n = (u_y, -u_x) from triangle 1 to triangle 2, delta =
+// (x_two - x_one).n, s = (x_two - x_one).u at each end, trapezoidal weight L/2. Updates the
+// damage, broken bits, failure mode and time and the dissipated energy; counts the ends that broke.
+template <bool Offsets>
+inline void JointForceOne(std::size_t j, const Joint& J, const FractureMaterial& m, JointState& state, const double* x,
+                          double* f, double time, std::size_t& brokeNow) {
+  std::uint8_t* broken = state.broken.data();
+  double* damage = state.damage.data();
+  const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
+  const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
+  const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L;
+  const double nx = uy, ny = -ux;  // outward normal of triangle 1's edge: towards triangle 2
+  const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
+  const double w = 0.5 * L;  // trapezoidal weight of an end
+  const double invH = 1.0 / J.h;
+  for (int k = 0; k < 2; ++k) {
+    if (broken[j] >> k & 1) continue;
+    const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
+    double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
+    if (Offsets) delta += state.offset[4 * j + 2 * k], slip += state.offset[4 * j + 2 * k + 1];
+    double sigma, tau;
+    if (!JointEndIntactTraction(m, invH, delta, slip, damage[2 * j + k], sigma, tau)) {
+      const bool wasIntact = damage[2 * j + k] == 0;
+      // (an end with D_max >= 1 has its broken bit set and was skipped above)
+      const JointEndResult r =
+          JointEndEvaluateDamaged(m, J.h, invH, delta, slip, damage[2 * j + k], state.slider[2 * j + k]);
+      if (wasIntact && damage[2 * j + k] > 0) ++state.onsets;
+      if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
+      if (r.status == JointEndStatus::BrokenNow) {
+        broken[j] |= static_cast<std::uint8_t>(1u << k);
+        ++brokeNow;
+        if (state.mode[j] == 0) state.mode[j] = static_cast<std::uint8_t>(r.mode), state.failureTime[j] = time;
+        continue;
+      }
+      sigma = r.sigma, tau = r.tau;
+    }
+    const double fx = w * (sigma * nx + tau * ux), fy = w * (sigma * ny + tau * uy);
+    f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy;  // pulled towards triangle 2 when open
+    f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
+  }
+}
+
+// The joints [begin, end) one by one (the reference the chunked loop below is tested against).
+template <bool Offsets>
+inline std::size_t JointForcesFractureRangeOneByOne(std::size_t begin, std::size_t end, const Joint* joints,
+                                                    const FractureMaterial& material, JointState& state,
+                                                    const double* x, double* f, double time) {
+  const FractureMaterial m = material;  // a local copy: f cannot alias it
+  std::size_t brokeNow = 0;
+  for (std::size_t j = begin; j < end; ++j)
+    if (state.broken[j] != 3) JointForceOne<Offsets>(j, joints[j], m, state, x, f, time, brokeNow);
+  return brokeNow;
+}
+
+// Adds the forces of joints [begin, end) to f (2 per node): JointForceOne's, for chunks of
+// kJointChunk joints in two passes. Pass 1, in vector lanes (`#pragma omp simd`): every joint's
+// geometry and the intact law of both ends (JointEndIntactTraction's arithmetic, with selects), and
+// whether both ends are intact. Pass 2, joint by joint in order: the forces of an intact joint
+// scattered, any other joint (damaged, breaking, half broken) through JointForceOne. The same
+// operations in the same order on every value, and no FMA contraction (-ffp-contract=off): the
+// forces are those of the one-by-one loop bit for bit (test
+// JointLaw.ChunkedJointForcesEqualOneByOneBitForBit). Returns the number of ends that broke.
+inline constexpr std::size_t kJointChunk = 64;
 template <bool Offsets>
 inline std::size_t JointForcesFractureRange(std::size_t begin, std::size_t end, const Joint* joints,
                                             const FractureMaterial& material, JointState& state, const double* x,
                                             double* f, double time) {
   const FractureMaterial m = material;  // a local copy: f cannot alias it
   const double* offset = state.offset.data();
+  const double* damage = state.damage.data();
+  const std::uint8_t* broken = state.broken.data();
   std::size_t brokeNow = 0;
-  double* damage = state.damage.data();
-  SliderState* slider = state.slider.data();
-  std::uint8_t* broken = state.broken.data();
-  for (std::size_t j = begin; j < end; ++j) {
-    if (broken[j] == 3) continue;  // a broken joint carries nothing
-    const Joint& J = joints[j];
-    const double tx = 0.5 * (x[2 * J.b1] - x[2 * J.a1] + x[2 * J.b2] - x[2 * J.a2]);
-    const double ty = 0.5 * (x[2 * J.b1 + 1] - x[2 * J.a1 + 1] + x[2 * J.b2 + 1] - x[2 * J.a2 + 1]);
-    const double L = std::sqrt(tx * tx + ty * ty), ux = tx / L, uy = ty / L;
-    const double nx = uy, ny = -ux;  // outward normal of triangle 1's edge: towards triangle 2
-    const std::int32_t one[2] = {J.a1, J.b1}, two[2] = {J.a2, J.b2};
-    const double w = 0.5 * L;  // trapezoidal weight of an end
-    const double invH = 1.0 / J.h;
-    for (int k = 0; k < 2; ++k) {
-      if (broken[j] >> k & 1) continue;
-      const double dx = x[2 * two[k]] - x[2 * one[k]], dy = x[2 * two[k] + 1] - x[2 * one[k] + 1];
-      double delta = dx * nx + dy * ny, slip = dx * ux + dy * uy;
-      if (Offsets) delta += offset[4 * j + 2 * k], slip += offset[4 * j + 2 * k + 1];
-      double sigma, tau;
-      // Intact ends inline (nearly all, nearly always); the damaged law out of the hot path.
-      if (!JointEndIntactTraction(m, invH, delta, slip, damage[2 * j + k], sigma, tau)) {
-        const bool wasIntact = damage[2 * j + k] == 0;
-        // (an end with D_max >= 1 has its broken bit set and was skipped above)
-        const JointEndResult r =
-            JointEndEvaluateDamaged(m, J.h, invH, delta, slip, damage[2 * j + k], slider[2 * j + k]);
-        if (wasIntact && damage[2 * j + k] > 0) ++state.onsets;
-        if (r.dissipated != 0) state.dissipated[j] += w * r.dissipated;
-        if (r.status == JointEndStatus::BrokenNow) {
-          broken[j] |= static_cast<std::uint8_t>(1u << k);
-          ++brokeNow;
-          if (state.mode[j] == 0) state.mode[j] = static_cast<std::uint8_t>(r.mode), state.failureTime[j] = time;
-          continue;
-        }
-        sigma = r.sigma, tau = r.tau;
+  // Columns: the end vectors x_two - x_one, the mean edge (t, |t|) and 1/h (pass 1a, gathered),
+  // then the forces of both ends and whether the joint is intact (pass 1b, in lanes).
+  alignas(64) double dx0[kJointChunk], dy0[kJointChunk], dx1[kJointChunk], dy1[kJointChunk];
+  alignas(64) double tx[kJointChunk], ty[kJointChunk], len[kJointChunk], hc[kJointChunk];
+  alignas(64) double d0[kJointChunk], d1[kJointChunk], o[4][kJointChunk];
+  alignas(64) double fx0[kJointChunk], fy0[kJointChunk], fx1[kJointChunk], fy1[kJointChunk];
+  alignas(64) std::int32_t intact[kJointChunk], whole[kJointChunk];
+  for (std::size_t j0 = begin; j0 < end; j0 += kJointChunk) {
+    const std::size_t n = std::min(kJointChunk, end - j0);
+    // 1a. The gather, and the square root (with errno, GCC keeps std::sqrt out of vector lanes).
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = j0 + i;
+      const Joint& J = joints[j];
+      const double xa1 = x[2 * J.a1], ya1 = x[2 * J.a1 + 1], xb1 = x[2 * J.b1], yb1 = x[2 * J.b1 + 1];
+      const double xa2 = x[2 * J.a2], ya2 = x[2 * J.a2 + 1], xb2 = x[2 * J.b2], yb2 = x[2 * J.b2 + 1];
+      tx[i] = 0.5 * (xb1 - xa1 + xb2 - xa2), ty[i] = 0.5 * (yb1 - ya1 + yb2 - ya2);
+      len[i] = std::sqrt(tx[i] * tx[i] + ty[i] * ty[i]);
+      dx0[i] = xa2 - xa1, dy0[i] = ya2 - ya1, dx1[i] = xb2 - xb1, dy1[i] = yb2 - yb1;
+      hc[i] = J.h, d0[i] = damage[2 * j], d1[i] = damage[2 * j + 1], whole[i] = broken[j] == 0;
+      if (Offsets)
+        for (int q = 0; q < 4; ++q) o[q][i] = offset[4 * j + q];
+    }
+    // 1b. Both ends' intact law.
+#pragma omp simd
+    for (std::size_t i = 0; i < n; ++i) {
+      const double L = len[i], ux = tx[i] / L, uy = ty[i] / L;
+      const double nx = uy, ny = -ux;
+      const double w = 0.5 * L, invH = 1.0 / hc[i];
+      double delta0 = dx0[i] * nx + dy0[i] * ny, slip0 = dx0[i] * ux + dy0[i] * uy;
+      double delta1 = dx1[i] * nx + dy1[i] * ny, slip1 = dx1[i] * ux + dy1[i] * uy;
+      if (Offsets) {
+        delta0 += o[0][i], slip0 += o[1][i];
+        delta1 += o[2][i], slip1 += o[3][i];
       }
-      const double fx = w * (sigma * nx + tau * ux), fy = w * (sigma * ny + tau * uy);
-      f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy;  // pulled towards triangle 2 when open
-      f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
+      double sigma0, tau0, sigma1, tau1;
+      const bool ok0 = JointEndIntactTractionSelect(m, invH, delta0, slip0, d0[i], sigma0, tau0);
+      const bool ok1 = JointEndIntactTractionSelect(m, invH, delta1, slip1, d1[i], sigma1, tau1);
+      intact[i] = whole[i] & ok0 & ok1;
+      fx0[i] = w * (sigma0 * nx + tau0 * ux), fy0[i] = w * (sigma0 * ny + tau0 * uy);
+      fx1[i] = w * (sigma1 * nx + tau1 * ux), fy1[i] = w * (sigma1 * ny + tau1 * uy);
+    }
+    // 2. In order: the scatter, or the whole law of a joint that is not intact.
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = j0 + i;
+      if (broken[j] == 3) continue;  // a broken joint carries nothing
+      const Joint& J = joints[j];
+      if (intact[i]) {
+        f[2 * J.a1] += fx0[i], f[2 * J.a1 + 1] += fy0[i];
+        f[2 * J.a2] -= fx0[i], f[2 * J.a2 + 1] -= fy0[i];
+        f[2 * J.b1] += fx1[i], f[2 * J.b1 + 1] += fy1[i];
+        f[2 * J.b2] -= fx1[i], f[2 * J.b2 + 1] -= fy1[i];
+      } else {
+        JointForceOne<Offsets>(j, J, m, state, x, f, time, brokeNow);
+      }
     }
   }
   return brokeNow;
