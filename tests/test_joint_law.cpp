@@ -859,3 +859,32 @@ TEST(JointLaw, ChunkedJointForcesEqualOneByOneBitForBit) {
   EXPECT_GT(brokeA, nj / 10);
   EXPECT_GT(intactJoints, 0u) << "no joint stayed intact: the lanes' path was not exercised at the end";
 }
+
+// The elastic (intact-only) joint loop in chunks against the one-by-one loop, bit for bit: joints
+// that share nodes, open, closed and past the peak opening, over more than two chunks.
+TEST(JointLaw, ChunkedElasticJointForcesEqualOneByOneBitForBit) {
+  const JointMaterial m{2.35e11, 2.35e12, 0.81e6};
+  const std::size_t nj = 2 * 64 + 29, nn = 2 * nj + 2;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Joint> joints(nj);
+  std::vector<double> x(2 * nn);
+  for (std::size_t j = 0; j < nj; ++j)
+    joints[j] = {static_cast<std::int32_t>(2 * j), static_cast<std::int32_t>(2 * j + 2),
+                 static_cast<std::int32_t>(2 * j + 1), static_cast<std::int32_t>(2 * j + 3), kH * (1 + 0.2 * u(rng))};
+  const double dt = 2 * kH * m.ft / m.pn;
+  std::size_t open = 0, closed = 0, pastPeak = 0;
+  for (std::size_t k = 0; k < nn; ++k)
+    x[2 * k] = kH * static_cast<double>(k / 2) + (k % 2 ? 3 * dt * u(rng) : 0.0), x[2 * k + 1] = k % 2 ? 2 * dt * u(rng) : 0.0;
+  for (std::size_t k = 1; k < nn; k += 2) {
+    const double delta = -x[2 * k + 1];  // the normal points to -y
+    open += delta > 0 && delta < dt, closed += delta < 0, pastPeak += delta > dt;
+  }
+  std::vector<double> fa(2 * nn, 0.0), fb(2 * nn, 0.0);
+  JointForcesOneByOne(0, nj, joints.data(), m, x.data(), fa.data());
+  JointForces(0, nj, joints.data(), m, x.data(), fb.data());
+  for (std::size_t i = 0; i < fa.size(); ++i) ASSERT_EQ(fa[i], fb[i]) << "dof " << i;
+  EXPECT_GT(open, 10u);
+  EXPECT_GT(closed, 10u);
+  EXPECT_GT(pastPeak, 10u);
+}

@@ -76,8 +76,8 @@ inline double JointStrainEnergy(std::size_t begin, std::size_t end, const Joint*
 // written branch-free (opening and closing are selected, not branched on: the sign of the
 // opening of an intact joint flips with every vibration, and mispredicted branches measured 1.5x
 // slower, bench/fdem_bench), one division per joint.
-inline void JointForces(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& m, const double* x,
-                        double* f) {
+inline void JointForcesOneByOne(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& m,
+                                const double* x, double* f) {
   const double peak = m.pn / (2.0 * m.ft);  // 1/delta_t = p_n / (2 h f_t), times h
   for (std::size_t j = begin; j < end; ++j) {
     const Joint& J = joints[j];
@@ -100,6 +100,51 @@ inline void JointForces(std::size_t begin, std::size_t end, const Joint* joints,
       const double fx = fn * nx + ft * ux, fy = fn * ny + ft * uy;
       f[2 * one[k]] += fx, f[2 * one[k] + 1] += fy;  // pulled towards triangle 2 when open
       f[2 * two[k]] -= fx, f[2 * two[k] + 1] -= fy;
+    }
+  }
+}
+
+// JointForcesOneByOne in chunks of 64 joints: the gather and the square root joint by joint, both
+// ends' forces in vector lanes (`#pragma omp simd`), then the scatter in the joints' order. The same
+// operations in the same order on every value (and no FMA contraction): the forces are
+// JointForcesOneByOne's bit for bit (test JointLaw.ChunkedElasticJointForcesEqualOneByOneBitForBit).
+inline void JointForces(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& material,
+                        const double* x, double* f) {
+  constexpr std::size_t kChunk = 64;
+  const JointMaterial m = material;  // a local copy: the lanes read it without reloads
+  const double peak = m.pn / (2.0 * m.ft);
+  alignas(64) double dx0[kChunk], dy0[kChunk], dx1[kChunk], dy1[kChunk], tx[kChunk], ty[kChunk], len[kChunk], hc[kChunk];
+  alignas(64) double fx0[kChunk], fy0[kChunk], fx1[kChunk], fy1[kChunk];
+  for (std::size_t j0 = begin; j0 < end; j0 += kChunk) {
+    const std::size_t n = std::min(kChunk, end - j0);
+    for (std::size_t i = 0; i < n; ++i) {  // (std::sqrt with errno stays out of the lanes)
+      const Joint& J = joints[j0 + i];
+      const double xa1 = x[2 * J.a1], ya1 = x[2 * J.a1 + 1], xb1 = x[2 * J.b1], yb1 = x[2 * J.b1 + 1];
+      const double xa2 = x[2 * J.a2], ya2 = x[2 * J.a2 + 1], xb2 = x[2 * J.b2], yb2 = x[2 * J.b2 + 1];
+      tx[i] = 0.5 * (xb1 - xa1 + xb2 - xa2), ty[i] = 0.5 * (yb1 - ya1 + yb2 - ya2);
+      len[i] = std::sqrt(tx[i] * tx[i] + ty[i] * ty[i]);
+      dx0[i] = xa2 - xa1, dy0[i] = ya2 - ya1, dx1[i] = xb2 - xb1, dy1[i] = yb2 - yb1, hc[i] = J.h;
+    }
+#pragma omp simd
+    for (std::size_t i = 0; i < n; ++i) {
+      const double L = len[i], invL = 1.0 / L, invH = 1.0 / hc[i];
+      const double ux = tx[i] * invL, uy = ty[i] * invL, nx = uy, ny = -ux;
+      const double w = 0.5 * L, kn = w * m.pn * invH, kt = w * m.pt * invH, rscale = peak * invH;
+      const double delta0 = dx0[i] * nx + dy0[i] * ny, slip0 = dx0[i] * ux + dy0[i] * uy;
+      const double delta1 = dx1[i] * nx + dy1[i] * ny, slip1 = dx1[i] * ux + dy1[i] * uy;
+      const double q0 = delta0 * rscale, q1 = delta1 * rscale;
+      const double r0 = 1.0 < q0 ? 1.0 : q0, r1 = 1.0 < q1 ? 1.0 : q1;  // std::min, written out for the lanes
+      const double fn0 = delta0 < 0 ? kn * delta0 : w * m.ft * r0 * (2.0 - r0), ft0 = kt * slip0;
+      const double fn1 = delta1 < 0 ? kn * delta1 : w * m.ft * r1 * (2.0 - r1), ft1 = kt * slip1;
+      fx0[i] = fn0 * nx + ft0 * ux, fy0[i] = fn0 * ny + ft0 * uy;
+      fx1[i] = fn1 * nx + ft1 * ux, fy1[i] = fn1 * ny + ft1 * uy;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const Joint& J = joints[j0 + i];
+      f[2 * J.a1] += fx0[i], f[2 * J.a1 + 1] += fy0[i];
+      f[2 * J.a2] -= fx0[i], f[2 * J.a2 + 1] -= fy0[i];
+      f[2 * J.b1] += fx1[i], f[2 * J.b1 + 1] += fy1[i];
+      f[2 * J.b2] -= fx1[i], f[2 * J.b2 + 1] -= fy1[i];
     }
   }
 }
