@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "physics/analytic/elasticity.hpp"
 #include "physics/fdem/explicit.hpp"
@@ -367,4 +369,50 @@ TEST(FdemJoints, IntactJointsConvergeToTheSharedNodeContinuumAsOneOverPenalty) {
   EXPECT_NEAR(diff[2] * 500 / (diff[0] * 50), 1.0, 0.1);
   EXPECT_LT(diff[1], 0.01);
   EXPECT_LT(diff[0], 0.05);
+}
+
+// The chunked CST loop (vector lanes, then the scatter in order) against the one-by-one loop: the
+// forces bit for bit on a perturbed grid whose elements share nodes, undamped and with viscous
+// damping, over more than two chunks; and an inverted element stops both at the same element with
+// the same forces added before it.
+TEST(FdemCst, ChunkedForcesEqualOneByOneBitForBit) {
+  const int nx = 13, ny = 11;  // 2 * 12 * 10 = 240 triangles: three chunks and a partial one
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> x0, x, v;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) x0.push_back(0.01 * i), x0.push_back(0.01 * j);
+  std::vector<std::int32_t> conn;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const std::int32_t a = j * nx + i, b = a + 1, c = a + nx, d = c + 1;
+      conn.insert(conn.end(), {a, b, d, a, d, c});
+    }
+  const std::size_t ne = conn.size() / 3;
+  std::vector<CstReference> ref(ne);
+  for (std::size_t e = 0; e < ne; ++e)
+    ASSERT_TRUE(MakeReference(&x0[2 * conn[3 * e]], &x0[2 * conn[3 * e + 1]], &x0[2 * conn[3 * e + 2]], ref[e]));
+  x = x0;
+  for (double& xi : x) xi += 1e-4 * u(rng);
+  for (std::size_t i = 0; i < x.size(); ++i) v.push_back(0.1 * u(rng));
+  for (double damping : {0.0, 3e3}) {
+    const CstMaterial mat{1.9e9, 2.1e9, damping};
+    std::vector<double> fa(x.size(), 0.0), fb(x.size(), 0.0);
+    std::size_t badA = 0, badB = 0;
+    ASSERT_TRUE(CstForcesOneByOne(0, ne, conn.data(), ref.data(), mat, x.data(), v.data(), fa.data(), &badA));
+    ASSERT_TRUE(CstForces(0, ne, conn.data(), ref.data(), mat, x.data(), v.data(), fb.data(), &badB));
+    for (std::size_t i = 0; i < fa.size(); ++i) ASSERT_EQ(fa[i], fb[i]) << "damping " << damping << " dof " << i;
+    // Element 150 (third chunk) turned inside out: its third corner moved across the first edge.
+    std::vector<double> xi = x;
+    const std::int32_t* c = &conn[3 * 150];
+    xi[2 * c[2]] = 2 * xi[2 * c[0]] - xi[2 * c[2]], xi[2 * c[2] + 1] = 2 * xi[2 * c[0] + 1] - xi[2 * c[2] + 1];
+    std::fill(fa.begin(), fa.end(), 0.0), std::fill(fb.begin(), fb.end(), 0.0);
+    const bool okA = CstForcesOneByOne(0, ne, conn.data(), ref.data(), mat, xi.data(), v.data(), fa.data(), &badA);
+    const bool okB = CstForces(0, ne, conn.data(), ref.data(), mat, xi.data(), v.data(), fb.data(), &badB);
+    ASSERT_FALSE(okA);
+    ASSERT_FALSE(okB);
+    EXPECT_EQ(badA, badB);
+    EXPECT_LE(badA, 150u);
+    for (std::size_t i = 0; i < fa.size(); ++i) ASSERT_EQ(fa[i], fb[i]) << "inverted, dof " << i;
+  }
 }

@@ -15,6 +15,7 @@
 #pragma once
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -64,8 +65,8 @@ inline Mat2 CstStress(const CstMaterial& m, const CstReference& ref, const doubl
 // Adds the internal forces of elements [begin, end) to f (2 per node). Returns false, with the
 // element in *bad, if an element is inverted (det F <= 0). The hot loop: the 2x2 algebra of
 // CstStress written out (Eigen's fixed-size products measured 1.37x slower here, bench/fdem_bench).
-inline bool CstForces(std::size_t begin, std::size_t end, const std::int32_t* conn, const CstReference* ref,
-                      const CstMaterial& m, const double* x, const double* v, double* f, std::size_t* bad) {
+inline bool CstForcesOneByOne(std::size_t begin, std::size_t end, const std::int32_t* conn, const CstReference* ref,
+                              const CstMaterial& m, const double* x, const double* v, double* f, std::size_t* bad) {
   const double G2 = 2.0 * m.G, lam = m.lambda, mu = m.damping;
   for (std::size_t e = begin; e < end; ++e) {
     const std::int32_t a = conn[3 * e], b = conn[3 * e + 1], c = conn[3 * e + 2];
@@ -102,6 +103,78 @@ inline bool CstForces(std::size_t begin, std::size_t end, const std::int32_t* co
     f[2 * a] -= 0.5 * (T00 * sa0 + T01 * sa1), f[2 * a + 1] -= 0.5 * (T01 * sa0 + T11 * sa1);
     f[2 * b] -= 0.5 * (T00 * sb0 + T01 * sb1), f[2 * b + 1] -= 0.5 * (T01 * sb0 + T11 * sb1);
     f[2 * c] -= 0.5 * (T00 * sc0 + T01 * sc1), f[2 * c + 1] -= 0.5 * (T01 * sc0 + T11 * sc1);
+  }
+  return true;
+}
+
+// The lanes of CstForces: F, E, T and the three nodal forces of n elements from their reference
+// inverses r (4 columns), their corners' positions p (xa, ya, xb, yb, xc, yc columns) and, if
+// Damped, velocities q; ok[i]: not inverted. (Columns, not CstReference's 40-byte records: GCC does
+// not vectorize a load with a stride of five doubles.)
+inline constexpr std::size_t kCstChunk = 64;
+template <bool Damped>
+inline void CstChunkForces(std::size_t n, const double (*__restrict r)[kCstChunk], double G2, double lam, double mu,
+                           const double (*__restrict p)[kCstChunk], const double (*__restrict q)[kCstChunk],
+                           double (*__restrict out)[kCstChunk], std::int32_t* __restrict ok) {
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xa = p[0][i], ya = p[1][i], xb = p[2][i], yb = p[3][i], xc = p[4][i], yc = p[5][i];
+    const double x1 = xb - xa, x2 = xc - xa, y1 = yb - ya, y2 = yc - ya;
+    const double I0 = r[0][i], I1 = r[1][i], I2 = r[2][i], I3 = r[3][i];  // X_0^{-1}, column-major
+    const double F00 = x1 * I0 + x2 * I1, F01 = x1 * I2 + x2 * I3;
+    const double F10 = y1 * I0 + y2 * I1, F11 = y1 * I2 + y2 * I3;
+    ok[i] = F00 * F11 - F01 * F10 > 0;
+    const double E00 = 0.5 * (F00 * F00 + F01 * F01 - 1.0), E11 = 0.5 * (F10 * F10 + F11 * F11 - 1.0);
+    const double E01 = 0.5 * (F00 * F10 + F01 * F11), tr = E00 + E11;
+    double T00 = G2 * E00 + lam * tr, T11 = G2 * E11 + lam * tr, T01 = G2 * E01;
+    if (Damped) {
+      const double u1 = q[2][i] - q[0][i], u2 = q[4][i] - q[0][i];
+      const double w1 = q[3][i] - q[1][i], w2 = q[5][i] - q[1][i];
+      const double id = 1.0 / (x1 * y2 - x2 * y1);
+      const double L00 = (u1 * y2 - u2 * y1) * id, L01 = (u2 * x1 - u1 * x2) * id;
+      const double L10 = (w1 * y2 - w2 * y1) * id, L11 = (w2 * x1 - w1 * x2) * id;
+      T00 += 2.0 * mu * L00, T11 += 2.0 * mu * L11, T01 += mu * (L01 + L10);
+    }
+    const double mab0 = y1, mab1 = -x1;  // (the one-by-one loop's differences, the same values)
+    const double mbc0 = yc - yb, mbc1 = -(xc - xb);
+    const double mca0 = ya - yc, mca1 = -(xa - xc);
+    const double sa0 = mca0 + mab0, sa1 = mca1 + mab1, sb0 = mab0 + mbc0, sb1 = mab1 + mbc1;
+    const double sc0 = mbc0 + mca0, sc1 = mbc1 + mca1;
+    out[0][i] = 0.5 * (T00 * sa0 + T01 * sa1), out[1][i] = 0.5 * (T01 * sa0 + T11 * sa1);
+    out[2][i] = 0.5 * (T00 * sb0 + T01 * sb1), out[3][i] = 0.5 * (T01 * sb0 + T11 * sb1);
+    out[4][i] = 0.5 * (T00 * sc0 + T01 * sc1), out[5][i] = 0.5 * (T01 * sc0 + T11 * sc1);
+  }
+}
+
+// CstForcesOneByOne in chunks of 64 elements: the corners' positions (and velocities) gathered
+// element by element, CstChunkForces in vector lanes (`#pragma omp simd`), then the scatter in the
+// elements' order, stopping at the first inverted element as the one-by-one loop does. The same
+// operations in the same order on every value (and no FMA contraction): the forces are
+// CstForcesOneByOne's bit for bit (test FdemCst.ChunkedForcesEqualOneByOneBitForBit).
+inline bool CstForces(std::size_t begin, std::size_t end, const std::int32_t* conn, const CstReference* ref,
+                      const CstMaterial& m, const double* x, const double* v, double* f, std::size_t* bad) {
+  const double G2 = 2.0 * m.G, lam = m.lambda, mu = m.damping;
+  alignas(64) double r[4][kCstChunk], p[6][kCstChunk], q[6][kCstChunk], out[6][kCstChunk];
+  alignas(64) std::int32_t ok[kCstChunk];
+  for (std::size_t e0 = begin; e0 < end; e0 += kCstChunk) {
+    const std::size_t n = std::min(kCstChunk, end - e0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t* c = conn + 3 * (e0 + i);
+      for (int k = 0; k < 4; ++k) r[k][i] = ref[e0 + i].invX0[k];
+      for (int k = 0; k < 3; ++k) p[2 * k][i] = x[2 * c[k]], p[2 * k + 1][i] = x[2 * c[k] + 1];
+      if (mu != 0)
+        for (int k = 0; k < 3; ++k) q[2 * k][i] = v[2 * c[k]], q[2 * k + 1][i] = v[2 * c[k] + 1];
+    }
+    if (mu != 0) CstChunkForces<true>(n, r, G2, lam, mu, p, q, out, ok);
+    else CstChunkForces<false>(n, r, G2, lam, mu, p, q, out, ok);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!ok[i]) {
+        if (bad) *bad = e0 + i;
+        return false;
+      }
+      const std::int32_t* c = conn + 3 * (e0 + i);
+      for (int k = 0; k < 3; ++k) f[2 * c[k]] -= out[2 * k][i], f[2 * c[k] + 1] -= out[2 * k + 1][i];
+    }
   }
   return true;
 }
