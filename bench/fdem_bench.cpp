@@ -2,13 +2,15 @@
 // joint, explicit central-difference update, on structured meshes of 1e4, 1e5 and 1e6 triangles.
 // Prints triangle-steps per second, the bytes the kernel streams per triangle-step, the same
 // machine's STREAM-triad bandwidth measured in this run, and a bare CST-only loop for reference.
-// Usage: fdem_bench [max_triangles] [fracture]   (default 1e6; "fracture": only the fracture table)
+// Usage: fdem_bench [max_triangles] [fracture | roofline]   (default 1e6; "fracture": only the fracture
+// table; "roofline": the kernels against the ceilings measured in the same run, at max_triangles)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <petscsys.h>
@@ -209,12 +211,118 @@ void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMate
               rate[0], rate[1], rate[1] / rate[0]);
 }
 
+// ---- The roofline account (`fdem_bench N roofline`) ----------------------------------------
+// Ceilings measured in this run on this core: the mul+add rate of a vectorised loop on data in L1
+// (no FMA: the code is compiled without contraction, so a multiply and an add are two
+// instructions), the rate of divisions in vector lanes, and the STREAM triad. Each kernel's work
+// per element is counted from its source (the counts below, by hand, operation by operation), its
+// bytes from the arrays it touches once per step.
+double MulAddCeiling() {  // flops per second
+  constexpr int n = 512;  // 4 KiB: in L1
+  alignas(64) double a[n];
+  for (int i = 0; i < n; ++i) a[i] = 1.0 + 1e-3 * i;
+  const double b = 0.999999, c = 1e-7;
+  const long reps = 200000;
+  double best = 1e30;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = Now();
+    for (long k = 0; k < reps; ++k) {
+#pragma omp simd
+      for (int i = 0; i < n; ++i) a[i] = a[i] * b + c;
+      asm volatile("" : : "r"(a) : "memory");
+    }
+    best = std::min(best, Now() - t0);
+  }
+  std::printf("# (mul+add check %.6f)\n", a[7]);
+  return 2.0 * n * reps / best;
+}
+double DivisionCeiling() {  // divisions per second, in vector lanes
+  constexpr int n = 512;
+  alignas(64) double a[n], d[n];
+  for (int i = 0; i < n; ++i) a[i] = 1.0 + 1e-3 * i, d[i] = 1.0000001 + 1e-9 * i;
+  const long reps = 50000;
+  double best = 1e30;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = Now();
+    for (long k = 0; k < reps; ++k) {
+#pragma omp simd
+      for (int i = 0; i < n; ++i) a[i] = a[i] / d[i];
+      asm volatile("" : : "r"(a) : "memory");
+    }
+    best = std::min(best, Now() - t0);
+  }
+  std::printf("# (division check %.6f)\n", a[7]);
+  return static_cast<double>(n) * reps / best;
+}
+
+// Operations per element and step, counted from the source (adds/subtracts and multiplies as
+// flops; divisions and square roots apart, as they run on a slower unit).
+struct KernelCount {
+  const char* name;
+  double flops, divisions, sqrts, bytes;  // per element (triangle, joint, node)
+};
+// CstChunkForces<false> and the gather/scatter (cst.hpp): 42 multiplies, 39 adds; reads conn 12 B,
+// the reference inverse 32 B, 6 coordinates 48 B, reads and writes 6 force components 96 B.
+constexpr KernelCount kCstCount{"CST forces (cst.hpp, undamped)", 81, 0, 0, 12 + 32 + 48 + 96};
+// JointForcesFractureRange, intact joint (laws/munjiza_mixed.hpp): gather 15 flops and a square
+// root, both ends' law and forces 2 x 28 flops + 2 divisions, the direction 3 divisions (u_x, u_y,
+// 1/h) and the weight 1, the scatter 8; reads the joint 24 B, 8 coordinates 64 B, 2 damages 16 B, the
+// broken byte, reads and writes 8 force components 128 B.
+constexpr KernelCount kJointCount{"joints, munjiza-mixed, intact (laws/munjiza_mixed.hpp)", 80, 5, 1, 24 + 64 + 16 + 1 + 128};
+// JointForces (joint.hpp), the elastic law: gather 15 and a square root, 2 divisions (1/L, 1/h),
+// direction and stiffnesses 8, each end 15 (delta, slip, r, fn, ft, fx, fy), the scatter 8.
+constexpr KernelCount kElasticJointCount{"joints, elastic (joint.hpp)", 61, 2, 1, 24 + 64 + 128};
+
+void Roofline(const Model& m0, double triad) {
+  Model m = m0;
+  const double peak = MulAddCeiling(), div = DivisionCeiling();
+  const size_t ne = m.ref.size(), nj = m.joints.size();
+  const analytic::Elastic e;
+  const CstMaterial mat{e.G(), e.lambda(), 0.0};
+  const JointMaterial jm{2.35e11, 2.35e12, 0.81e6};
+  FractureMaterial fm;
+  fm.pn = jm.pn, fm.pt = jm.pt, fm.ft = jm.ft, fm.GI = 10, fm.cohesion = 3.5e6, fm.tanPhi = 0.39, fm.GII = 30;
+  JointState state;
+  state.resize(nj);
+  const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
+  auto best = [&](auto&& kernel) {
+    double b = 1e30;
+    for (int r = 0; r < 5; ++r) {
+      const double t0 = Now();
+      for (long s = 0; s < steps; ++s) kernel();
+      b = std::min(b, Now() - t0);
+    }
+    return b;
+  };
+  const double tCst = best([&] { CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr); });
+  const double tJoint = best([&] { JointForcesFracture(0, nj, m.joints.data(), fm, state, m.x.data(), m.f.data(), 0.0); });
+  const double tElastic = best([&] { JointForces(0, nj, m.joints.data(), jm, m.x.data(), m.f.data()); });
+  std::printf("\nroofline, %zu triangles, %zu joints (best of 5; ceilings measured now: mul+add %.3g Gflop/s, divisions "
+              "%.3g G/s, triad %.1f GB/s)\n",
+              ne, nj, peak / 1e9, div / 1e9, triad / 1e9);
+  std::printf("kernel,elements_per_s,flops_per_element,divisions_per_element,sqrts_per_element,bytes_per_element,"
+              "gflops,fraction_of_muladd,fraction_of_division_rate,gbytes_per_s,fraction_of_triad\n");
+  for (auto [k, n, t] : {std::tuple{kCstCount, ne, tCst}, std::tuple{kJointCount, nj, tJoint},
+                         std::tuple{kElasticJointCount, nj, tElastic}}) {
+    const double rate = static_cast<double>(n) * steps / t;
+    std::printf("%s,%.4g,%.0f,%.0f,%.0f,%.0f,%.3g,%.3f,%.3f,%.3g,%.3f\n", k.name, rate, k.flops, k.divisions, k.sqrts,
+                k.bytes, rate * k.flops / 1e9, rate * k.flops / peak, rate * k.divisions / div, rate * k.bytes / 1e9,
+                rate * k.bytes / triad);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
   const long maxTriangles = argc > 1 ? std::atol(argv[1]) : 1000000;
   const bool fractureOnly = argc > 2 && std::string(argv[2]) == "fracture";
+  if (argc > 2 && std::string(argv[2]) == "roofline") {
+    const double bw = Triad(1 << 24);
+    Roofline(Build(static_cast<int>(std::lround(std::sqrt(maxTriangles / 2.0))), 0.01), bw);
+    PetscCall(PetscFinalize());
+    return 0;
+  }
   const analytic::Elastic e;
   const CstMaterial mat{e.G(), e.lambda(), 0.0};
   const JointMaterial jm{2.35e11, 2.35e12, 0.81e6};  // report 3.5 penalties, Table 3.2.3.1 f_t
