@@ -263,15 +263,15 @@ struct KernelCount {
 };
 // CstChunkForces<false> and the gather/scatter (cst.hpp): 42 multiplies, 39 adds; reads conn 12 B,
 // the reference inverse 32 B, 6 coordinates 48 B, reads and writes 6 force components 96 B.
-constexpr KernelCount kCstCount{"CST forces (cst.hpp, undamped)", 81, 0, 0, 12 + 32 + 48 + 96};
+constexpr KernelCount kCstCount{"CST forces undamped (cst.hpp)", 81, 0, 0, 12 + 32 + 48 + 96};
 // JointForcesFractureRange, intact joint (laws/munjiza_mixed.hpp): gather 15 flops and a square
 // root, both ends' law and forces 2 x 28 flops + 2 divisions, the direction 3 divisions (u_x, u_y,
 // 1/h) and the weight 1, the scatter 8; reads the joint 24 B, 8 coordinates 64 B, 2 damages 16 B, the
 // broken byte, reads and writes 8 force components 128 B.
-constexpr KernelCount kJointCount{"joints, munjiza-mixed, intact (laws/munjiza_mixed.hpp)", 80, 5, 1, 24 + 64 + 16 + 1 + 128};
+constexpr KernelCount kJointCount{"joints munjiza-mixed intact (laws/munjiza_mixed.hpp)", 80, 5, 1, 24 + 64 + 16 + 1 + 128};
 // JointForces (joint.hpp), the elastic law: gather 15 and a square root, 2 divisions (1/L, 1/h),
 // direction and stiffnesses 8, each end 15 (delta, slip, r, fn, ft, fx, fy), the scatter 8.
-constexpr KernelCount kElasticJointCount{"joints, elastic (joint.hpp)", 61, 2, 1, 24 + 64 + 128};
+constexpr KernelCount kElasticJointCount{"joints elastic (joint.hpp)", 61, 2, 1, 24 + 64 + 128};
 
 void Roofline(const Model& m0, double triad) {
   Model m = m0;

@@ -118,9 +118,9 @@ def profile(exe, options, env, top):
         shutil.rmtree(folder, ignore_errors=True)
     lines = []
     for line in rep.splitlines():
-        m = re.match(r"\s*([\d.]+)%\s+\S+\s+\[\.\]\s+(.*)", line)
+        m = re.match(r"\s*([\d.]+)%\s+(?:\S+\s+)?\[\.\]\s+(.*)", line)  # (with --sort symbol: no object column)
         if m:
-            name = re.sub(r"\(.*", "", m.group(2)).strip()
+            name = re.sub(r"\(.*", "", m.group(2).replace("(anonymous namespace)", "{anon}")).strip()
             lines.append(f"  {float(m.group(1)):5.1f} %  {name[:100]}")
         if len(lines) == top:
             break
