@@ -88,11 +88,15 @@ std::string Fingerprint(const std::string& dir) { return JsonValue(ReadFile(dir 
 // Runs breakout in the background; once its time stepping has started (its set-up line is in the
 // log) and `delay` seconds more have passed, sends `sig`. Returns the exit status as the shell
 // gives it (128 + signal for a killed run).
-int RunAndSignal(const std::string& args, const std::string& log, int sig, double delay) {
+// readyGlob, if given: wait instead until a file matching it exists (a periodic checkpoint), so
+// that the signal does not depend on how fast the steps run.
+int RunAndSignal(const std::string& args, const std::string& log, int sig, double delay,
+                 const std::string& readyGlob = "") {
   const std::string exe = Env("BREAKOUT_EXE", BREAKOUT_EXE_PATH);
+  const std::string ready = readyGlob.empty() ? "grep -q '; TS cd' " + log : "ls " + readyGlob + " > /dev/null 2>&1";
   std::ostringstream cmd;
-  cmd << "( " << exe << " " << args << " > " << log << " 2>&1 & p=$!; n=0; until grep -q '; TS cd' " << log
-      << " || [ $n -ge 600 ]; do sleep 0.1; n=$((n+1)); done; sleep " << delay << "; kill -" << sig
+  cmd << "( " << exe << " " << args << " > " << log << " 2>&1 & p=$!; n=0; until " << ready
+      << " || [ $n -ge 600 ]; do sleep 0.05; n=$((n+1)); done; sleep " << delay << "; kill -" << sig
       << " $p; wait $p; exit $? )";
   const int status = std::system(cmd.str().c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -140,7 +144,7 @@ TEST(Checkpoint, RestartsRepeatTheStraightRunBitForBit) {
   // SIGTERM mid-run: a checkpoint, the output kept, exit 0; the restart completes the same run.
   const std::string termed = root + "-sigterm", termedOn = root + "-sigterm-continued";
   const int rc = RunAndSignal(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -output_dir " + termed,
-                              root + "-sigterm.log", SIGTERM, 1.0);
+                              root + "-sigterm.log", SIGTERM, 0.3);  // (the 70 000 steps take about 2 s here)
   const std::string log = ReadFile(root + "-sigterm.log");
   ASSERT_EQ(rc, 0) << log;
   ASSERT_TRUE(std::regex_search(log, std::regex("fdem: SIGTERM at step [0-9]+ .*checkpoint written"))) << log;
@@ -159,7 +163,8 @@ TEST(Checkpoint, RestartsRepeatTheStraightRunBitForBit) {
   // then removes it.
   const std::string killed = root + "-killed";
   const int rk = RunAndSignal(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -checkpoint_every 5000 "
-                              "-output_dir " + killed, root + "-killed.log", SIGKILL, 2.0);
+                              "-output_dir " + killed, root + "-killed.log", SIGKILL, 0.0,
+                              TempDir() + "/.checkpoint-killed.partial-*/checkpoint.bin");
   ASSERT_EQ(rk, 128 + SIGKILL) << ReadFile(root + "-killed.log");
   const RunResult d = Breakout(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -restart " + killed +
                                " -output_dir " + killed);
