@@ -88,15 +88,15 @@ std::string Fingerprint(const std::string& dir) { return JsonValue(ReadFile(dir 
 // Runs breakout in the background; once its time stepping has started (its set-up line is in the
 // log) and `delay` seconds more have passed, sends `sig`. Returns the exit status as the shell
 // gives it (128 + signal for a killed run).
-// readyGlob, if given: wait instead until a file matching it exists (a periodic checkpoint), so
-// that the signal does not depend on how fast the steps run.
+// `ready`: a shell condition to wait for instead (a line in the log, a checkpoint file), so that
+// the signal comes at a state of the run, not after a time that depends on how fast it steps.
 int RunAndSignal(const std::string& args, const std::string& log, int sig, double delay,
-                 const std::string& readyGlob = "") {
+                 const std::string& ready = "") {
   const std::string exe = Env("BREAKOUT_EXE", BREAKOUT_EXE_PATH);
-  const std::string ready = readyGlob.empty() ? "grep -q '; TS cd' " + log : "ls " + readyGlob + " > /dev/null 2>&1";
+  const std::string until = ready.empty() ? "grep -q '; TS cd' " + log : ready;
   std::ostringstream cmd;
-  cmd << "( " << exe << " " << args << " > " << log << " 2>&1 & p=$!; n=0; until " << ready
-      << " || [ $n -ge 600 ]; do sleep 0.05; n=$((n+1)); done; sleep " << delay << "; kill -" << sig
+  cmd << "( " << exe << " " << args << " > " << log << " 2>&1 & p=$!; n=0; until " << until
+      << " || [ $n -ge 2400 ]; do sleep 0.05; n=$((n+1)); done; sleep " << delay << "; kill -" << sig
       << " $p; wait $p; exit $? )";
   const int status = std::system(cmd.str().c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -144,7 +144,8 @@ TEST(Checkpoint, RestartsRepeatTheStraightRunBitForBit) {
   // SIGTERM mid-run: a checkpoint, the output kept, exit 0; the restart completes the same run.
   const std::string termed = root + "-sigterm", termedOn = root + "-sigterm-continued";
   const int rc = RunAndSignal(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -output_dir " + termed,
-                              root + "-sigterm.log", SIGTERM, 0.3);  // (the 70 000 steps take about 2 s here)
+                              root + "-sigterm.log", SIGTERM, 0.0,  // at the first broken joint (~31 500)
+                              "grep -q 'first joint broken' " + root + "-sigterm.log");
   const std::string log = ReadFile(root + "-sigterm.log");
   ASSERT_EQ(rc, 0) << log;
   ASSERT_TRUE(std::regex_search(log, std::regex("fdem: SIGTERM at step [0-9]+ .*checkpoint written"))) << log;
@@ -153,6 +154,7 @@ TEST(Checkpoint, RestartsRepeatTheStraightRunBitForBit) {
   const long stoppedAt = std::stol(JsonValue(st, "steps"));
   EXPECT_GT(stoppedAt, 0);
   EXPECT_LT(stoppedAt, kWhole) << "the signal came too late to test anything";
+  EXPECT_NE(log.find("fdem: first joint broken"), std::string::npos) << "the signal came before the fracture";
   const RunResult c = Breakout(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -restart " + termed +
                                " -output_dir " + termedOn);
   ASSERT_EQ(c.exitCode, 0) << c.output;
@@ -162,9 +164,10 @@ TEST(Checkpoint, RestartsRepeatTheStraightRunBitForBit) {
   // the next run into the same folder keeps it, and -restart of that folder continues from it and
   // then removes it.
   const std::string killed = root + "-killed";
-  const int rk = RunAndSignal(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -checkpoint_every 5000 "
-                              "-output_dir " + killed, root + "-killed.log", SIGKILL, 0.0,
-                              TempDir() + "/.checkpoint-killed.partial-*/checkpoint.bin");
+  const int rk = RunAndSignal(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -checkpoint_every " +
+                              std::to_string(kHalf) + " -output_dir " + killed, root + "-killed.log", SIGKILL, 0.0,
+                              "ls " + TempDir() + "/.checkpoint-killed.partial-*/checkpoint.bin > /dev/null 2>&1");
+  // (killed after the checkpoint at step 35 000, with broken joints and contact, before the end)
   ASSERT_EQ(rk, 128 + SIGKILL) << ReadFile(root + "-killed.log");
   const RunResult d = Breakout(kTwc + " -fdem_max_steps " + std::to_string(kWhole) + " -restart " + killed +
                                " -output_dir " + killed);

@@ -811,6 +811,7 @@ TEST(JointLaw, ChunkedJointForcesEqualOneByOneBitForBit) {
   for (std::size_t j = 0; j < nj; ++j) {
     if (j % 11 == 3) a.damage[2 * j] = 0.3, a.slider[2 * j].offset = 1e-9 * u(rng);
     if (j % 13 == 5) a.broken[j] = 2, a.damage[2 * j + 1] = 1;
+    if (j % 19 == 9) a.broken[j] = 1, a.damage[2 * j] = 1;
     if (j % 17 == 7) a.broken[j] = 3, a.damage[2 * j] = a.damage[2 * j + 1] = 1;
   }
   a.offsetBegin = 2 * nj / 3;
@@ -850,6 +851,7 @@ TEST(JointLaw, ChunkedJointForcesEqualOneByOneBitForBit) {
       ASSERT_EQ(a.broken[j], b.broken[j]);
       ASSERT_EQ(a.mode[j], b.mode[j]);
       ASSERT_EQ(a.dissipated[j], b.dissipated[j]);
+      ASSERT_TRUE(a.failureTime[j] == b.failureTime[j] || (std::isnan(a.failureTime[j]) && std::isnan(b.failureTime[j])));
     }
   }
   // The path went through every regime: ends damaged, and ends broken, in both loops alike.

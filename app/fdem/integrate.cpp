@@ -324,8 +324,14 @@ PetscErrorCode PostStepRules(TS ts) {
   if (step % o.checkEvery == 0 && (c->fracture || c->mech->staged())) PetscCall(FractureCheck(ts, *c, step, t));
   if (c->flow) PetscCall(c->flow->afterStep(step));  // the cavity and the cracks, after removal
   // The stop rule's check (the out-of-balance force and E_k/E_s: a force evaluation and the
-  // energies) only where a stop rule reads it; with -fdem_stop false only the monitor does.
-  const bool check = o.stop && step % o.checkEvery == 0 && t >= c->mech->scheduleEnd() && !c->mech->staged();
+  // energies) only where a stop rule reads it; with -fdem_stop false only the monitor does, and
+  // the check's due steps keep only the test for non-finite values, on E_k (a non-finite position
+  // makes the next step's velocities so).
+  const bool due = step % o.checkEvery == 0 && t >= c->mech->scheduleEnd() && !c->mech->staged();
+  const bool check = o.stop && due;
+  if (due && !check && !monitor)
+    PetscCheck(std::isfinite(c->sys->kineticEnergy()), PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+               "FDEM step %" PetscInt_FMT " (t = %g s): the state holds NaN or Inf", step, (double)t);
   if (!check && !monitor) PetscFunctionReturn(0);
   // Non-finite values in the viscous path are caught here (the fused step checks every step).
   const double lambda = c->loadFactor(t);

@@ -263,6 +263,7 @@ class FdemSystem {
        elementVertex_, vertexDamaged_, jointDamagedSeen_, exclusionVertex_, candidatesDirty_, contactDirty_,
        onsetsSeen_, fanStart_, fanJoints_,
        counters_, trackEnergy_, energy_, freeDof_, nodeDamping_, par_.cst.damping);
+    bondsChanged_ = true;  // (not archived: the next refresh rebuilds the face pairs, the same list)
   }
 
  private:
