@@ -388,7 +388,7 @@ int main(int argc, char** argv) {
       if (target > maxTriangles) break;
       Model m = Build(static_cast<int>(std::lround(std::sqrt(target / 2.0))), 0.01);
       for (auto d : {fdem::Damping::None, fdem::Damping::Local})
-        TimeIntegration(m, mat, jm, std::max(20L, 10000000L / static_cast<long>(m.ref.size())), d);
+        TimeIntegration(m, mat, jm, std::max(100L, 10000000L / static_cast<long>(m.ref.size())), d);  // (100 steps at least: TS's set-up is not the step's cost)
     }
   }
   std::printf("\nfracture and contact (munjiza-mixed, contact over every element, a share of the joints broken;\n"
