@@ -217,22 +217,28 @@ void FractureThroughput(int n, double h, const CstMaterial& mat, const JointMate
 // instructions), the rate of divisions in vector lanes, and the STREAM triad. Each kernel's work
 // per element is counted from its source (the counts below, by hand, operation by operation), its
 // bytes from the arrays it touches once per step.
+// The best of five times of `reps` calls of body().
+template <class Body>
+double BestOfFive(long reps, Body&& body) {
+  double best = 1e30;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = Now();
+    for (long k = 0; k < reps; ++k) body();
+    best = std::min(best, Now() - t0);
+  }
+  return best;
+}
 double MulAddCeiling() {  // flops per second
   constexpr int n = 512;  // 4 KiB: in L1
   alignas(64) double a[n];
   for (int i = 0; i < n; ++i) a[i] = 1.0 + 1e-3 * i;
   const double b = 0.999999, c = 1e-7;
   const long reps = 200000;
-  double best = 1e30;
-  for (int r = 0; r < 5; ++r) {
-    const double t0 = Now();
-    for (long k = 0; k < reps; ++k) {
+  const double best = BestOfFive(reps, [&] {
 #pragma omp simd
-      for (int i = 0; i < n; ++i) a[i] = a[i] * b + c;
-      asm volatile("" : : "r"(a) : "memory");
-    }
-    best = std::min(best, Now() - t0);
-  }
+    for (int i = 0; i < n; ++i) a[i] = a[i] * b + c;
+    asm volatile("" : : "r"(a) : "memory");
+  });
   std::printf("# (mul+add check %.6f)\n", a[7]);
   return 2.0 * n * reps / best;
 }
@@ -241,16 +247,11 @@ double DivisionCeiling() {  // divisions per second, in vector lanes
   alignas(64) double a[n], d[n];
   for (int i = 0; i < n; ++i) a[i] = 1.0 + 1e-3 * i, d[i] = 1.0000001 + 1e-9 * i;
   const long reps = 50000;
-  double best = 1e30;
-  for (int r = 0; r < 5; ++r) {
-    const double t0 = Now();
-    for (long k = 0; k < reps; ++k) {
+  const double best = BestOfFive(reps, [&] {
 #pragma omp simd
-      for (int i = 0; i < n; ++i) a[i] = a[i] / d[i];
-      asm volatile("" : : "r"(a) : "memory");
-    }
-    best = std::min(best, Now() - t0);
-  }
+    for (int i = 0; i < n; ++i) a[i] = a[i] / d[i];
+    asm volatile("" : : "r"(a) : "memory");
+  });
   std::printf("# (division check %.6f)\n", a[7]);
   return static_cast<double>(n) * reps / best;
 }
@@ -285,15 +286,7 @@ void Roofline(const Model& m0, double triad) {
   JointState state;
   state.resize(nj);
   const long steps = std::max(20L, 20000000L / static_cast<long>(ne));
-  auto best = [&](auto&& kernel) {
-    double b = 1e30;
-    for (int r = 0; r < 5; ++r) {
-      const double t0 = Now();
-      for (long s = 0; s < steps; ++s) kernel();
-      b = std::min(b, Now() - t0);
-    }
-    return b;
-  };
+  auto best = [&](auto&& kernel) { return BestOfFive(steps, kernel); };
   const double tCst = best([&] { CstForces(0, ne, m.conn.data(), m.ref.data(), mat, m.x.data(), m.v.data(), m.f.data(), nullptr); });
   const double tJoint = best([&] { JointForcesFracture(0, nj, m.joints.data(), fm, state, m.x.data(), m.f.data(), 0.0); });
   const double tElastic = best([&] { JointForces(0, nj, m.joints.data(), jm, m.x.data(), m.f.data()); });

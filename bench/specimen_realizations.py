@@ -83,6 +83,9 @@ def main():
     ap.add_argument("--members-csv", help="one row per member (scene, nominal and member h, strength, wall time): "
                     "the ensembles' raw data, to commit beside the table")
     a = ap.parse_args()
+    for name, r in (("--rate", a.rate), ("--paired-rate", a.paired_rate)):
+        if r is not None and not r > 0:
+            ap.error(f"{name} {r:g}: the platen speed's fraction must be positive")
     sizes = [float(x) for x in a.sizes.split(",")]
     if a.run:
         todo = [(h, k) for k in offsets(a.members) for h in sizes]

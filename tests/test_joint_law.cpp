@@ -788,6 +788,17 @@ TEST(JointLaw, NodalForcesBalanceInEveryRegime) {
   for (double v : J.f) EXPECT_EQ(v, 0.0);
 }
 
+// A strip of nj joints: joint j ties nodes (2j, 2j + 2) of side 1 to (2j + 1, 2j + 3) of side 2, so
+// consecutive joints share two nodes; length scales kH within +-20 %.
+std::vector<Joint> JointStrip(std::size_t nj, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Joint> joints(nj);
+  for (std::size_t j = 0; j < nj; ++j)
+    joints[j] = {static_cast<std::int32_t>(2 * j), static_cast<std::int32_t>(2 * j + 2),
+                 static_cast<std::int32_t>(2 * j + 1), static_cast<std::int32_t>(2 * j + 3), kH * (1 + 0.2 * u(rng))};
+  return joints;
+}
+
 // The chunked joint loop (vector lanes for the intact ends, the rest joint by joint) against the
 // one-by-one loop: forces and every state array bit for bit, over steps that take ends from intact
 // through damage to breakage, with and without reference offsets, across more than two chunks and a
@@ -796,14 +807,9 @@ TEST(JointLaw, ChunkedJointForcesEqualOneByOneBitForBit) {
   const FractureMaterial m = Twc();
   const std::size_t nj = 3 * kJointChunk + 17, nn = 2 * nj + 2;
   std::mt19937 rng(7);
+  const std::vector<Joint> joints = JointStrip(nj, rng);  // edges of length kH along x
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  // A strip of joints: joint j ties nodes (2j, 2j + 2) of side 1 to (2j + 1, 2j + 3) of side 2, so
-  // consecutive joints share two nodes; edge length kH along x.
-  std::vector<Joint> joints(nj);
   std::vector<double> x(2 * nn);
-  for (std::size_t j = 0; j < nj; ++j)
-    joints[j] = {static_cast<std::int32_t>(2 * j), static_cast<std::int32_t>(2 * j + 2),
-                 static_cast<std::int32_t>(2 * j + 1), static_cast<std::int32_t>(2 * j + 3), kH * (1 + 0.2 * u(rng))};
   for (std::size_t k = 0; k < nn; ++k) x[2 * k] = kH * static_cast<double>(k / 2), x[2 * k + 1] = 0;
   JointState a;
   a.resize(nj);
@@ -866,14 +872,11 @@ TEST(JointLaw, ChunkedJointForcesEqualOneByOneBitForBit) {
 // that share nodes, open, closed and past the peak opening, over more than two chunks.
 TEST(JointLaw, ChunkedElasticJointForcesEqualOneByOneBitForBit) {
   const JointMaterial m{2.35e11, 2.35e12, 0.81e6};
-  const std::size_t nj = 2 * 64 + 29, nn = 2 * nj + 2;
+  const std::size_t nj = 2 * kJointChunk + 29, nn = 2 * nj + 2;
   std::mt19937 rng(11);
+  const std::vector<Joint> joints = JointStrip(nj, rng);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Joint> joints(nj);
   std::vector<double> x(2 * nn);
-  for (std::size_t j = 0; j < nj; ++j)
-    joints[j] = {static_cast<std::int32_t>(2 * j), static_cast<std::int32_t>(2 * j + 2),
-                 static_cast<std::int32_t>(2 * j + 1), static_cast<std::int32_t>(2 * j + 3), kH * (1 + 0.2 * u(rng))};
   const double dt = 2 * kH * m.ft / m.pn;
   std::size_t open = 0, closed = 0, pastPeak = 0;
   for (std::size_t k = 0; k < nn; ++k)

@@ -108,9 +108,10 @@ inline void JointForcesOneByOne(std::size_t begin, std::size_t end, const Joint*
 // ends' forces in vector lanes (`#pragma omp simd`), then the scatter in the joints' order. The same
 // operations in the same order on every value (and no FMA contraction): the forces are
 // JointForcesOneByOne's bit for bit (test JointLaw.ChunkedElasticJointForcesEqualOneByOneBitForBit).
+inline constexpr std::size_t kJointChunk = 64;  // joints per chunk, here and in laws/munjiza_mixed.hpp
 inline void JointForces(std::size_t begin, std::size_t end, const Joint* joints, const JointMaterial& material,
                         const double* x, double* f) {
-  constexpr std::size_t kChunk = 64;
+  constexpr std::size_t kChunk = kJointChunk;
   const JointMaterial m = material;  // a local copy: the lanes read it without reloads
   const double peak = m.pn / (2.0 * m.ft);
   alignas(64) double dx0[kChunk], dy0[kChunk], dx1[kChunk], dy1[kChunk], tx[kChunk], ty[kChunk], len[kChunk], hc[kChunk];

@@ -428,7 +428,6 @@ inline std::size_t JointForcesFractureRangeOneByOne(std::size_t begin, std::size
 // operations in the same order on every value, and no FMA contraction (-ffp-contract=off): the
 // forces are those of the one-by-one loop bit for bit (test
 // JointLaw.ChunkedJointForcesEqualOneByOneBitForBit). Returns the number of ends that broke.
-inline constexpr std::size_t kJointChunk = 64;
 template <bool Offsets>
 inline std::size_t JointForcesFractureRange(std::size_t begin, std::size_t end, const Joint* joints,
                                             const FractureMaterial& material, JointState& state, const double* x,
