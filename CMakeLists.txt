@@ -60,6 +60,7 @@ add_library(breakout_core
   physics/fdem/joint_laws.cpp
   physics/fdem/loads.cpp
   physics/fdem/rules.cpp
+  physics/fdem/partition.cpp
   physics/coupling/flow_coupling.cpp
   app/mechanics_options.cpp
   app/static_fe_run.cpp
@@ -85,6 +86,8 @@ add_executable(darcy_bench bench/darcy_bench.cpp)
 target_link_libraries(darcy_bench PRIVATE breakout_core)
 add_executable(fdem_bench bench/fdem_bench.cpp)
 target_link_libraries(fdem_bench PRIVATE breakout_core)
+add_executable(fdem_scaling bench/fdem_scaling.cpp)
+target_link_libraries(fdem_scaling PRIVATE breakout_core)
 add_executable(contact_bench bench/contact_bench.cpp)
 target_include_directories(contact_bench PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(contact_bench PRIVATE Eigen3::Eigen)

@@ -32,6 +32,20 @@ foreach(t DirectSolverGivesTheSerialSolution CgGamgGivesTheSerialSolutionToToler
   set_tests_properties(TwoRanks.${t} PROPERTIES PROCESSORS 2 TIMEOUT 300
                        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HWLOC_COMPONENTS=-gl")
 endforeach()
+# The partitioned FDEM against one rank: the same binary under mpiexec -n 2 and -n 3 (oversubscribed).
+add_executable(test_fdem_mpi test_fdem_mpi.cpp)
+target_link_libraries(test_fdem_mpi PRIVATE breakout_test_main breakout_core GTest::gtest)
+target_include_directories(test_fdem_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(n 2 3)
+  foreach(t EveryElementHasOneOwnerAndTheCostIsBalanced BondedContinuumEqualsOneRankBitForBit
+            LoadedFractureZoneEqualsOneRankBitForBit EjectedFragmentEqualsOneRankBitForBit RefusesContactAndTheZonesGrowth)
+    add_test(NAME Ranks${n}.PartitionedFdem.${t}
+             COMMAND ${MPIEXEC_EXE} --allow-run-as-root --oversubscribe -n ${n} $<TARGET_FILE:test_fdem_mpi>
+                     --gtest_filter=PartitionedFdem.${t})
+    set_tests_properties(Ranks${n}.PartitionedFdem.${t} PROPERTIES PROCESSORS ${n} TIMEOUT 300
+                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;HWLOC_COMPONENTS=-gl")
+  endforeach()
+endforeach()
 breakout_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BREAKOUT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" BREAKOUT_EXE_PATH="$<TARGET_FILE:breakout>"
                           MPIEXEC_PATH="${MPIEXEC_EXE}")

@@ -12,8 +12,8 @@
 // (a uniform strain passes it unchanged, tested).
 //
 // Everything lives in contiguous arrays indexed by element, node or joint; the loops over them
-// are in cst.hpp and joint.hpp. A partition will own a range of elements and hold its ghost
-// nodes after its own (the node numbering only has to keep owned nodes first).
+// are in cst.hpp and joint.hpp. A rank's part of a partitioned mesh (partition.hpp) is an
+// FdemMesh too, with its owned nodes first and its ghost nodes after them.
 #pragma once
 #include <petscsys.h>
 

@@ -1,0 +1,230 @@
+// The FDEM mesh split among ranks, owner computes with a full halo (partition.hpp).
+#include "physics/fdem/partition.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace breakout::fdem {
+
+namespace {
+
+// The mesh vertex of every node (a mesh built by hand without one: every node its own vertex).
+std::vector<std::int32_t> NodeVertices(const FdemMesh& mesh) {
+  if (mesh.nodeVertex.size() == mesh.nodes()) return mesh.nodeVertex;
+  std::vector<std::int32_t> v(mesh.nodes());
+  std::iota(v.begin(), v.end(), 0);
+  return v;
+}
+
+}  // namespace
+
+namespace {
+
+// Weighted recursive coordinate bisection of the elements [first, last) of `order` into `parts`
+// parts numbered from `part0`: cut across the longer extent of their centroids where the cost to
+// one side reaches its parts' share, and recurse. Ties in the coordinate fall to the element
+// index, so the cut is a function of the mesh alone.
+void Bisect(std::vector<std::int32_t>& order, std::size_t first, std::size_t last, int part0, int parts,
+            const std::vector<double>& centroid, const std::vector<long>& cost, std::vector<int>& owner) {
+  if (parts == 1 || last - first <= 1) {
+    for (std::size_t i = first; i < last; ++i) owner[order[i]] = part0;
+    return;
+  }
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  long total = 0;
+  for (std::size_t i = first; i < last; ++i)
+    for (int k = 0; k < 2; ++k) {
+      lo[k] = std::min(lo[k], centroid[2 * order[i] + k]), hi[k] = std::max(hi[k], centroid[2 * order[i] + k]);
+      if (k == 0) total += cost[order[i]];
+    }
+  const int axis = hi[1] - lo[1] > hi[0] - lo[0] ? 1 : 0;
+  std::sort(order.begin() + first, order.begin() + last, [&](std::int32_t a, std::int32_t b) {
+    const double ca = centroid[2 * a + axis], cb = centroid[2 * b + axis];
+    return ca < cb || (ca == cb && a < b);
+  });
+  const int left = parts / 2;
+  const double share = static_cast<double>(total) * left / parts;
+  std::size_t cut = first;
+  long below = 0;
+  while (cut < last - 1 && below + cost[order[cut]] / 2.0 < share) below += cost[order[cut++]];
+  Bisect(order, first, cut, part0, left, centroid, cost, owner);
+  Bisect(order, cut, last, part0 + left, parts - left, centroid, cost, owner);
+}
+
+}  // namespace
+
+PetscErrorCode PartitionElements(MPI_Comm comm, const FdemMesh& mesh, std::vector<int>& owner) {
+  PetscFunctionBeginUser;
+  int size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  const std::size_t ne = mesh.elements();
+  owner.assign(ne, 0);
+  if (size == 1 || ne == 0) PetscFunctionReturn(0);
+  std::vector<double> centroid(2 * ne);
+  for (std::size_t e = 0; e < ne; ++e)
+    for (int k = 0; k < 2; ++k)
+      centroid[2 * e + k] = (mesh.x0[2 * mesh.triangles[3 * e] + k] + mesh.x0[2 * mesh.triangles[3 * e + 1] + k] +
+                             mesh.x0[2 * mesh.triangles[3 * e + 2] + k]) / 3;
+  std::vector<long> cost(ne, kElementCost);
+  for (const std::int32_t e : mesh.jointElements)
+    if (e >= 0) cost[e] += kJointSideCost;
+  std::vector<std::int32_t> order(ne);
+  std::iota(order.begin(), order.end(), 0);
+  Bisect(order, 0, ne, 0, size, centroid, cost, owner);
+  PetscFunctionReturn(0);
+}
+
+FdemPartition::~FdemPartition() {
+  if (ghosts) (void)PetscSFDestroy(&ghosts);
+  if (nodeUnit != MPI_DATATYPE_NULL) MPI_Type_free(&nodeUnit);
+}
+
+PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::vector<int>& owner, FdemPartition& part) {
+  PetscFunctionBeginUser;
+  int rank, size;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  const std::size_t nn = global.nodes(), ne = global.elements(), nj = global.joints.size();
+  PetscCheck(owner.size() == ne, comm, PETSC_ERR_ARG_SIZ, "BuildPartition: %zu owners for %zu elements", owner.size(), ne);
+  part.comm = comm;
+  const std::vector<std::int32_t> vertex = NodeVertices(global);
+  const std::size_t nv = vertex.empty() ? 0 : static_cast<std::size_t>(*std::max_element(vertex.begin(), vertex.end())) + 1;
+  // The elements at each mesh vertex (CSR).
+  std::vector<std::int32_t> at(nv + 1, 0), atElements(3 * ne);
+  for (std::size_t k = 0; k < 3 * ne; ++k) ++at[vertex[global.triangles[k]] + 1];
+  for (std::size_t v = 0; v < nv; ++v) at[v + 1] += at[v];
+  {
+    std::vector<std::int32_t> fill(at.begin(), at.end() - 1);
+    for (std::size_t k = 0; k < 3 * ne; ++k) atElements[fill[vertex[global.triangles[k]]]++] = static_cast<std::int32_t>(k / 3);
+  }
+  // Held: the owned elements and every element sharing a mesh vertex with one of them (the halo).
+  std::vector<std::uint8_t> held(ne, 0);
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (owner[e] != rank) continue;
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t v = vertex[global.triangles[3 * e + k]];
+      for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
+    }
+  }
+  // A node belongs to the owner of its first element (in the global order); every element at
+  // the node shares its vertex, so the owner holds them all and sums the node's whole force.
+  std::vector<std::int32_t> firstElement(nn, -1);
+  for (std::size_t k = 0; k < 3 * ne; ++k)
+    if (firstElement[global.triangles[k]] < 0) firstElement[global.triangles[k]] = static_cast<std::int32_t>(k / 3);
+  std::vector<int> nodeOwner(nn, -1);
+  std::vector<PetscInt> ownedIndex(nn, -1), ownedCount(size, 0);
+  for (std::size_t n = 0; n < nn; ++n) {
+    if (firstElement[n] < 0) continue;  // (a node of no element: nobody moves it)
+    nodeOwner[n] = owner[firstElement[n]];
+    ownedIndex[n] = ownedCount[nodeOwner[n]]++;
+  }
+  std::vector<std::uint8_t> used(nn, 0);
+  for (std::size_t e = 0; e < ne; ++e)
+    if (held[e])
+      for (int k = 0; k < 3; ++k) used[global.triangles[3 * e + k]] = 1;
+  // Local numbering: the owned nodes in the global order, then the ghosts in the global order.
+  std::vector<std::int32_t> localNode(nn, -1);
+  part.globalNode.clear();
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t n = 0; n < nn; ++n)
+      if (used[n] && (nodeOwner[n] == rank) == (pass == 0)) {
+        localNode[n] = static_cast<std::int32_t>(part.globalNode.size());
+        part.globalNode.push_back(static_cast<std::int32_t>(n));
+      }
+  part.ownedNodes = static_cast<std::size_t>(ownedCount[rank]);
+  FdemMesh& m = part.local;
+  m = FdemMesh();
+  m.splitEverywhere = global.splitEverywhere;
+  std::vector<std::int32_t> localVertex(nv, -1);
+  {  // the mesh vertices the part touches, numbered in the global order
+    std::vector<std::uint8_t> touched(nv, 0);
+    for (const std::int32_t g : part.globalNode) touched[vertex[g]] = 1;
+    std::int32_t next = 0;
+    for (std::size_t v = 0; v < nv; ++v)
+      if (touched[v]) localVertex[v] = next++;
+  }
+  for (const std::int32_t g : part.globalNode) {
+    m.x0.push_back(global.x0[2 * g]), m.x0.push_back(global.x0[2 * g + 1]);
+    m.nodeVertex.push_back(localVertex[vertex[g]]);
+  }
+  std::vector<std::int32_t> localElement(ne, -1);
+  part.globalElement.clear(), part.ownsElement.clear();
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (!held[e]) continue;
+    localElement[e] = static_cast<std::int32_t>(part.globalElement.size());
+    part.globalElement.push_back(static_cast<std::int32_t>(e));
+    part.ownsElement.push_back(owner[e] == rank);
+    for (int k = 0; k < 3; ++k) m.triangles.push_back(localNode[global.triangles[3 * e + k]]);
+    m.fractureZone.push_back(global.fractureZone.empty() ? 1 : global.fractureZone[e]);
+  }
+  part.ownedElements = static_cast<std::size_t>(std::count(owner.begin(), owner.end(), rank));
+  // The joints whose two elements the part holds, in the global order.
+  part.globalJoint.clear(), part.ownsJoint.clear();
+  for (std::size_t j = 0; j < nj; ++j) {
+    const std::int32_t e1 = global.jointElements[2 * j], e2 = global.jointElements[2 * j + 1];
+    if (e1 < 0 || e2 < 0 || !held[e1] || !held[e2]) continue;
+    const Joint& J = global.joints[j];
+    m.joints.push_back({localNode[J.a1], localNode[J.b1], localNode[J.a2], localNode[J.b2], J.h});
+    m.jointElements.push_back(localElement[e1]), m.jointElements.push_back(localElement[e2]);
+    part.globalJoint.push_back(static_cast<std::int32_t>(j));
+    part.ownsJoint.push_back(owner[e1] == rank);
+  }
+  part.ownedJoints = static_cast<std::size_t>(std::count(part.ownsJoint.begin(), part.ownsJoint.end(), 1));
+  for (const auto& [label, segments] : global.segments) {
+    std::vector<BoundarySegment> mine;
+    for (const BoundarySegment& s : segments)
+      if (held[s.element]) mine.push_back({localNode[s.a], localNode[s.b], localElement[s.element]});
+    m.segments.emplace_back(label, std::move(mine));
+  }
+  for (const auto& [label, nodes] : global.labelNodes) {
+    std::vector<std::int32_t> mine;
+    for (const std::int32_t n : nodes)
+      if (localNode[n] >= 0) mine.push_back(localNode[n]);
+    m.labelNodes.emplace_back(label, std::move(mine));
+  }
+  // The ghost exchange: each ghost copy is a leaf of its owner's node (root index: the node's
+  // place among its owner's owned nodes, which are the owner's first local nodes).
+  const std::size_t ghosts = part.ghostNodes();
+  std::vector<PetscInt> leaves(ghosts);
+  std::vector<PetscSFNode> remote(ghosts);
+  part.ghostOwner.resize(ghosts);
+  for (std::size_t i = 0; i < ghosts; ++i) {
+    const std::int32_t g = part.globalNode[part.ownedNodes + i];
+    leaves[i] = static_cast<PetscInt>(part.ownedNodes + i);
+    remote[i].rank = nodeOwner[g];
+    remote[i].index = ownedIndex[g];
+    part.ghostOwner[i] = nodeOwner[g];
+  }
+  if (part.ghosts) PetscCall(PetscSFDestroy(&part.ghosts));
+  PetscCall(PetscSFCreate(comm, &part.ghosts));
+  PetscCall(PetscSFSetGraph(part.ghosts, static_cast<PetscInt>(part.ownedNodes), static_cast<PetscInt>(ghosts), leaves.data(),
+                            PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
+  PetscCall(PetscSFSetUp(part.ghosts));
+  if (part.nodeUnit == MPI_DATATYPE_NULL) {
+    PetscCallMPI(MPI_Type_contiguous(2, MPI_DOUBLE, &part.nodeUnit));
+    PetscCallMPI(MPI_Type_commit(&part.nodeUnit));
+  }
+  PetscFunctionReturn(0);
+}
+
+std::string PartitionUnsupported(const FdemParameters& p, const FdemMesh& mesh) {
+  if (p.contact) return "contact is not partitioned yet (issue 17): run -fdem_contact on one rank";
+  if (mesh.splitEverywhere && std::find(mesh.fractureZone.begin(), mesh.fractureZone.end(), 0) != mesh.fractureZone.end())
+    return "the zone's growth (tied node copies) is not partitioned yet (issue 17): run -fdem_zone_growth on one rank";
+  return "";
+}
+
+PetscErrorCode ExchangeGhosts(const FdemPartition& part, double* state) {
+  PetscFunctionBeginUser;
+  double* X = state;
+  double* V = state + 2 * part.local.nodes();
+  // The owned nodes come first, the ghosts after them: roots and leaves of one array never overlap.
+  PetscCall(PetscSFBcastBegin(part.ghosts, part.nodeUnit, X, X, MPI_REPLACE));
+  PetscCall(PetscSFBcastBegin(part.ghosts, part.nodeUnit, V, V, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(part.ghosts, part.nodeUnit, X, X, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(part.ghosts, part.nodeUnit, V, V, MPI_REPLACE));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace breakout::fdem
