@@ -5,8 +5,8 @@
 // ghosts and the halo per rank, and the bytes each rank sends and receives per step.
 // Usage: fdem_scaling TRIANGLES [bonded|fracture|both]
 //   bonded:   elastic joints, all intact, local damping;
-//   fracture: the munjiza-mixed law with 10 % of the joints broken, local damping, contact off
-//             (contact is not partitioned yet).
+//   fracture: the munjiza-mixed law with 10 % of the joints broken, contact over every element
+//             (the halo reaches DefaultContactReach), local damping: fdem_bench's fracture table.
 #include <mpi.h>
 #include <petscsys.h>
 
@@ -37,14 +37,21 @@ PetscErrorCode RunCase(const fdem::FdemMesh& fm, bool fracture) {
   par.cst = {e.G(), e.lambda(), 0.0};
   par.joint = {2.35e11, 2.35e12, 0.81e6};  // report 3.5 penalties, Table 3.2.3.1 f_t
   par.damping = fdem::Damping::Local;
-  if (fracture) par.jointLaw = fdem::JointLawChoice::Of<fdem::MunjizaMixedLaw>({});
+  if (fracture) {  // as fdem_bench's fracture table
+    par.jointLaw = fdem::JointLawChoice::Of<fdem::MunjizaMixedLaw>({});
+    par.contact = true;
+    par.contactParameters.penalty = par.joint.pn * 0.707 / 6;  // p_n a/(6h) for these right triangles
+    par.contactParameters.friction = 0.39;
+    par.contactBuffer = fdem::WholeMeshContactBuffer(fm, par);
+  }
   std::vector<int> owner;
   PetscCall(fdem::PartitionElements(comm, fm, owner));
   fdem::FdemPartition part;
-  PetscCall(fdem::BuildPartition(comm, fm, owner, part));
+  PetscCall(fdem::BuildPartition(comm, fm, owner, part, fracture ? fdem::DefaultContactReach(fm, par.contactBuffer) : 0.0));
   fdem::FdemSystem sys;
   const std::string error = sys.init(part.local, par);
   PetscCheck(error.empty(), comm, PETSC_ERR_ARG_WRONG, "%s", error.c_str());
+  fdem::AttachPartition(part, sys);
   if (fracture)  // every tenth joint of the global numbering broken, as fdem_bench's fracture table
     for (std::size_t j = 0; j < part.globalJoint.size(); ++j)
       if (part.globalJoint[j] % 10 == 0) sys.breakJoint(j);
@@ -53,19 +60,17 @@ PetscErrorCode RunCase(const fdem::FdemMesh& fm, bool fracture) {
   double dt = 0.5 * sys.criticalTimeStep(50);  // (of the part: the smallest over the ranks)
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dt, 1, MPI_DOUBLE, MPI_MIN, comm));
   const long steps = std::max(100L, 20000000L / static_cast<long>(fm.elements()));
-  std::size_t bad;
-  bool nonFinite;
-  for (int w = 0; w < 3; ++w) {
-    sys.step(dt, 1.0, &bad, &nonFinite);
-    PetscCall(fdem::ExchangeGhosts(part, sys.state()));
-  }
+  bool ok;
+  for (int w = 0; w < 3; ++w) PetscCall(fdem::StepPartition(part, sys, dt, 1.0, &ok));  // (the contact list built)
   double best = INFINITY, exchangeAtBest = 0;
   for (int rep = 0; rep < 5; ++rep) {
     double exchange = 0;
     PetscCallMPI(MPI_Barrier(comm));
     const double t0 = MPI_Wtime();
     for (long s = 0; s < steps; ++s) {
-      sys.step(dt, 1.0, &bad, &nonFinite);
+      std::size_t bad;
+      bool nonFinite;
+      sys.step(dt, 1.0, &bad, &nonFinite);  // (StepPartition's two parts, timed apart)
       const double e0 = MPI_Wtime();
       PetscCall(fdem::ExchangeGhosts(part, sys.state()));
       exchange += MPI_Wtime() - e0;

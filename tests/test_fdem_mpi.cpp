@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "app/mechanics.hpp"
+#include "bench/grid_mesh.hpp"
 #include "physics/fdem/loads.hpp"
 #include "physics/fdem/model.hpp"
 #include "physics/fdem/partition.hpp"
@@ -30,23 +31,32 @@ struct Comparison {
   long firstDifference = 0;
   std::size_t brokenJoints = 0, damagedEnds = 0;  // the owned joints', summed over the ranks
   std::size_t serialBroken = 0, serialDamaged = 0;
+  std::size_t searches = 0;  // contact searches of the whole disc
+  double dt = 0;
 };
 
 // Steps the whole disc and the partitioned one side by side; `setup` prepares the whole disc
-// (loads, velocities) before the part copies it.
+// (loads, velocities) before the part copies it. reach: the partition's contact reach (< 0: the
+// default rule with contact, none without).
 template <class Setup>
-Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, long steps, double lambda, Setup&& setup) {
+Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, long steps, double lambda, Setup&& setup,
+                   double reach = -1) {
   Comparison c;
   fdem::FdemSystem whole;
   EXPECT_EQ(whole.init(fm, par), "");
   setup(whole);
-  const double dt = 0.5 * whole.criticalTimeStep(200);
+  const double dt = c.dt = 0.5 * whole.criticalTimeStep(200);
   std::vector<int> owner;
   EXPECT_EQ(fdem::PartitionElements(PETSC_COMM_WORLD, fm, owner), 0);
   fdem::FdemPartition part;
-  EXPECT_EQ(fdem::BuildPartition(PETSC_COMM_WORLD, fm, owner, part), 0);
+  // The part searches with the whole disc's buffer, and its halo reaches as far as contact needs.
+  fdem::FdemParameters partPar = par;
+  partPar.contactBuffer = fdem::WholeMeshContactBuffer(fm, par);
+  if (reach < 0) reach = par.contact ? fdem::DefaultContactReach(fm, partPar.contactBuffer) : 0.0;
+  EXPECT_EQ(fdem::BuildPartition(PETSC_COMM_WORLD, fm, owner, part, reach), 0);
   fdem::FdemSystem mine;
-  EXPECT_EQ(mine.init(part.local, par), "");
+  EXPECT_EQ(mine.init(part.local, partPar), "");
+  fdem::AttachPartition(part, mine);
   // The part's loads and initial state are the whole disc's, node by node.
   for (std::size_t l = 0; l < part.local.nodes(); ++l) {
     const std::size_t g = part.globalNode[l];
@@ -62,8 +72,8 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
     bool nonFinite;
     whole.setTime(s * dt), mine.setTime(s * dt);
     EXPECT_TRUE(whole.step(dt, lambda, &bad, &nonFinite)) << "step " << s;
-    mine.step(dt, lambda, &bad, &nonFinite);  // (a ghost may go astray: it is overwritten next)
-    EXPECT_EQ(fdem::ExchangeGhosts(part, mine.state()), 0);
+    bool ok;  // (a ghost may go astray: it is overwritten by the exchange)
+    EXPECT_EQ(fdem::StepPartition(part, mine, dt, lambda, &ok), 0) << "step " << s;
     int differs = 0;
     const double* X = mine.state();
     const double* W = whole.state();
@@ -81,6 +91,7 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
     MPI_Allreduce(MPI_IN_PLACE, &differs, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
     if (differs) c.firstDifference = s;
   }
+  c.searches = whole.fracture().contactSearches;
   unsigned long counts[2] = {0, 0};
   for (std::size_t j = 0; j < part.globalJoint.size(); ++j)
     if (part.ownsJoint[j]) {
@@ -96,9 +107,11 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   Ranks r;
   PetscPrintf(PETSC_COMM_WORLD,
               "%d ranks: %zu elements, %zu joints; rank 0 owns %zu elements + %zu halo, %zu nodes + %zu ghosts; "
-              "%ld steps, first difference at step %ld; joints broken %zu (one rank %zu), ends damaged %zu (one rank %zu)\n",
+              "%ld steps of %.3g s, first difference at step %ld; joints broken %zu (one rank %zu), ends damaged %zu "
+              "(one rank %zu); contact searches %zu\n",
               r.size, fm.elements(), fm.joints.size(), part.ownedElements, part.haloElements(), part.ownedNodes,
-              part.ghostNodes(), steps, c.firstDifference, c.brokenJoints, c.serialBroken, c.damagedEnds, c.serialDamaged);
+              part.ghostNodes(), steps, dt, c.firstDifference, c.brokenJoints, c.serialBroken, c.damagedEnds, c.serialDamaged,
+              c.searches);
   return c;
 }
 
@@ -176,33 +189,155 @@ TEST(PartitionedFdem, LoadedFractureZoneEqualsOneRankBitForBit) {
   EXPECT_EQ(c.brokenJoints, c.serialBroken);
 }
 
+// The wall elements within 3 mm of (atX, atY) thrown at velocity (vx, vy), the rest at rest.
+void Throw(fdem::FdemSystem& sys, double atX, double atY, double vx, double vy) {
+  for (std::size_t e = 0; e < sys.elements(); ++e) {
+    const std::int32_t* t = &sys.triangles()[3 * e];
+    const double cx = (sys.x()[2 * t[0]] + sys.x()[2 * t[1]] + sys.x()[2 * t[2]]) / 3;
+    const double cy = (sys.x()[2 * t[0] + 1] + sys.x()[2 * t[1] + 1] + sys.x()[2 * t[2] + 1]) / 3;
+    if (std::hypot(cx - atX, cy - atY) < 3e-3)
+      for (int k = 0; k < 3; ++k) sys.v()[2 * t[k]] = vx, sys.v()[2 * t[k] + 1] = vy;
+  }
+}
+
 // The whole disc jointed, undamped, unloaded: the wall elements on the +x axis thrown into the
-// hole at 20 m/s break their joints and fly (test_fracture's ejected fragment, contact off).
+// hole at 20 m/s break their joints and fly (test_fracture's ejected fragment), contact off.
 TEST(PartitionedFdem, EjectedFragmentEqualsOneRankBitForBit) {
   auto mesh = Disc();
   ASSERT_TRUE(mesh);
   fdem::FdemMesh fm;
   ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, -1.0, {}, fm));
   const auto par = TwcRockParameters(fdem::Damping::None, false);
-  const Comparison c = RunBoth(fm, par, 3000, 1.0, [&](fdem::FdemSystem& sys) {
-    for (std::size_t e = 0; e < sys.elements(); ++e) {
-      const std::int32_t* t = &sys.triangles()[3 * e];
-      const double cx = (sys.x()[2 * t[0]] + sys.x()[2 * t[1]] + sys.x()[2 * t[2]]) / 3;
-      const double cy = (sys.x()[2 * t[0] + 1] + sys.x()[2 * t[1] + 1] + sys.x()[2 * t[2] + 1]) / 3;
-      if (std::hypot(cx - 11e-3, cy) < 3e-3)
-        for (int k = 0; k < 3; ++k) sys.v()[2 * t[k]] = -20.0;
-    }
-  });
+  const Comparison c = RunBoth(fm, par, 3000, 1.0, [&](fdem::FdemSystem& sys) { Throw(sys, 11e-3, 0, -20, 0); });
   EXPECT_EQ(c.firstDifference, 0);
   EXPECT_GT(c.serialBroken, 0u) << "the thrown elements must break free";
   EXPECT_EQ(c.brokenJoints, c.serialBroken);
 }
 
-// What the partitioned step does not do yet is refused with a message that says so.
-TEST(PartitionedFdem, RefusesContactAndTheZonesGrowth) {
+// The same with contact and friction, on the partition's cut: a piece of the wall beside the cut
+// is thrown along the wall, across the cut, at 40 m/s: it breaks 47 joints and its pieces collide
+// with and slide on elements of other ranks.
+TEST(PartitionedFdem, ThrownWallPieceWithContactEqualsOneRankBitForBit) {
+  auto mesh = Disc();
+  ASSERT_TRUE(mesh);
   fdem::FdemMesh fm;
-  EXPECT_NE(fdem::PartitionUnsupported(TwcRockParameters(fdem::Damping::Local, true), fm).find("contact"), std::string::npos);
-  EXPECT_EQ(fdem::PartitionUnsupported(TwcRockParameters(fdem::Damping::Local, false), fm), "");
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, -1.0, {}, fm));
+  const auto par = TwcRockParameters(fdem::Damping::None, true);
+  std::vector<int> owner;
+  ASSERT_PETSC(fdem::PartitionElements(PETSC_COMM_WORLD, fm, owner));
+  // The first wall element (in the global order) with a neighbour of another owner, and the
+  // direction from it to that neighbour.
+  auto centroid = [&](std::size_t e, int c) {
+    return (fm.x0[2 * fm.triangles[3 * e] + c] + fm.x0[2 * fm.triangles[3 * e + 1] + c] + fm.x0[2 * fm.triangles[3 * e + 2] + c]) / 3;
+  };
+  double at[2] = {0, 0}, dir[2] = {0, 0};
+  for (std::size_t e = 0; e < fm.elements() && dir[0] == 0 && dir[1] == 0; ++e) {
+    if (std::hypot(centroid(e, 0), centroid(e, 1)) > 12e-3) continue;
+    for (std::size_t f = 0; f < fm.elements() && dir[0] == 0 && dir[1] == 0; ++f) {
+      if (owner[f] == owner[e]) continue;
+      bool shares = false;
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) shares |= fm.nodeVertex[fm.triangles[3 * e + i]] == fm.nodeVertex[fm.triangles[3 * f + k]];
+      if (!shares) continue;
+      const double d[2] = {centroid(f, 0) - centroid(e, 0), centroid(f, 1) - centroid(e, 1)};
+      const double len = std::hypot(d[0], d[1]);
+      dir[0] = d[0] / len, dir[1] = d[1] / len;
+      at[0] = centroid(e, 0) - 3e-3 * dir[0], at[1] = centroid(e, 1) - 3e-3 * dir[1];
+    }
+  }
+  ASSERT_TRUE(dir[0] != 0 || dir[1] != 0) << "no wall element borders another owner";
+  const Comparison c =
+      RunBoth(fm, par, 6000, 1.0, [&](fdem::FdemSystem& sys) { Throw(sys, at[0], at[1], 40 * dir[0], 40 * dir[1]); });
+  EXPECT_EQ(c.firstDifference, 0);
+  EXPECT_GT(c.serialBroken, 0u) << "the thrown elements must break free";
+  EXPECT_EQ(c.brokenJoints, c.serialBroken);
+  EXPECT_GT(c.searches, 1u) << "the run must search again, or the vote is not tested";
+}
+
+// Two jointed blocks (8 x 8 squares of 1 mm each, two triangles a square), 0.05 mm apart; the
+// left one moves right at 5 m/s and strikes the other: every contact pair joins elements that
+// share no vertex. On 2 ranks the bisection cuts in the gap, so every such pair is across the
+// cut, and the run without the contact halo (reach 0: the vertex halo alone) must differ from
+// one rank's; with it, it must not.
+TEST(PartitionedFdem, BlocksStrikingAcrossTheCutEqualOneRankBitForBit) {
+  const int n = 8;
+  const double h = 1e-3, gap = 0.05e-3;
+  const bench::Model block = bench::Build(n, h);
+  const fdem::FdemMesh one = bench::GridFdemMesh(block, n, h);
+  fdem::FdemMesh fm = one;
+  const auto nodes = static_cast<std::int32_t>(one.nodes()), elements = static_cast<std::int32_t>(one.elements());
+  const std::int32_t vertices = (n + 1) * (n + 1);
+  for (std::size_t i = 0; i < one.nodes(); ++i) fm.x0.push_back(one.x0[2 * i] + n * h + gap), fm.x0.push_back(one.x0[2 * i + 1]);
+  for (const auto t : one.triangles) fm.triangles.push_back(t + nodes);
+  for (const auto& j : one.joints) fm.joints.push_back({j.a1 + nodes, j.b1 + nodes, j.a2 + nodes, j.b2 + nodes, j.h});
+  for (const auto e : one.jointElements) fm.jointElements.push_back(e + elements);
+  for (const auto v : one.nodeVertex) fm.nodeVertex.push_back(v + vertices);
+  fm.fractureZone.assign(fm.elements(), 1);
+  const auto par = TwcRockParameters(fdem::Damping::None, true);
+  auto strike = [&](fdem::FdemSystem& sys) {
+    for (std::int32_t i = 0; i < nodes; ++i) sys.v()[2 * i] = 5.0;
+  };
+  Ranks r;
+  const Comparison c = RunBoth(fm, par, 4000, 1.0, strike);
+  EXPECT_EQ(c.firstDifference, 0);
+  EXPECT_GT(c.searches, 1u);
+  if (r.size == 2) {
+    const Comparison without = RunBoth(fm, par, 4000, 1.0, strike, 0.0);
+    EXPECT_GT(without.firstDifference, 0) << "without the contact halo the run must differ, or no pair across the cut acted";
+  }
+}
+
+// The halo holds while no node has moved (reach - buffer)/2: with a reach of the buffer and
+// 0.1 mm, the striking block (5 m/s) breaks it at its first search after the start, and the step
+// fails with the error that names the displacement and the limit, on every rank.
+TEST(PartitionedFdem, ABrokenContactHaloFailsTheStep) {
+  const int n = 4;
+  const double h = 1e-3, gap = 0.05e-3;
+  const bench::Model block = bench::Build(n, h);
+  const fdem::FdemMesh one = bench::GridFdemMesh(block, n, h);
+  fdem::FdemMesh fm = one;
+  const auto nodes = static_cast<std::int32_t>(one.nodes()), elements = static_cast<std::int32_t>(one.elements());
+  for (std::size_t i = 0; i < one.nodes(); ++i) fm.x0.push_back(one.x0[2 * i] + n * h + gap), fm.x0.push_back(one.x0[2 * i + 1]);
+  for (const auto t : one.triangles) fm.triangles.push_back(t + nodes);
+  for (const auto& j : one.joints) fm.joints.push_back({j.a1 + nodes, j.b1 + nodes, j.a2 + nodes, j.b2 + nodes, j.h});
+  for (const auto e : one.jointElements) fm.jointElements.push_back(e + elements);
+  for (const auto v : one.nodeVertex) fm.nodeVertex.push_back(v + (n + 1) * (n + 1));
+  fm.fractureZone.assign(fm.elements(), 1);
+  auto par = TwcRockParameters(fdem::Damping::None, true);
+  par.contactBuffer = fdem::WholeMeshContactBuffer(fm, par);
+  std::vector<int> owner;
+  ASSERT_PETSC(fdem::PartitionElements(PETSC_COMM_WORLD, fm, owner));
+  fdem::FdemPartition part;
+  ASSERT_PETSC(fdem::BuildPartition(PETSC_COMM_WORLD, fm, owner, part, par.contactBuffer + 0.1e-3));
+  fdem::FdemSystem sys;
+  ASSERT_EQ(sys.init(part.local, par), "");
+  fdem::AttachPartition(part, sys);
+  for (std::size_t l = 0; l < part.local.nodes(); ++l)
+    if (part.globalNode[l] < nodes) sys.v()[2 * l] = 5.0;
+  double dt = 0.5 * sys.criticalTimeStep(200);
+  MPI_Allreduce(MPI_IN_PLACE, &dt, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD);
+  PetscErrorCode code = 0;
+  long s = 0;
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);  // (the message is read below, not printed)
+  for (; s < 20000 && code == 0; ++s) {
+    bool ok;
+    code = fdem::StepPartition(part, sys, dt, 1.0, &ok);
+  }
+  PetscPopErrorHandler();
+  EXPECT_EQ(code, PETSC_ERR_NOT_CONVERGED) << "after " << s << " steps";
+  char* message = nullptr;
+  PetscErrorMessage(code, nullptr, &message);
+  ASSERT_TRUE(message);
+  PetscPrintf(PETSC_COMM_WORLD, "after %ld steps: %s\n", s, message);
+  EXPECT_NE(std::string(message).find("contact halo"), std::string::npos);
+  EXPECT_GE(part.haloBrokenBy, 0.5 * 0.1e-3);
+  EXPECT_LT(part.haloBrokenBy, 0.5 * par.contactBuffer + 5.0 * dt) << "found at the first search past the limit";
+}
+
+// What the partitioned step does not do yet is refused with a message that says so.
+TEST(PartitionedFdem, RefusesTheZonesGrowth) {
+  fdem::FdemMesh fm;
+  EXPECT_EQ(fdem::PartitionUnsupported(TwcRockParameters(fdem::Damping::Local, true), fm), "");
   fm.splitEverywhere = true;
   fm.fractureZone = {1, 0};
   EXPECT_NE(fdem::PartitionUnsupported(TwcRockParameters(fdem::Damping::Local, false), fm).find("growth"), std::string::npos);

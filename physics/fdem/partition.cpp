@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 namespace breakout::fdem {
 
@@ -80,7 +81,8 @@ FdemPartition::~FdemPartition() {
   if (nodeUnit != MPI_DATATYPE_NULL) MPI_Type_free(&nodeUnit);
 }
 
-PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::vector<int>& owner, FdemPartition& part) {
+PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::vector<int>& owner, FdemPartition& part,
+                              double contactReach) {
   PetscFunctionBeginUser;
   int rank, size;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
@@ -105,6 +107,53 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
     for (int k = 0; k < 3; ++k) {
       const std::int32_t v = vertex[global.triangles[3 * e + k]];
       for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
+    }
+  }
+  if (contactReach > 0) {
+    // The elements whose reference box lies within the reach of an owned element's box (the gap
+    // in x or y, whichever is larger: the search's boxes move by a node's displacement in each),
+    // found through a grid of cells of the reach plus the largest box.
+    std::vector<double> box(4 * ne);
+    double extent = 0;
+    for (std::size_t e = 0; e < ne; ++e) {
+      double* b = &box[4 * e];
+      b[0] = b[1] = INFINITY, b[2] = b[3] = -INFINITY;
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 2; ++c) {
+          const double xc = global.x0[2 * global.triangles[3 * e + k] + c];
+          b[c] = std::min(b[c], xc), b[2 + c] = std::max(b[2 + c], xc);
+        }
+      extent = std::max({extent, b[2] - b[0], b[3] - b[1]});
+    }
+    const double cell = contactReach + extent;
+    auto cellOf = [&](std::size_t e, int c) { return static_cast<long>(std::floor(0.5 * (box[4 * e + c] + box[4 * e + 2 + c]) / cell)); };
+    std::vector<std::tuple<long, long, std::int32_t>> cells(ne);
+    for (std::size_t e = 0; e < ne; ++e) cells[e] = {cellOf(e, 0), cellOf(e, 1), static_cast<std::int32_t>(e)};
+    std::sort(cells.begin(), cells.end());
+    auto gap = [&](std::size_t a, std::size_t b) {
+      return std::max({box[4 * b] - box[4 * a + 2], box[4 * a] - box[4 * b + 2], box[4 * b + 1] - box[4 * a + 3],
+                       box[4 * a + 1] - box[4 * b + 3]});
+    };
+    std::vector<std::uint8_t> nearby(ne, 0);
+    for (std::size_t o = 0; o < ne; ++o) {
+      if (owner[o] != rank) continue;
+      const long ci = cellOf(o, 0), cj = cellOf(o, 1);
+      for (long di = -1; di <= 1; ++di)
+        for (long dj = -1; dj <= 1; ++dj) {
+          auto it = std::lower_bound(cells.begin(), cells.end(), std::make_tuple(ci + di, cj + dj, std::int32_t{-1}));
+          for (; it != cells.end() && std::get<0>(*it) == ci + di && std::get<1>(*it) == cj + dj; ++it) {
+            const std::int32_t e = std::get<2>(*it);
+            if (!held[e] && !nearby[e] && gap(o, e) < contactReach) nearby[e] = 1;
+          }
+        }
+    }
+    // With their vertex neighbours: a nearby element's joints and exclusions are the one-rank ones.
+    for (std::size_t e = 0; e < ne; ++e) {
+      if (!nearby[e]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t v = vertex[global.triangles[3 * e + k]];
+        for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
+      }
     }
   }
   // A node belongs to the owner of its first element (in the global order); every element at
@@ -201,6 +250,7 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
   PetscCall(PetscSFSetGraph(part.ghosts, static_cast<PetscInt>(part.ownedNodes), static_cast<PetscInt>(ghosts), leaves.data(),
                             PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
   PetscCall(PetscSFSetUp(part.ghosts));
+  part.contactReach = contactReach;
   if (part.nodeUnit == MPI_DATATYPE_NULL) {
     PetscCallMPI(MPI_Type_contiguous(2, MPI_DOUBLE, &part.nodeUnit));
     PetscCallMPI(MPI_Type_commit(&part.nodeUnit));
@@ -208,8 +258,80 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
   PetscFunctionReturn(0);
 }
 
+namespace {
+
+// FdemSystem::init's mean element size (the edge of a right isosceles triangle of each area): the
+// same terms in the same order, so the same double.
+double MeanElementSize(const FdemMesh& global) {
+  const std::size_t ne = global.elements();
+  double h = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    CstReference r;
+    MakeReference(&global.x0[2 * global.triangles[3 * e]], &global.x0[2 * global.triangles[3 * e + 1]],
+                  &global.x0[2 * global.triangles[3 * e + 2]], r);
+    h += std::sqrt(2.0 * r.area0);
+  }
+  return h / std::max<std::size_t>(ne, 1);
+}
+
+}  // namespace
+
+double WholeMeshContactBuffer(const FdemMesh& global, const FdemParameters& p) {
+  return p.contactBuffer > 0 ? p.contactBuffer : DefaultContactBuffer(MeanElementSize(global));
+}
+
+double DefaultContactReach(const FdemMesh& global, double buffer) { return buffer + 4 * MeanElementSize(global); }
+
+namespace {
+
+// FdemSystem's search vote on several ranks: the logical or of the ranks' needs; at a search,
+// the check of the halo's condition (the largest displacement of a node of an element in place).
+bool VoteSearch(bool need, void* ctx) {
+  auto& part = *static_cast<FdemPartition*>(ctx);
+  int any = need;
+  MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_LOR, part.comm);
+  if (any && part.contactReach > 0 && part.system) {
+    const FdemSystem& sys = *part.system;
+    const double* X = sys.x();
+    const std::vector<double>& X0 = sys.x0();
+    double moved = 0;
+    for (std::size_t e = 0; e < sys.elements(); ++e) {
+      if (sys.removed(e)) continue;  // (held still where it was removed)
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t n = sys.triangles()[3 * e + k];
+        moved = std::max({moved, std::fabs(X[2 * n] - X0[2 * n]), std::fabs(X[2 * n + 1] - X0[2 * n + 1])});
+      }
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &moved, 1, MPI_DOUBLE, MPI_MAX, part.comm);
+    if (moved >= 0.5 * (part.contactReach - part.contactBuffer)) part.haloBrokenBy = std::max(part.haloBrokenBy, moved);
+  }
+  return any != 0;
+}
+
+}  // namespace
+
+void AttachPartition(FdemPartition& part, FdemSystem& sys) {
+  part.system = &sys;
+  part.contactBuffer = sys.parameters().contactBuffer;
+  if (sys.parameters().contact) sys.setSearchVote(VoteSearch, &part);
+}
+
+PetscErrorCode StepPartition(FdemPartition& part, FdemSystem& sys, double dt, double lambda, bool* ok) {
+  PetscFunctionBeginUser;
+  std::size_t bad;
+  bool nonFinite;
+  *ok = sys.step(dt, lambda, &bad, &nonFinite);
+  PetscCall(ExchangeGhosts(part, sys.state()));
+  PetscCheck(part.haloBrokenBy == 0, part.comm, PETSC_ERR_NOT_CONVERGED,
+             "a node has moved %g m from its reference position, more than the partition's contact halo allows "
+             "((reach %g m - buffer %g m) / 2): pairs beyond the halo could be missed. Run on one rank, or with a "
+             "larger reach (re-partitioning as fragments move is not done yet: issue 17)",
+             part.haloBrokenBy, part.contactReach, part.contactBuffer);
+  PetscFunctionReturn(0);
+}
+
 std::string PartitionUnsupported(const FdemParameters& p, const FdemMesh& mesh) {
-  if (p.contact) return "contact is not partitioned yet (issue 17): run -fdem_contact on one rank";
+  (void)p;
   if (mesh.splitEverywhere && std::find(mesh.fractureZone.begin(), mesh.fractureZone.end(), 0) != mesh.fractureZone.end())
     return "the zone's growth (tied node copies) is not partitioned yet (issue 17): run -fdem_zone_growth on one rank";
   return "";

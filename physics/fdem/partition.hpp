@@ -16,10 +16,22 @@
 // as a halo), a surface-to-volume share of the work; in exchange no force is reduced across ranks
 // and the state after any number of steps is that of one rank, whatever the partition (tested).
 //
+// Contact: the halo also holds every element whose box lies within the contact reach of an owned
+// element's (in the reference configuration), with that element's own vertex neighbours (so that
+// its joints, its contact region and the exclusions at its vertices are the one-rank ones). Every
+// rank's candidates are then its held elements of the contact region, in the global order, and
+// the pair list, sorted by element, keeps its order on any subset; the search rule is voted by all
+// ranks at once (FdemSystem::setSearchVote), so that the lists and their friction history are the
+// one-rank ones. The halo holds while no node has moved more than (reach - buffer)/2 from its
+// reference position in x or y: two elements farther apart than the reach at the start cannot
+// both be within the buffer of each other at a search before then. StepPartition checks it at
+// every search and fails with a message when it no longer holds (re-partitioning as the fragments
+// move is a later step).
+//
 // The global mesh is built on every rank and partitioned there (the same cut on every rank): a
-// memory cost of O(mesh) per rank that a later step (the partition read from
-// a distributed DMPlex) removes. Not yet partitioned: contact, the zone's growth (tied copies);
-// PartitionFdem refuses them.
+// memory cost of O(mesh) per rank that a later step (the partition read from a distributed
+// DMPlex) removes. Not yet partitioned: the zone's growth (tied copies); PartitionUnsupported
+// says so.
 #pragma once
 #include <petscsf.h>
 
@@ -56,6 +68,12 @@ struct FdemPartition {
   std::vector<int> ghostOwner;  // per ghost node (local index - ownedNodes): its owner's rank
   PetscSF ghosts = nullptr;     // roots: the owned nodes; leaves: the ghost copies
   MPI_Datatype nodeUnit = MPI_DATATYPE_NULL;  // two doubles (a node's x, y or vx, vy)
+  // Contact (AttachPartition): the reach the halo was built with, the buffer of the search, the
+  // system the search vote reads, and the largest displacement seen at a search that broke the
+  // halo's condition (0 while it holds).
+  double contactReach = 0, contactBuffer = 0;
+  const FdemSystem* system = nullptr;
+  double haloBrokenBy = 0;
   FdemPartition() = default;
   FdemPartition(const FdemPartition&) = delete;
   FdemPartition& operator=(const FdemPartition&) = delete;
@@ -64,10 +82,29 @@ struct FdemPartition {
   std::size_t haloElements() const { return local.elements() - ownedElements; }
 };
 
-// Builds this rank's part from the global mesh and the owners (PartitionElements). Collective.
-PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::vector<int>& owner, FdemPartition& part);
+// Builds this rank's part from the global mesh and the owners (PartitionElements). contactReach
+// > 0: the halo also holds the elements within that reach of an owned one (above). Collective.
+PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::vector<int>& owner, FdemPartition& part,
+                              double contactReach = 0);
 
-// Empty, or why these parameters cannot run partitioned (contact, the zone's growth).
+// The contact buffer FdemSystem::init chooses for the whole mesh (p.contactBuffer, or
+// DefaultContactBuffer of the mean element size, summed as init sums it): a part must search with
+// the whole mesh's buffer, not with its own mean.
+double WholeMeshContactBuffer(const FdemMesh& global, const FdemParameters& p);
+// The halo's reach for contact: the buffer and four mean element sizes, so that the halo holds
+// until a node has moved two element sizes (fragments flying farther need a new partition).
+double DefaultContactReach(const FdemMesh& global, double buffer);
+
+// After FdemSystem::init of the part (with the whole mesh's contact buffer): the search vote,
+// and with contact the check of the halo's condition. Keep part and sys alive together.
+void AttachPartition(FdemPartition& part, FdemSystem& sys);
+
+// One step of the part and the ghost exchange. *ok: the step's own answer (an inverted element or
+// a NaN on this rank). Fails, naming the displacement and the limit, when a contact search found
+// the halo's condition broken. Collective.
+PetscErrorCode StepPartition(FdemPartition& part, FdemSystem& sys, double dt, double lambda, bool* ok);
+
+// Empty, or why these parameters cannot run partitioned (the zone's growth).
 std::string PartitionUnsupported(const FdemParameters& p, const FdemMesh& mesh);
 
 // The ghost copies take their owners' x and v (state = [x (2n) | v (2n)] of the local nodes).

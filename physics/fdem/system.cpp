@@ -872,8 +872,15 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
   }
   if (par_.contact && advance) {
     if (contactDirty_) refreshContactCandidates();
-    if (!contactCandidates_.empty()) {
-      if (contact_.update(contactCandidates_.data(), contactCandidates_.size(), contactNodes, x, HeldByJoint, this))
+    // Whether the pair list may be incomplete (the search rule, contact.hpp): this rank's answer,
+    // or on several ranks every rank's at once (searchVote_: the same steps search everywhere, so
+    // the lists and their friction history are those of one rank, partition.hpp).
+    const bool any = !contactCandidates_.empty();
+    bool search = any && contact_.search().needsSearch(x);
+    if (searchVote_) search = searchVote_(search, searchVoteCtx_);
+    if (any) {
+      if (search && contact_.update(contactCandidates_.data(), contactCandidates_.size(), contactNodes, x, HeldByJoint,
+                                    this, true))
         ++counters_.contactSearches;
       const ContactStep st = contact_.forces(contactNodes, x, v, dt_, f);
       counters_.frictionDissipated += st.dissipation;

@@ -129,6 +129,11 @@ class FdemSystem {
   // inverts (index in *bad). `advance`: this is the step's evaluation, which moves the joints'
   // damage and the contact history on (once per step); otherwise they are read, not changed.
   bool internalForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance = false);
+  // Several ranks (partition.hpp): the contact search's decision is taken by all ranks at once.
+  // vote(thisRanksNeed, ctx) returns every rank's decision (their logical or) and is called once
+  // per step on every rank, whether it holds contact candidates or not. Null: this rank decides.
+  using SearchVote = bool (*)(bool need, void* ctx);
+  void setSearchVote(SearchVote vote, void* ctx) { searchVote_ = vote, searchVoteCtx_ = ctx; }
   // Time of the state (failure times of joints).
   void setTime(double t) { time_ = t; }
   double time() const { return time_; }
@@ -160,6 +165,7 @@ class FdemSystem {
   bool removed(std::size_t e) const { return removed_[e] != 0; }
   // Elements that take part in contact: the fracture zone and the continuum elements touching it.
   bool contactRegion(std::size_t e) const { return contactRegion_[e] != 0; }
+  const ContactModel& contact() const { return contact_; }  // its pair list (tests, the partition's checks)
   const std::vector<std::int32_t>& jointElements() const { return jointElements_; }  // 2 per joint
   // The fracture zone's edge: the joints of the zone's elements that touch the bonded continuum
   // (through an interface joint); none when the zone is the whole mesh or empty. Damage there
@@ -327,6 +333,8 @@ class FdemSystem {
   std::vector<double> offset0_;            // 4 per joint: the inserted offsets at insertion
   std::vector<std::size_t> insertStep_;    // per joint: the step of insertion
   std::vector<double> scratchForce_;
+  SearchVote searchVote_ = nullptr;
+  void* searchVoteCtx_ = nullptr;
   FdemParameters par_;
   double time_ = 0, dt_ = 0;
   std::vector<double> x0_, f_, fext_, fconst_, mass_, prescribed_;
