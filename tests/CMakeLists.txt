@@ -38,7 +38,8 @@ target_link_libraries(test_fdem_mpi PRIVATE breakout_test_main breakout_core GTe
 target_include_directories(test_fdem_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(n 2 3)
   foreach(t EveryElementHasOneOwnerAndTheCostIsBalanced BondedContinuumEqualsOneRankBitForBit
-            LoadedFractureZoneEqualsOneRankBitForBit EjectedFragmentEqualsOneRankBitForBit
+            LoadedFractureZoneEqualsOneRankBitForBit LoadedFractureZoneWithContactEqualsOneRankBitForBit
+            EjectedFragmentEqualsOneRankBitForBit
             ThrownWallPieceWithContactEqualsOneRankBitForBit
             BlocksStrikingAcrossTheCutEqualOneRankBitForBit ABrokenContactHaloFailsTheStep RefusesTheZonesGrowth)
     add_test(NAME Ranks${n}.PartitionedFdem.${t}

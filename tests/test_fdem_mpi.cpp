@@ -189,6 +189,24 @@ TEST(PartitionedFdem, LoadedFractureZoneEqualsOneRankBitForBit) {
   EXPECT_EQ(c.brokenJoints, c.serialBroken);
 }
 
+// The same with contact: the zone's contact region ends in the continuum ring around it, so the
+// halo's contact region and exclusions must be the one-rank ones near the zone's edge too. At
+// 30 MPa (with contact, 20 MPa damages 198 ends and breaks none in the 4000 steps): 19 joints
+// broken, 253 ends damaged.
+TEST(PartitionedFdem, LoadedFractureZoneWithContactEqualsOneRankBitForBit) {
+  auto mesh = Disc();
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 25e-3, {"well", "outer"}, fm));
+  const auto par = TwcRockParameters(fdem::Damping::Local, true);
+  const Comparison c = RunBoth(fm, par, 4000, 1.0, [&](fdem::FdemSystem& sys) {
+    EXPECT_EQ(fdem::ApplyLoads(*mesh, fm, TwcProblem(30e6), sys), 0);
+  });
+  EXPECT_EQ(c.firstDifference, 0);
+  EXPECT_GT(c.serialBroken, 0u);
+  EXPECT_EQ(c.brokenJoints, c.serialBroken);
+}
+
 // The wall elements within 3 mm of (atX, atY) thrown at velocity (vx, vy), the rest at rest.
 void Throw(fdem::FdemSystem& sys, double atX, double atY, double vx, double vy) {
   for (std::size_t e = 0; e < sys.elements(); ++e) {
