@@ -111,6 +111,11 @@ int main(int argc, char** argv) {
   const int n = static_cast<int>(std::lround(std::sqrt(triangles / 2.0)));
   const double h = 0.01;
   const fdem::FdemMesh fm = GridFdemMesh(Build(n, h), n, h);
+  // What every rank holds of the whole mesh (the partition is cut from it on every rank): the
+  // memory a distributed build from the DMPlex would save.
+  const double wholeMeshBytes = 8.0 * fm.x0.size() + 4.0 * (fm.triangles.size() + fm.nodeVertex.size() + fm.jointElements.size()) +
+                                sizeof(fdem::Joint) * fm.joints.size() + fm.fractureZone.size();
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "# the whole FdemMesh on every rank: %.0f B per triangle\n", wholeMeshBytes / fm.elements()));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                         "ranks,case,triangles,joints,steps,wall_s_per_step,tri_steps_per_s,exchange_share,ghosts_per_rank,"
                         "halo_elements_per_rank,halo_share,bytes_received_per_step_per_rank,bytes_sent_per_step_per_rank,"

@@ -26,7 +26,7 @@ def run(exe, ranks, triangles):
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
         sys.exit(f"error: {' '.join(cmd)} failed (exit {out.returncode}):\n{out.stderr[-2000:]}")
-    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    rows = list(csv.DictReader(io.StringIO("".join(l for l in out.stdout.splitlines(True) if not l.startswith("#")))))
     for r in rows:
         if r["state"] != "finite":
             sys.exit(f"error: {' '.join(cmd)}: the state became non-finite in case {r['case']}")

@@ -39,7 +39,7 @@ target_include_directories(test_fdem_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(n 2 3)
   foreach(t EveryElementHasOneOwnerAndTheCostIsBalanced BondedContinuumEqualsOneRankBitForBit
             LoadedFractureZoneEqualsOneRankBitForBit LoadedFractureZoneWithContactEqualsOneRankBitForBit
-            EjectedFragmentEqualsOneRankBitForBit
+            EjectedFragmentEqualsOneRankBitForBit EjectedFragmentRemovedInTheHoleEqualsOneRankBitForBit
             ThrownWallPieceWithContactEqualsOneRankBitForBit
             BlocksStrikingAcrossTheCutEqualOneRankBitForBit ABrokenContactHaloFailsTheStep RefusesTheZonesGrowth)
     add_test(NAME Ranks${n}.PartitionedFdem.${t}

@@ -32,15 +32,18 @@ struct Comparison {
   std::size_t brokenJoints = 0, damagedEnds = 0;  // the owned joints', summed over the ranks
   std::size_t serialBroken = 0, serialDamaged = 0;
   std::size_t searches = 0;  // contact searches of the whole disc
+  std::size_t serialRemoved = 0, removed = 0;  // elements removed: one rank; the owners' sum
+  long removedAt = 0;                           // the step of the first removal
   double dt = 0;
 };
 
 // Steps the whole disc and the partitioned one side by side; `setup` prepares the whole disc
 // (loads, velocities) before the part copies it. reach: the partition's contact reach (< 0: the
-// default rule with contact, none without).
+// default rule with contact, none without). removalRadius > 0: every 10 steps both remove the
+// elements whose centroid lies within it of the hole's centre (report 5.2.4).
 template <class Setup>
 Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, long steps, double lambda, Setup&& setup,
-                   double reach = -1) {
+                   double reach = -1, double removalRadius = 0) {
   Comparison c;
   fdem::FdemSystem whole;
   EXPECT_EQ(whole.init(fm, par), "");
@@ -74,6 +77,12 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
     EXPECT_TRUE(whole.step(dt, lambda, &bad, &nonFinite)) << "step " << s;
     bool ok;  // (a ghost may go astray: it is overwritten by the exchange)
     EXPECT_EQ(fdem::StepPartition(part, mine, dt, lambda, &ok), 0) << "step " << s;
+    if (removalRadius > 0 && s % 10 == 0) {
+      const std::size_t before = c.serialRemoved;
+      c.serialRemoved += whole.removeElementsWithin(0, 0, removalRadius);
+      mine.removeElementsWithin(0, 0, removalRadius);
+      if (c.serialRemoved > before && !c.removedAt) c.removedAt = s;
+    }
     int differs = 0;
     const double* X = mine.state();
     const double* W = whole.state();
@@ -92,14 +101,15 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
     if (differs) c.firstDifference = s;
   }
   c.searches = whole.fracture().contactSearches;
-  unsigned long counts[2] = {0, 0};
+  unsigned long counts[3] = {0, 0, 0};
   for (std::size_t j = 0; j < part.globalJoint.size(); ++j)
     if (part.ownsJoint[j]) {
       counts[0] += mine.jointState().broken[j] == 3;
       counts[1] += (mine.jointState().damage[2 * j] > 0) + (mine.jointState().damage[2 * j + 1] > 0);
     }
-  MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_UNSIGNED_LONG, MPI_SUM, PETSC_COMM_WORLD);
-  c.brokenJoints = counts[0], c.damagedEnds = counts[1];
+  for (std::size_t e = 0; e < part.globalElement.size(); ++e) counts[2] += part.ownsElement[e] && mine.removed(e);
+  MPI_Allreduce(MPI_IN_PLACE, counts, 3, MPI_UNSIGNED_LONG, MPI_SUM, PETSC_COMM_WORLD);
+  c.brokenJoints = counts[0], c.damagedEnds = counts[1], c.removed = counts[2];
   for (std::size_t j = 0; j < whole.joints(); ++j) {
     c.serialBroken += whole.jointState().broken[j] == 3;
     c.serialDamaged += (whole.jointState().damage[2 * j] > 0) + (whole.jointState().damage[2 * j + 1] > 0);
@@ -108,10 +118,10 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   PetscPrintf(PETSC_COMM_WORLD,
               "%d ranks: %zu elements, %zu joints; rank 0 owns %zu elements + %zu halo, %zu nodes + %zu ghosts; "
               "%ld steps of %.3g s, first difference at step %ld; joints broken %zu (one rank %zu), ends damaged %zu "
-              "(one rank %zu); contact searches %zu\n",
+              "(one rank %zu); contact searches %zu; removed %zu (one rank %zu, first at step %ld)\n",
               r.size, fm.elements(), fm.joints.size(), part.ownedElements, part.haloElements(), part.ownedNodes,
               part.ghostNodes(), steps, dt, c.firstDifference, c.brokenJoints, c.serialBroken, c.damagedEnds, c.serialDamaged,
-              c.searches);
+              c.searches, c.removed, c.serialRemoved, c.removedAt);
   return c;
 }
 
@@ -230,6 +240,21 @@ TEST(PartitionedFdem, EjectedFragmentEqualsOneRankBitForBit) {
   EXPECT_EQ(c.firstDifference, 0);
   EXPECT_GT(c.serialBroken, 0u) << "the thrown elements must break free";
   EXPECT_EQ(c.brokenJoints, c.serialBroken);
+}
+
+// The ejected fragment with contact, flown into the hole and removed there (every 10 steps, the
+// elements whose centroid lies within 8 mm of the centre): removal changes the candidates, the
+// active elements and the next search on every rank that holds the fragment, at the same step.
+TEST(PartitionedFdem, EjectedFragmentRemovedInTheHoleEqualsOneRankBitForBit) {
+  auto mesh = Disc();
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, -1.0, {}, fm));
+  const auto par = TwcRockParameters(fdem::Damping::None, true);
+  const Comparison c = RunBoth(fm, par, 6000, 1.0, [&](fdem::FdemSystem& sys) { Throw(sys, 11e-3, 0, -20, 0); }, -1, 8e-3);
+  EXPECT_EQ(c.firstDifference, 0);
+  EXPECT_GT(c.serialRemoved, 0u) << "the fragment must reach the removal circle";
+  EXPECT_EQ(c.removed, c.serialRemoved) << "each element counted once, by its owner";
 }
 
 // The same with contact and friction, on the partition's cut: a piece of the wall beside the cut
