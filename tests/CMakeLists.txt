@@ -41,7 +41,8 @@ foreach(n 2 3)
             LoadedFractureZoneEqualsOneRankBitForBit LoadedFractureZoneWithContactEqualsOneRankBitForBit
             EjectedFragmentEqualsOneRankBitForBit EjectedFragmentRemovedInTheHoleEqualsOneRankBitForBit
             ThrownWallPieceWithContactEqualsOneRankBitForBit
-            BlocksStrikingAcrossTheCutEqualOneRankBitForBit ABrokenContactHaloFailsTheStep RefusesTheZonesGrowth)
+            BlocksStrikingAcrossTheCutEqualOneRankBitForBit ABrokenContactHaloFailsTheStep
+            LoadedFractureZoneDampedWhereBondedEqualsOneRankBitForBit AnInvertedElementStopsEveryRankTogether RefusesTheZonesGrowth)
     add_test(NAME Ranks${n}.PartitionedFdem.${t}
              COMMAND ${MPIEXEC_EXE} --allow-run-as-root --oversubscribe -n ${n} $<TARGET_FILE:test_fdem_mpi>
                      --gtest_filter=PartitionedFdem.${t})

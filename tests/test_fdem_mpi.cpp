@@ -59,7 +59,7 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   EXPECT_EQ(fdem::BuildPartition(PETSC_COMM_WORLD, fm, owner, part, reach), 0);
   fdem::FdemSystem mine;
   EXPECT_EQ(mine.init(part.local, partPar), "");
-  fdem::AttachPartition(part, mine);
+  EXPECT_EQ(fdem::AttachPartition(part, mine), 0);
   // The part's loads and initial state are the whole disc's, node by node.
   for (std::size_t l = 0; l < part.local.nodes(); ++l) {
     const std::size_t g = part.globalNode[l];
@@ -354,7 +354,7 @@ TEST(PartitionedFdem, ABrokenContactHaloFailsTheStep) {
   ASSERT_PETSC(fdem::BuildPartition(PETSC_COMM_WORLD, fm, owner, part, par.contactBuffer + 0.1e-3));
   fdem::FdemSystem sys;
   ASSERT_EQ(sys.init(part.local, par), "");
-  fdem::AttachPartition(part, sys);
+  ASSERT_EQ(fdem::AttachPartition(part, sys), 0);
   for (std::size_t l = 0; l < part.local.nodes(); ++l)
     if (part.globalNode[l] < nodes) sys.v()[2 * l] = 5.0;
   double dt = 0.5 * sys.criticalTimeStep(200);
@@ -375,6 +375,66 @@ TEST(PartitionedFdem, ABrokenContactHaloFailsTheStep) {
   EXPECT_NE(std::string(message).find("contact halo"), std::string::npos);
   EXPECT_GE(part.haloBrokenBy, 0.5 * 0.1e-3);
   EXPECT_LT(part.haloBrokenBy, 0.5 * par.contactBuffer + 5.0 * dt) << "found at the first search past the limit";
+}
+
+// The damping scope "bonded" (the case's): a broken joint undamps the nodes of both its elements,
+// so the owner of a continuum node must see the joints across from every element at the node.
+TEST(PartitionedFdem, LoadedFractureZoneDampedWhereBondedEqualsOneRankBitForBit) {
+  auto mesh = Disc();
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, 25e-3, {"well", "outer"}, fm));
+  auto par = TwcRockParameters(fdem::Damping::Local, false);
+  par.dampBondedOnly = true;
+  const Comparison c = RunBoth(fm, par, 4000, 1.0, [&](fdem::FdemSystem& sys) {
+    EXPECT_EQ(fdem::ApplyLoads(*mesh, fm, TwcProblem(20e6), sys), 0);
+  });
+  EXPECT_EQ(c.firstDifference, 0);
+  EXPECT_GT(c.serialBroken, 0u);
+}
+
+// An element that inverts on one rank fails the step on every rank at once, with contact (whose
+// search vote is a collective inside the step: no rank may wait in it alone; without the vote on
+// the failing path this test hangs) and without.
+TEST(PartitionedFdem, AnInvertedElementStopsEveryRankTogether) {
+  auto mesh = Disc();
+  ASSERT_TRUE(mesh);
+  fdem::FdemMesh fm;
+  ASSERT_PETSC(fdem::BuildFdemMesh(*mesh, -1.0, {}, fm));
+  for (const bool contact : {true, false}) {
+    auto par = TwcRockParameters(fdem::Damping::None, contact);
+    par.contactBuffer = fdem::WholeMeshContactBuffer(fm, par);
+    std::vector<int> owner;
+    ASSERT_PETSC(fdem::PartitionElements(PETSC_COMM_WORLD, fm, owner));
+    fdem::FdemPartition part;
+    ASSERT_PETSC(fdem::BuildPartition(PETSC_COMM_WORLD, fm, owner, part, contact ? fdem::DefaultContactReach(fm, par.contactBuffer) : 0));
+    fdem::FdemSystem sys;
+    ASSERT_EQ(sys.init(part.local, par), "");
+    ASSERT_EQ(fdem::AttachPartition(part, sys), 0);
+    // The first node of an element that one rank alone holds, thrown at its opposite edge at
+    // 1e5 m/s (1 mm a step): the element inverts within a few steps on that rank only, before the
+    // node has moved as far as the halo allows.
+    // An element held by one rank only (the first in the global order).
+    std::vector<int> holders(fm.elements(), 0);
+    for (const std::int32_t e : part.globalElement) holders[e] = 1;
+    MPI_Allreduce(MPI_IN_PLACE, holders.data(), static_cast<int>(holders.size()), MPI_INT, MPI_SUM, PETSC_COMM_WORLD);
+    const std::size_t alone = static_cast<std::size_t>(std::find(holders.begin(), holders.end(), 1) - holders.begin());
+    ASSERT_LT(alone, fm.elements());
+    const std::int32_t g = fm.triangles[3 * alone], b = fm.triangles[3 * alone + 1], c = fm.triangles[3 * alone + 2];
+    double toward[2] = {0.5 * (fm.x0[2 * b] + fm.x0[2 * c]) - fm.x0[2 * g], 0.5 * (fm.x0[2 * b + 1] + fm.x0[2 * c + 1]) - fm.x0[2 * g + 1]};
+    const double len = std::hypot(toward[0], toward[1]);
+    const double dt = 1e-8;
+    for (std::size_t l = 0; l < part.local.nodes(); ++l)
+      if (part.globalNode[l] == g)
+        for (int k = 0; k < 2; ++k) sys.v()[2 * l + k] = 1e5 * toward[k] / len;
+    bool ok = true;
+    long s = 0;
+    for (; s < 30 && ok; ++s) ASSERT_EQ(fdem::StepPartition(part, sys, dt, 1.0, &ok), 0);
+    int stopped = !ok, everywhere = 0;
+    MPI_Allreduce(&stopped, &everywhere, 1, MPI_INT, MPI_LAND, PETSC_COMM_WORLD);
+    EXPECT_TRUE(everywhere) << (contact ? "with" : "without") << " contact: every rank must stop";
+    PetscPrintf(PETSC_COMM_WORLD, "%s contact: every rank stopped at step %ld\n", contact ? "with" : "without", s);
+  }
 }
 
 // What the partitioned step does not do yet is refused with a message that says so.

@@ -90,6 +90,15 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
   const std::size_t nn = global.nodes(), ne = global.elements(), nj = global.joints.size();
   PetscCheck(owner.size() == ne, comm, PETSC_ERR_ARG_SIZ, "BuildPartition: %zu owners for %zu elements", owner.size(), ne);
   part.comm = comm;
+  {  // every rank must cut the same partition (the same mesh, the same owners)
+    unsigned long h = 1469598103934665603ul;
+    for (const int o : owner) h = (h ^ static_cast<unsigned long>(o)) * 1099511628211ul;
+    for (const std::int32_t t : global.triangles) h = (h ^ static_cast<unsigned long>(t)) * 1099511628211ul;
+    unsigned long lo = h, hi = h;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_UNSIGNED_LONG, MPI_MIN, comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_UNSIGNED_LONG, MPI_MAX, comm));
+    PetscCheck(lo == hi, comm, PETSC_ERR_ARG_INCOMP, "BuildPartition: the ranks hold different meshes or owners");
+  }
   const std::vector<std::int32_t> vertex = NodeVertices(global);
   const std::size_t nv = vertex.empty() ? 0 : static_cast<std::size_t>(*std::max_element(vertex.begin(), vertex.end())) + 1;
   // The elements at each mesh vertex (CSR).
@@ -100,7 +109,26 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
     std::vector<std::int32_t> fill(at.begin(), at.end() - 1);
     for (std::size_t k = 0; k < 3 * ne; ++k) atElements[fill[vertex[global.triangles[k]]]++] = static_cast<std::int32_t>(k / 3);
   }
-  // Held: the owned elements and every element sharing a mesh vertex with one of them (the halo).
+  // A node belongs to the owner of its first element (in the global order); every element at
+  // the node shares its vertex, so the owner holds them all and sums the node's whole force.
+  std::vector<std::int32_t> firstElement(nn, -1);
+  for (std::size_t k = 0; k < 3 * ne; ++k)
+    if (firstElement[global.triangles[k]] < 0) firstElement[global.triangles[k]] = static_cast<std::int32_t>(k / 3);
+  std::vector<int> nodeOwner(nn, -1);
+  std::vector<PetscInt> ownedIndex(nn, -1), ownedCount(size, 0);
+  for (std::size_t n = 0; n < nn; ++n) {
+    if (firstElement[n] < 0) continue;  // (a node of no element: nobody moves it)
+    nodeOwner[n] = owner[firstElement[n]];
+    ownedIndex[n] = ownedCount[nodeOwner[n]]++;
+  }
+  // The elements that carry an owned node (the owned ones, and in the continuum the others at an
+  // owned node's vertex): whatever acts on them reaches an owned node.
+  std::vector<std::uint8_t> carries(ne, 0);
+  for (std::size_t k = 0; k < 3 * ne; ++k)
+    if (nodeOwner[global.triangles[k]] == rank) carries[k / 3] = 1;
+  // Held: every element sharing a mesh vertex with an owned element (the owned ones included),
+  // and the elements across a joint from one that carries an owned node: a broken joint there
+  // changes that node's damping (the damping scope "bonded", FdemSystem::refreshNodeDamping).
   std::vector<std::uint8_t> held(ne, 0);
   for (std::size_t e = 0; e < ne; ++e) {
     if (owner[e] != rank) continue;
@@ -108,6 +136,12 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
       const std::int32_t v = vertex[global.triangles[3 * e + k]];
       for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
     }
+  }
+  for (std::size_t j = 0; j < nj; ++j) {
+    const std::int32_t e1 = global.jointElements[2 * j], e2 = global.jointElements[2 * j + 1];
+    if (e1 < 0 || e2 < 0) continue;
+    if (carries[e1]) held[e2] = 1;
+    if (carries[e2]) held[e1] = 1;
   }
   if (contactReach > 0) {
     // The elements whose reference box lies within the reach of an owned element's box (the gap
@@ -134,20 +168,33 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
       return std::max({box[4 * b] - box[4 * a + 2], box[4 * a] - box[4 * b + 2], box[4 * b + 1] - box[4 * a + 3],
                        box[4 * a + 1] - box[4 * b + 3]});
     };
+    // Only elements that can take part in contact: the zone's and those at a vertex of the zone
+    // (a superset of FdemSystem's contact region); the rest of the continuum never touches.
+    std::vector<std::uint8_t> capable(ne, 0);
+    for (std::size_t e = 0; e < ne; ++e) {
+      if (global.fractureZone.empty() || global.fractureZone[e]) {
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t v = vertex[global.triangles[3 * e + k]];
+          for (std::int32_t i = at[v]; i < at[v + 1]; ++i) capable[atElements[i]] = 1;
+        }
+      }
+    }
+    // From every element that carries an owned node (a contact force on it reaches that node),
+    // every element within the reach, held already or not: each brings its vertex neighbours, so
+    // that its joints, its contact region and the exclusions at its vertices are the one-rank ones.
     std::vector<std::uint8_t> nearby(ne, 0);
     for (std::size_t o = 0; o < ne; ++o) {
-      if (owner[o] != rank) continue;
+      if (!carries[o] || !capable[o]) continue;
       const long ci = cellOf(o, 0), cj = cellOf(o, 1);
       for (long di = -1; di <= 1; ++di)
         for (long dj = -1; dj <= 1; ++dj) {
           auto it = std::lower_bound(cells.begin(), cells.end(), std::make_tuple(ci + di, cj + dj, std::int32_t{-1}));
           for (; it != cells.end() && std::get<0>(*it) == ci + di && std::get<1>(*it) == cj + dj; ++it) {
             const std::int32_t e = std::get<2>(*it);
-            if (!held[e] && !nearby[e] && gap(o, e) < contactReach) nearby[e] = 1;
+            if (capable[e] && !nearby[e] && gap(o, e) < contactReach) nearby[e] = 1;
           }
         }
     }
-    // With their vertex neighbours: a nearby element's joints and exclusions are the one-rank ones.
     for (std::size_t e = 0; e < ne; ++e) {
       if (!nearby[e]) continue;
       for (int k = 0; k < 3; ++k) {
@@ -155,18 +202,6 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
         for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
       }
     }
-  }
-  // A node belongs to the owner of its first element (in the global order); every element at
-  // the node shares its vertex, so the owner holds them all and sums the node's whole force.
-  std::vector<std::int32_t> firstElement(nn, -1);
-  for (std::size_t k = 0; k < 3 * ne; ++k)
-    if (firstElement[global.triangles[k]] < 0) firstElement[global.triangles[k]] = static_cast<std::int32_t>(k / 3);
-  std::vector<int> nodeOwner(nn, -1);
-  std::vector<PetscInt> ownedIndex(nn, -1), ownedCount(size, 0);
-  for (std::size_t n = 0; n < nn; ++n) {
-    if (firstElement[n] < 0) continue;  // (a node of no element: nobody moves it)
-    nodeOwner[n] = owner[firstElement[n]];
-    ownedIndex[n] = ownedCount[nodeOwner[n]]++;
   }
   std::vector<std::uint8_t> used(nn, 0);
   for (std::size_t e = 0; e < ne; ++e)
@@ -232,22 +267,30 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
       if (localNode[n] >= 0) mine.push_back(localNode[n]);
     m.labelNodes.emplace_back(label, std::move(mine));
   }
-  // The ghost exchange: each ghost copy is a leaf of its owner's node (root index: the node's
-  // place among its owner's owned nodes, which are the owner's first local nodes).
-  const std::size_t ghosts = part.ghostNodes();
-  std::vector<PetscInt> leaves(ghosts);
-  std::vector<PetscSFNode> remote(ghosts);
+  // The ghost exchange, one broadcast for x and v: the state [x (2n) | v (2n)] is 2n units of two
+  // doubles, and each ghost copy's x and v are leaves of its owner's (root index: the node's place
+  // among its owner's owned nodes, which are the owner's first local nodes; for v, the owner's
+  // local node count further on).
+  const std::size_t ghosts = part.ghostNodes(), nl = m.nodes();
+  std::vector<long> localNodes(size);
+  const long mine = static_cast<long>(nl);
+  PetscCallMPI(MPI_Allgather(&mine, 1, MPI_LONG, localNodes.data(), 1, MPI_LONG, comm));
+  std::vector<PetscInt> leaves(2 * ghosts);
+  std::vector<PetscSFNode> remote(2 * ghosts);
   part.ghostOwner.resize(ghosts);
   for (std::size_t i = 0; i < ghosts; ++i) {
     const std::int32_t g = part.globalNode[part.ownedNodes + i];
-    leaves[i] = static_cast<PetscInt>(part.ownedNodes + i);
-    remote[i].rank = nodeOwner[g];
-    remote[i].index = ownedIndex[g];
-    part.ghostOwner[i] = nodeOwner[g];
+    const int r = nodeOwner[g];
+    leaves[2 * i] = static_cast<PetscInt>(part.ownedNodes + i);
+    leaves[2 * i + 1] = static_cast<PetscInt>(nl + part.ownedNodes + i);
+    remote[2 * i].rank = remote[2 * i + 1].rank = r;
+    remote[2 * i].index = ownedIndex[g];
+    remote[2 * i + 1].index = static_cast<PetscInt>(localNodes[r]) + ownedIndex[g];
+    part.ghostOwner[i] = r;
   }
   if (part.ghosts) PetscCall(PetscSFDestroy(&part.ghosts));
   PetscCall(PetscSFCreate(comm, &part.ghosts));
-  PetscCall(PetscSFSetGraph(part.ghosts, static_cast<PetscInt>(part.ownedNodes), static_cast<PetscInt>(ghosts), leaves.data(),
+  PetscCall(PetscSFSetGraph(part.ghosts, static_cast<PetscInt>(2 * nl), static_cast<PetscInt>(2 * ghosts), leaves.data(),
                             PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
   PetscCall(PetscSFSetUp(part.ghosts));
   part.contactReach = contactReach;
@@ -280,17 +323,26 @@ double WholeMeshContactBuffer(const FdemMesh& global, const FdemParameters& p) {
   return p.contactBuffer > 0 ? p.contactBuffer : DefaultContactBuffer(MeanElementSize(global));
 }
 
-double DefaultContactReach(const FdemMesh& global, double buffer) { return buffer + 4 * MeanElementSize(global); }
+double DefaultContactReach(const FdemMesh& global, double buffer) {
+  // The zone's mean element size (contact happens there): on a graded mesh the whole mesh's mean
+  // is set by the coarse continuum and would make the halo several zone elements too deep.
+  FdemMesh zone;
+  for (std::size_t e = 0; e < global.elements(); ++e)
+    if (global.fractureZone.empty() || global.fractureZone[e])
+      for (int k = 0; k < 3; ++k) zone.triangles.push_back(global.triangles[3 * e + k]);
+  zone.x0 = global.x0;
+  return buffer + 4 * MeanElementSize(zone.triangles.empty() ? global : zone);
+}
 
 namespace {
 
 // FdemSystem's search vote on several ranks: the logical or of the ranks' needs; at a search,
 // the check of the halo's condition (the largest displacement of a node of an element in place).
-bool VoteSearch(bool need, void* ctx) {
+int VoteSearch(int flags, void* ctx) {
   auto& part = *static_cast<FdemPartition*>(ctx);
-  int any = need;
-  MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_LOR, part.comm);
-  if (any && part.contactReach > 0 && part.system) {
+  int any = flags;
+  MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_BOR, part.comm);
+  if (any == FdemSystem::kVoteSearch && part.contactReach > 0 && part.system) {
     const FdemSystem& sys = *part.system;
     const double* X = sys.x();
     const std::vector<double>& X0 = sys.x0();
@@ -305,23 +357,32 @@ bool VoteSearch(bool need, void* ctx) {
     MPI_Allreduce(MPI_IN_PLACE, &moved, 1, MPI_DOUBLE, MPI_MAX, part.comm);
     if (moved >= 0.5 * (part.contactReach - part.contactBuffer)) part.haloBrokenBy = std::max(part.haloBrokenBy, moved);
   }
-  return any != 0;
+  return any;
 }
 
 }  // namespace
 
-void AttachPartition(FdemPartition& part, FdemSystem& sys) {
+PetscErrorCode AttachPartition(FdemPartition& part, FdemSystem& sys) {
+  PetscFunctionBeginUser;
   part.system = &sys;
   part.contactBuffer = sys.parameters().contactBuffer;
-  if (sys.parameters().contact) sys.setSearchVote(VoteSearch, &part);
+  if (sys.parameters().contact) {
+    PetscCheck(part.contactBuffer > 0, part.comm, PETSC_ERR_ARG_WRONGSTATE,
+               "AttachPartition: the part must search with the whole mesh's contact buffer "
+               "(FdemParameters::contactBuffer = WholeMeshContactBuffer), not its own default");
+    sys.setSearchVote(VoteSearch, &part);
+  }
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode StepPartition(FdemPartition& part, FdemSystem& sys, double dt, double lambda, bool* ok) {
   PetscFunctionBeginUser;
   std::size_t bad;
   bool nonFinite;
-  *ok = sys.step(dt, lambda, &bad, &nonFinite);
+  int good = sys.step(dt, lambda, &bad, &nonFinite);
   PetscCall(ExchangeGhosts(part, sys.state()));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &good, 1, MPI_INT, MPI_LAND, part.comm));  // every rank stops together
+  *ok = good != 0;
   PetscCheck(part.haloBrokenBy == 0, part.comm, PETSC_ERR_NOT_CONVERGED,
              "a node has moved %g m from its reference position, more than the partition's contact halo allows "
              "((reach %g m - buffer %g m) / 2): pairs beyond the halo could be missed. Run on one rank, or with a "
@@ -339,13 +400,10 @@ std::string PartitionUnsupported(const FdemParameters& p, const FdemMesh& mesh) 
 
 PetscErrorCode ExchangeGhosts(const FdemPartition& part, double* state) {
   PetscFunctionBeginUser;
-  double* X = state;
-  double* V = state + 2 * part.local.nodes();
-  // The owned nodes come first, the ghosts after them: roots and leaves of one array never overlap.
-  PetscCall(PetscSFBcastBegin(part.ghosts, part.nodeUnit, X, X, MPI_REPLACE));
-  PetscCall(PetscSFBcastBegin(part.ghosts, part.nodeUnit, V, V, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(part.ghosts, part.nodeUnit, X, X, MPI_REPLACE));
-  PetscCall(PetscSFBcastEnd(part.ghosts, part.nodeUnit, V, V, MPI_REPLACE));
+  // The owned nodes come first in each block, the ghosts after them: roots and leaves of the one
+  // array never overlap.
+  PetscCall(PetscSFBcastBegin(part.ghosts, part.nodeUnit, state, state, MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(part.ghosts, part.nodeUnit, state, state, MPI_REPLACE));
   PetscFunctionReturn(0);
 }
 

@@ -66,7 +66,7 @@ struct FdemPartition {
   std::vector<std::int32_t> globalElement, globalNode, globalJoint;  // local -> global
   std::vector<std::uint8_t> ownsElement, ownsJoint;                  // per local element, joint
   std::vector<int> ghostOwner;  // per ghost node (local index - ownedNodes): its owner's rank
-  PetscSF ghosts = nullptr;     // roots: the owned nodes; leaves: the ghost copies
+  PetscSF ghosts = nullptr;     // roots: the owned nodes' x and v; leaves: the ghost copies' (one broadcast)
   MPI_Datatype nodeUnit = MPI_DATATYPE_NULL;  // two doubles (a node's x, y or vx, vy)
   // Contact (AttachPartition): the reach the halo was built with, the buffer of the search, the
   // system the search vote reads, and the largest displacement seen at a search that broke the
@@ -91,17 +91,18 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
 // DefaultContactBuffer of the mean element size, summed as init sums it): a part must search with
 // the whole mesh's buffer, not with its own mean.
 double WholeMeshContactBuffer(const FdemMesh& global, const FdemParameters& p);
-// The halo's reach for contact: the buffer and four mean element sizes, so that the halo holds
-// until a node has moved two element sizes (fragments flying farther need a new partition).
+// The halo's reach for contact: the buffer and four mean element sizes of the fracture zone, so
+// that the halo holds until a node has moved two of the zone's element sizes (fragments flying
+// farther need a new partition).
 double DefaultContactReach(const FdemMesh& global, double buffer);
 
 // After FdemSystem::init of the part (with the whole mesh's contact buffer): the search vote,
 // and with contact the check of the halo's condition. Keep part and sys alive together.
-void AttachPartition(FdemPartition& part, FdemSystem& sys);
+PetscErrorCode AttachPartition(FdemPartition& part, FdemSystem& sys);
 
-// One step of the part and the ghost exchange. *ok: the step's own answer (an inverted element or
-// a NaN on this rank). Fails, naming the displacement and the limit, when a contact search found
-// the halo's condition broken. Collective.
+// One step of the part and the ghost exchange. *ok: false if the step failed on any rank (an
+// inverted element, a NaN), the same on every rank. Fails, naming the displacement and the limit,
+// when a contact search found the halo's condition broken. Collective.
 PetscErrorCode StepPartition(FdemPartition& part, FdemSystem& sys, double dt, double lambda, bool* ok);
 
 // Empty, or why these parameters cannot run partitioned (the zone's growth).

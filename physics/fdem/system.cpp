@@ -848,6 +848,7 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
   const Joint* joints = perCopy ? joints_.data() : leadJoints_.data();
   if (!CstForces(0, activeRef_.size(), elementNodes, activeRef_.data(), cst, x, v, f, &b)) {
     if (bad) *bad = static_cast<std::size_t>(activeIds_[b]);
+    if (searchVote_ && par_.contact && advance) searchVote_(kVoteFailed, searchVoteCtx_);  // (the others wait in it)
     return false;
   }
   const void* material = lawMaterial_.get();  // the law's own (joint_law.hpp)
@@ -877,7 +878,14 @@ bool FdemSystem::addForces(const double* x, const double* v, double* f, std::siz
     // the lists and their friction history are those of one rank, partition.hpp).
     const bool any = !contactCandidates_.empty();
     bool search = any && contact_.search().needsSearch(x);
-    if (searchVote_) search = searchVote_(search, searchVoteCtx_);
+    if (searchVote_) {
+      const int votes = searchVote_(search ? kVoteSearch : 0, searchVoteCtx_);
+      if (votes & kVoteFailed) {  // another rank's elements failed: so does this step
+        if (bad) *bad = 0;
+        return false;
+      }
+      search = votes & kVoteSearch;
+    }
     if (any) {
       if (search && contact_.update(contactCandidates_.data(), contactCandidates_.size(), contactNodes, x, HeldByJoint,
                                     this, true))

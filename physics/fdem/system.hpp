@@ -130,9 +130,12 @@ class FdemSystem {
   // damage and the contact history on (once per step); otherwise they are read, not changed.
   bool internalForces(const double* x, const double* v, double* f, std::size_t* bad, bool advance = false);
   // Several ranks (partition.hpp): the contact search's decision is taken by all ranks at once.
-  // vote(thisRanksNeed, ctx) returns every rank's decision (their logical or) and is called once
-  // per step on every rank, whether it holds contact candidates or not. Null: this rank decides.
-  using SearchVote = bool (*)(bool need, void* ctx);
+  // vote(flags, ctx) returns every rank's flags or-ed (kVoteSearch: this rank's list may be
+  // incomplete; kVoteFailed: its elements' forces failed, an inverted element) and is called once
+  // per step's evaluation on every rank, whether it holds contact candidates or not, and whether
+  // its forces failed or not: a failure anywhere fails the step everywhere. Null: this rank decides.
+  static constexpr int kVoteSearch = 1, kVoteFailed = 2;
+  using SearchVote = int (*)(int flags, void* ctx);
   void setSearchVote(SearchVote vote, void* ctx) { searchVote_ = vote, searchVoteCtx_ = ctx; }
   // Time of the state (failure times of joints).
   void setTime(double t) { time_ = t; }
