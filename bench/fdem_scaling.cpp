@@ -30,6 +30,19 @@ using namespace breakout::bench;
 
 namespace {
 
+// Per rank and step: the nodes received (its ghosts) and sent (the degree of its roots: a node goes
+// once to every rank that holds it as a ghost), x and v each.
+PetscErrorCode ExchangeCounts(const fdem::FdemPartition& part, long& received, long& sent) {
+  PetscFunctionBeginUser;
+  const PetscInt* degree = nullptr;
+  PetscCall(PetscSFComputeDegreeBegin(part.ghosts, &degree));
+  PetscCall(PetscSFComputeDegreeEnd(part.ghosts, &degree));
+  sent = 0;  // (roots: the owned nodes' x, and their v a local node count further on: count x's)
+  for (std::size_t i = 0; i < part.ownedNodes; ++i) sent += degree[i];
+  received = static_cast<long>(part.ghostNodes());
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode RunCase(const fdem::FdemMesh& fm, bool fracture) {
   PetscFunctionBeginUser;
   int rank, size;
@@ -84,14 +97,9 @@ PetscErrorCode RunCase(const fdem::FdemMesh& fm, bool fracture) {
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &exchange, 1, MPI_DOUBLE, MPI_MAX, comm));
     if (wall < best) best = wall, exchangeAtBest = exchange;
   }
-  // Per rank: ghosts received; nodes sent (the degree of its roots: a node goes once to every
-  // rank that holds it as a ghost); 2 x 2 doubles (x, v) per node and step.
-  const PetscInt* degree = nullptr;
-  PetscCall(PetscSFComputeDegreeBegin(part.ghosts, &degree));
-  PetscCall(PetscSFComputeDegreeEnd(part.ghosts, &degree));
-  long sent = 0;  // (roots: the owned nodes' x, then v at local node count further on)
-  for (std::size_t i = 0; i < part.ownedNodes; ++i) sent += degree[i];
-  long mine[4] = {static_cast<long>(part.ghostNodes()), sent, static_cast<long>(part.haloElements()),
+  long received, sent;  // 2 x 2 doubles (x, v) per node and step
+  PetscCall(ExchangeCounts(part, received, sent));
+  long mine[4] = {received, sent, static_cast<long>(part.haloElements()),
                   static_cast<long>(part.local.joints.size() - part.ownedJoints)};
   long most[4];
   PetscCallMPI(MPI_Allreduce(mine, most, 4, MPI_LONG, MPI_MAX, comm));
@@ -179,18 +187,20 @@ PetscErrorCode RunTwc(double h, long steps) {
   double wall = MPI_Wtime() - t0;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &wall, 1, MPI_DOUBLE, MPI_MAX, comm));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &exchange, 1, MPI_DOUBLE, MPI_MAX, comm));
-  long broken = 0, mine[2] = {static_cast<long>(part.ghostNodes()), static_cast<long>(part.haloElements())};
+  long received, sent, broken = 0;
+  PetscCall(ExchangeCounts(part, received, sent));
+  long mine[3] = {received, static_cast<long>(part.haloElements()), sent};
   for (std::size_t j = 0; j < part.globalJoint.size(); ++j) broken += part.ownsJoint[j] && sys.jointState().broken[j] == 3;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &broken, 1, MPI_LONG, MPI_SUM, comm));
-  long most[2];
-  PetscCallMPI(MPI_Allreduce(mine, most, 2, MPI_LONG, MPI_MAX, comm));
+  long most[3];
+  PetscCallMPI(MPI_Allreduce(mine, most, 3, MPI_LONG, MPI_MAX, comm));
   PetscCall(PetscPrintf(comm, "# twc h %g m: %zu elements (%zu in the zone), %zu joints, dt %.3g s; %ld joints broken at the end\n", h,
                         fm.elements(), static_cast<std::size_t>(std::count(fm.fractureZone.begin(), fm.fractureZone.end(), 1)),
                         fm.joints.size(), dt, broken));
   PetscCall(PetscPrintf(comm, "%d,twc,%zu,%zu,%ld,%.4e,%.4g,%.3f,%ld,%ld,%.3f,%ld,%ld,finite\n", size, fm.elements(), fm.joints.size(),
                         steps, wall / steps, static_cast<double>(fm.elements()) * steps / wall, exchange / wall, most[0],
                         most[1], static_cast<double>(most[1]) / (static_cast<double>(fm.elements()) / size), 32 * most[0],
-                        32 * most[0]));
+                        32 * most[2]));
   PetscCall(DMDestroy(&mesh.dm));
   PetscFunctionReturn(0);
 }

@@ -7,10 +7,12 @@ rounds, and every round has all rank counts back to back), then prints
 
   strong scaling: N fixed; efficiency E = rate(R) / (R rate(1));
   weak scaling:   N = --weak triangles per rank; efficiency = rate(R) / (R rate(1)) as well
-                  (the same as the time per step on one rank over the time per step on R ranks).
+                  (the same as the time per step on one rank over the time per step on R ranks);
+  the TWC:        the case's disc at --twc mesh sizes (a fixed 25 mm zone, 8 MPa at once), the
+                  same steps on every rank count.
 
 Usage: python3 bench/fdem_scaling.py [--exe build/fdem_scaling] [--ranks 1,2] [--sizes 100000,1000000]
-                                     [--weak 100000] [--rounds 2]
+                                     [--weak 100000] [--rounds 2] [--twc 1.5e-3]
 """
 import argparse
 import csv
@@ -22,7 +24,9 @@ import sys
 
 def run(exe, ranks, triangles):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", HWLOC_COMPONENTS="-gl")
-    cmd = ["mpiexec", "--bind-to", "core", "-n", str(ranks), exe, str(triangles)]
+    # triangles: a count (the grid), or ("twc", h) for the TWC mesh at size h at the hole
+    args = ["twc", str(triangles[1])] if isinstance(triangles, tuple) else [str(triangles)]
+    cmd = ["mpiexec", "--bind-to", "core", "-n", str(ranks), exe] + args
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
         sys.exit(f"error: {' '.join(cmd)} failed (exit {out.returncode}):\n{out.stderr[-2000:]}")
@@ -40,6 +44,7 @@ def main():
     ap.add_argument("--sizes", default="100000,1000000")
     ap.add_argument("--weak", type=int, default=100000, help="triangles per rank of the weak scaling (0: none)")
     ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--twc", default="1.5e-3", help="TWC mesh sizes at the hole, comma-separated ('' : none)")
     a = ap.parse_args()
     if not os.access(a.exe, os.X_OK):
         sys.exit(f"error: --exe {a.exe}: not an executable (build it: cmake --build build --target fdem_scaling)")
@@ -50,6 +55,8 @@ def main():
     jobs = [(r, n) for n in sizes for r in ranks]
     if a.weak > 0:
         jobs += [(r, a.weak * r) for r in ranks if (r, a.weak * r) not in jobs]
+    twc = [float(h) for h in a.twc.split(",") if h]
+    jobs += [(r, ("twc", h)) for h in twc for r in ranks]
     best = {}
     for _ in range(a.rounds):
         for r, n in jobs:
@@ -68,6 +75,9 @@ def main():
         print(f"{kind},{key[2]},{row['triangles']},{key[0]},{1e3 * float(row['wall_s_per_step']):.3f},{rate:.4g},{eff:.3f},"
               f"{row['exchange_share']},{row['ghosts_per_rank']},{row['halo_share']},{row['bytes_sent_per_step_per_rank']}")
 
+    for h in twc:  # the same steps on every rank count (bit-identical), timed once per round
+        for r in ranks:
+            line(f"twc-{1e3 * h:g}mm", (r, ("twc", h), "twc"), best[(1, ("twc", h), "twc")], r)
     for case in ("bonded", "fracture"):
         for n in sizes:
             for r in ranks:

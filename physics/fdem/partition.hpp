@@ -10,15 +10,20 @@
 // theirs may lie beyond the halo), and their state is overwritten after the step by the owner's
 // (PetscSF from the owned nodes to the ghost copies). Joints between halo elements see the same
 // node states as on one rank, so their damage evolves the same on every rank that holds them:
-// a joint is counted by the rank that owns its first element.
+// a joint is counted by the rank that owns its first element. The halo also holds the elements
+// across a joint from every element that carries an owned node (a broken joint there undamps the
+// node under the damping scope "bonded").
 //
 // The cost of the rule: the halo's elements and joints are computed twice (on their owner and
 // as a halo), a surface-to-volume share of the work; in exchange no force is reduced across ranks
-// and the state after any number of steps is that of one rank, whatever the partition (tested).
+// and the state after any number of steps is that of one rank, whatever the partition (tested),
+// given the same time step (the whole mesh's: a part's own critical step sees partial masses).
+// A failure on one rank (an inverted element) fails StepPartition on every rank.
 //
-// Contact: the halo also holds every element whose box lies within the contact reach of an owned
-// element's (in the reference configuration), with that element's own vertex neighbours (so that
-// its joints, its contact region and the exclusions at its vertices are the one-rank ones). Every
+// Contact: the halo also holds every element that can touch (the zone's, and those at a vertex of
+// the zone) whose box lies within the contact reach of the box of an element carrying an owned
+// node (in the reference configuration), each with its own vertex neighbours (so that its joints,
+// its contact region and the exclusions at its vertices are the one-rank ones). Every
 // rank's candidates are then its held elements of the contact region, in the global order, and
 // the pair list, sorted by element, keeps its order on any subset; the search rule is voted by all
 // ranks at once (FdemSystem::setSearchVote), so that the lists and their friction history are the
@@ -28,10 +33,12 @@
 // every search and fails with a message when it no longer holds (re-partitioning as the fragments
 // move is a later step).
 //
-// The global mesh is built on every rank and partitioned there (the same cut on every rank): a
-// memory cost of O(mesh) per rank that a later step (the partition read from a distributed
-// DMPlex) removes. Not yet partitioned: the zone's growth (tied copies); PartitionUnsupported
-// says so.
+// The global mesh is built on every rank and partitioned there (the same cut on every rank,
+// checked): a memory cost of O(mesh) per rank that a later step (the partition read from a
+// distributed DMPlex) removes. Not yet partitioned: the zone's growth (tied copies);
+// PartitionUnsupported says so. Not reduced: a part's bookkeeping (its energy ledger, energies
+// and counters include the halo): a caller sums what the owners count (ownsElement, ownsJoint,
+// the first ownedNodes nodes).
 #pragma once
 #include <petscsf.h>
 
