@@ -2,6 +2,7 @@
 // rank steps its part of the TWC disc and, beside it, the whole disc on its own; after every step
 // its owned nodes and owned joints must equal the whole disc's bit for bit (the rule of
 // partition.hpp: owner computes with a full halo, so no sum changes its order).
+#include <array>
 #include <cstring>
 
 #include "app/mechanics.hpp"
@@ -32,6 +33,9 @@ struct Comparison {
   std::size_t brokenJoints = 0, damagedEnds = 0;  // the owned joints', summed over the ranks
   std::size_t serialBroken = 0, serialDamaged = 0;
   std::size_t searches = 0;  // contact searches of the whole disc
+  // The energy ledger's terms, summed over the owners, against the whole disc's: the largest
+  // difference over the largest term (the sums' order differs: rounding only).
+  double ledgerDifference = 0;
   std::size_t serialRemoved = 0, removed = 0;  // elements removed: one rank; the owners' sum
   long removedAt = 0;                           // the step of the first removal
   double dt = 0;
@@ -47,6 +51,7 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   Comparison c;
   fdem::FdemSystem whole;
   EXPECT_EQ(whole.init(fm, par), "");
+  whole.trackEnergy(true);
   setup(whole);
   const double dt = c.dt = 0.5 * whole.criticalTimeStep(200);
   std::vector<int> owner;
@@ -60,6 +65,7 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   fdem::FdemSystem mine;
   EXPECT_EQ(mine.init(part.local, partPar), "");
   EXPECT_EQ(fdem::AttachPartition(part, mine), 0);
+  mine.trackEnergy(true);
   // The part's loads and initial state are the whole disc's, node by node.
   for (std::size_t l = 0; l < part.local.nodes(); ++l) {
     const std::size_t g = part.globalNode[l];
@@ -101,6 +107,29 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
     if (differs) c.firstDifference = s;
   }
   c.searches = whole.fracture().contactSearches;
+  {
+    auto terms = [](const fdem::FdemSystem& sys) {
+      return std::array<double, 9>{sys.energy().external, sys.energy().damping, sys.kineticEnergy(), sys.strainEnergy(),
+                                   sys.fractureDissipated(), sys.fracture().frictionDissipated, sys.fracture().removedEnergy,
+                                   sys.fracture().removedArea, sys.fracture().intactArea};
+    };
+    const auto one = terms(whole);
+    auto sum = terms(mine);
+    MPI_Allreduce(MPI_IN_PLACE, sum.data(), 9, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    double energyScale = 0, areaScale = std::fabs(one[8]);
+    for (int k = 0; k < 7; ++k) energyScale = std::max(energyScale, std::fabs(one[k]));
+    for (int k = 0; k < 9; ++k)
+      c.ledgerDifference = std::max(c.ledgerDifference, std::fabs(sum[k] - one[k]) / (k < 7 ? energyScale : areaScale));
+    PetscPrintf(PETSC_COMM_WORLD,
+                "  ledger, owners' sum / one rank: external %.10e / %.10e, damping %.6e / %.6e, kinetic %.6e / %.6e, "
+                "strain %.6e / %.6e, fracture %.4e / %.4e, friction %.4e / %.4e, removed %.4e / %.4e; largest "
+                "difference %.2e of the largest term\n",
+                sum[0], one[0], sum[1], one[1], sum[2], one[2], sum[3], one[3], sum[4], one[4], sum[5], one[5], sum[6], one[6],
+                c.ledgerDifference);
+  }
+  if (!c.firstDifference) {  // (a run that departs from one rank's has its own ledger)
+    EXPECT_LT(c.ledgerDifference, 1e-12) << "the owners' shares of the ledger must sum to the one-rank ledger";
+  }
   unsigned long counts[3] = {0, 0, 0};
   for (std::size_t j = 0; j < part.globalJoint.size(); ++j)
     if (part.ownsJoint[j]) {

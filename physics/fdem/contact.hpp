@@ -736,6 +736,12 @@ class ContactModel {
     ar(search_, old_, hist_, newHist_, box_, area_, axis_);
   }
 
+  // Several ranks (partition.hpp): the pairs whose first element is flagged are this rank's to
+  // book: the friction dissipated (ContactStep::dissipation), the springs' and overlaps' energies
+  // (forces with energy, potentialEnergy) count only those. Empty (the default): every pair. The
+  // forces themselves are not affected.
+  void setBooked(std::vector<std::uint8_t> elements) { booked_ = std::move(elements); }
+
   // Runs the broad phase if the search rule asks for it (or always, if force); carries the
   // friction history of the pairs that remain. True if it searched.
   bool update(const std::int32_t* candidates, std::size_t nc, const std::int32_t* conn, const double* x,
@@ -790,15 +796,21 @@ class ContactModel {
       area_[2 * e] = A2, area_[2 * e + 1] = A2 > 0 ? 1.0 / A2 : 0.0;
     }
     // A pair that stops touching releases its spring (booked as dissipated); most have none.
-    auto release = [&](Spring& h) {
-      if (h.ux != 0 || h.uy != 0) dissipation += releaseSpring(h, kt);
+    auto books = [&](std::size_t k) { return booked_.empty() || booked_[P[k].a]; };
+    auto release = [&](std::size_t k) {
+      Spring& h = hist_[k];
+      if (h.ux != 0 || h.uy != 0) {
+        const double d = releaseSpring(h, kt);
+        if (books(k)) dissipation += d;
+      }
     };
     // A pair that touches: its friction and the scatter of its forces into f.
     auto touched = [&](std::size_t k, const double* a, const double* b, const std::int32_t* na, const std::int32_t* nb,
                        double A2a, double A2b, double invA2a, double invA2b, double* fa, double* fb,
                        const contact_detail::Accumulator& acc) {
       ++touching;
-      if (energy) normalEnergy += ContactPairPotential(a, b, pc);
+      const bool booked = books(k);
+      if (energy && booked) normalEnergy += ContactPairPotential(a, b, pc);
       const double Fn = std::sqrt(acc.rx * acc.rx + acc.ry * acc.ry);
       if (mu > 0 && Fn > 0 && acc.w > 0 && A2a > 0 && A2b > 0) {
         const double invFn = 1.0 / Fn, invW = 1.0 / acc.w;  // two divisions, not four
@@ -823,18 +835,18 @@ class ContactModel {
           // the cap falls, and at a reversal (counted as mu |F_n| x slip the booking missed up
           // to 5 % of the friction work in an impact test, Fracture.ElementOnTheZoneEdge...).
           const double uc = std::copysign(cap / kt, us);
-          dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
+          if (booked) dissipation += 0.5 * kt * (u0 + uc) * (us - uc);
           us = uc;
         }
         hist_[k].ux = us * tx, hist_[k].uy = us * ty;
-        tangentialEnergy += 0.5 * kt * us * us;
+        if (booked) tangentialEnergy += 0.5 * kt * us * us;
         const double Fx = -kt * us * tx, Fy = -kt * us * ty;  // on a, at the contact point
         for (int q = 0; q < 3; ++q) {
           fa[2 * q] += wa[q] * Fx, fa[2 * q + 1] += wa[q] * Fy;
           fb[2 * q] -= wb[q] * Fx, fb[2 * q + 1] -= wb[q] * Fy;
         }
       } else {
-        release(hist_[k]);
+        release(k);
       }
       for (int q = 0; q < 3; ++q) {
         f[2 * na[q]] += fa[2 * q], f[2 * na[q] + 1] += fa[2 * q + 1];
@@ -886,7 +898,7 @@ class ContactModel {
                                            eb2_.data(), eq_.data(), em_.data());
         for (std::size_t k = k0; k < k1; ++k) {
           if (slot_[k - k0] < 0) {
-            release(hist_[k]);
+            release(k);
             continue;
           }
           const Overlap& o = overlap_[slot_[k - k0]];
@@ -912,7 +924,7 @@ class ContactModel {
           if (A2b > 0) oneWay(a, o.la, fa, fb, +1.0);
           if (A2a > 0) oneWay(b, o.lb, fb, fa, -1.0);
           if (!any) {
-            release(hist_[k]);
+            release(k);
             continue;
           }
           touched(k, a, b, na, nb, A2a, A2b, invA2a, invA2b, fa, fb, acc);
@@ -923,7 +935,7 @@ class ContactModel {
         const double* Ba = &box_[4 * P[k].a];
         const double* Bb = &box_[4 * P[k].b];
         if (Ba[1] < Bb[0] || Bb[1] < Ba[0] || Ba[3] < Bb[2] || Bb[3] < Ba[2]) {
-          release(hist_[k]);
+          release(k);
           continue;
         }
         const std::int32_t* na = conn + 3 * P[k].a;
@@ -938,7 +950,7 @@ class ContactModel {
         const double invA2a = area_[2 * P[k].a + 1], invA2b = area_[2 * P[k].b + 1];
         contact_detail::Accumulator acc;
         if (!contact_detail::PairForces(a, b, A2a, A2b, invA2a, invA2b, pc, fa, fb, mu > 0 ? &acc : nullptr, axis_[k])) {
-          release(hist_[k]);
+          release(k);
           continue;
         }
         touched(k, a, b, na, nb, A2a, A2b, invA2a, invA2b, fa, fb, acc);
@@ -958,6 +970,7 @@ class ContactModel {
     const auto& P = search_.pairs();
     const double kt = par_.tangentialStiffness();
     for (std::size_t k = 0; k < P.size(); ++k) {
+      if (!booked_.empty() && !booked_[P[k].a]) continue;
       W += overlapPotential(conn, x, P[k]);
       if (k < hist_.size()) W += 0.5 * kt * (hist_[k].ux * hist_[k].ux + hist_[k].uy * hist_[k].uy);
     }
@@ -965,6 +978,7 @@ class ContactModel {
   }
 
  private:
+  std::vector<std::uint8_t> booked_;  // setBooked (empty: every pair)
   double overlapPotential(const std::int32_t* conn, const double* x, const ContactPair& p) const {
     double a[6], b[6];
     for (int q = 0; q < 3; ++q) {

@@ -366,6 +366,7 @@ PetscErrorCode AttachPartition(FdemPartition& part, FdemSystem& sys) {
   PetscFunctionBeginUser;
   part.system = &sys;
   part.contactBuffer = sys.parameters().contactBuffer;
+  sys.setBookkeeping(part.ownedNodes, part.ownsElement, part.ownsJoint);  // each rank books what it owns
   if (sys.parameters().contact) {
     PetscCheck(part.contactBuffer > 0, part.comm, PETSC_ERR_ARG_WRONGSTATE,
                "AttachPartition: the part must search with the whole mesh's contact buffer "

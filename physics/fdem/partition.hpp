@@ -36,9 +36,10 @@
 // The global mesh is built on every rank and partitioned there (the same cut on every rank,
 // checked): a memory cost of O(mesh) per rank that a later step (the partition read from a
 // distributed DMPlex) removes. Not yet partitioned: the zone's growth (tied copies);
-// PartitionUnsupported says so. Not reduced: a part's bookkeeping (its energy ledger, energies
-// and counters include the halo): a caller sums what the owners count (ownsElement, ownsJoint,
-// the first ownedNodes nodes).
+// PartitionUnsupported says so. Each rank books its owned share of the energy ledger, the
+// energies and the removal and friction counters (AttachPartition); a caller sums them over the
+// ranks (MPI_Allreduce). Not booked by share: the counts of broken joints and ends and of contact
+// pairs (a caller counts the owned joints: ownsJoint).
 #pragma once
 #include <petscsf.h>
 
@@ -103,8 +104,10 @@ double WholeMeshContactBuffer(const FdemMesh& global, const FdemParameters& p);
 // farther need a new partition).
 double DefaultContactReach(const FdemMesh& global, double buffer);
 
-// After FdemSystem::init of the part (with the whole mesh's contact buffer): the search vote,
-// and with contact the check of the halo's condition. Keep part and sys alive together.
+// After FdemSystem::init of the part (with the whole mesh's contact buffer): the bookkeeping of
+// the owned share (FdemSystem::setBookkeeping: the ledger, the energies, the removal and friction
+// counters summed over the ranks are the one-rank ones), the search vote, and with contact the
+// check of the halo's condition. Keep part and sys alive together.
 PetscErrorCode AttachPartition(FdemPartition& part, FdemSystem& sys);
 
 // One step of the part and the ghost exchange. *ok: false if the step failed on any rank (an

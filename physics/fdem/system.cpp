@@ -152,6 +152,33 @@ void FdemSystem::rebuildActive() {
     for (int k = 0; k < 3; ++k) activeConn_.push_back(conn_[3 * e + k]);
   }
   mapToLeaders(activeConn_, activeLeadConn_);
+  bookActiveRef_.clear(), bookActiveLeadConn_.clear();
+  if (!bookElement_.empty())
+    for (std::size_t k = 0; k < activeIds_.size(); ++k)
+      if (bookElement_[activeIds_[k]]) {
+        bookActiveRef_.push_back(activeRef_[k]);
+        for (int q = 0; q < 3; ++q) bookActiveLeadConn_.push_back(activeLeadConn_[3 * k + q]);
+      }
+}
+
+void FdemSystem::setBookkeeping(std::size_t nodes, std::vector<std::uint8_t> elements, std::vector<std::uint8_t> joints) {
+  bookNodes_ = nodes;
+  bookElement_ = std::move(elements);
+  bookJoint_ = std::move(joints);
+  bookJointRuns_.clear();
+  for (std::size_t j = 0; j < bookJoint_.size(); ++j)
+    if (bookJoint_[j]) {
+      if (bookJointRuns_.empty() || bookJointRuns_.back() != static_cast<std::int32_t>(j))
+        bookJointRuns_.push_back(static_cast<std::int32_t>(j)), bookJointRuns_.push_back(static_cast<std::int32_t>(j + 1));
+      else
+        bookJointRuns_.back() = static_cast<std::int32_t>(j + 1);
+    }
+  freeDof_.clear();  // (the ledger's mask: rebuilt by the next tracked step)
+  rebuildActive();
+  counters_.intactArea = 0;
+  for (std::size_t e = 0; e < ref_.size(); ++e)
+    if (booksElement(e)) counters_.intactArea += ref_[e].area0;
+  contact_.setBooked(bookElement_);
 }
 
 void FdemSystem::mapToLeaders(const std::vector<std::int32_t>& copies, std::vector<std::int32_t>& leaders) const {
@@ -747,7 +774,8 @@ void FdemSystem::refreshNodeDamping() {
 
 double FdemSystem::fractureDissipated() const {
   double d = 0;
-  for (double v : jointState_.dissipated) d += v;
+  for (std::size_t j = 0; j < jointState_.dissipated.size(); ++j)
+    if (booksJoint(j)) d += jointState_.dissipated[j];
   return d;
 }
 
@@ -786,11 +814,13 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
         constrain(node, c, 0.0);
       }
     }
-    counters_.removedEnergy += W;
-    counters_.removedRadiusMax = std::max(counters_.removedRadiusMax, std::sqrt(gx * gx + gy * gy));
+    if (booksElement(e)) {
+      counters_.removedEnergy += W;
+      counters_.removedRadiusMax = std::max(counters_.removedRadiusMax, std::sqrt(gx * gx + gy * gy));
+      counters_.removedArea += ref_[e].area0;
+      ++counters_.removedElements;
+    }
     removed_[e] = 1;
-    counters_.removedArea += ref_[e].area0;
-    ++counters_.removedElements;
     ++count;
   }
   if (count) {
@@ -798,7 +828,7 @@ std::size_t FdemSystem::removeElements(const std::int32_t* elements, std::size_t
       if ((removed_[jointElements_[2 * j]] || removed_[jointElements_[2 * j + 1]]) && jointState_.broken[j] != 3) {
         // The energy still stored in the joint leaves with the element. (A law that never breaks,
         // "elastic", does not read the state: its joints keep acting and keep their energy.)
-        if (law_->breaks)
+        if (law_->breaks && booksJoint(j))
           counters_.removedEnergy += law_->storedEnergy(j, j + 1, joints_.data(), lawMaterial_.get(), jointState_, X);
         jointState_.broken[j] = 3;
       }
@@ -1025,10 +1055,12 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
   if (trackEnergy_) {
     if (freeDof_.size() != 2 * nodes()) {
       freeDof_.resize(2 * nodes());
-      for (std::size_t i = 0; i < freeDof_.size(); ++i) freeDof_[i] = constrained_[i] ? 0.0 : 1.0;
+      for (std::size_t i = 0; i < freeDof_.size(); ++i) freeDof_[i] = constrained_[i] || i / 2 >= bookNodes_ ? 0.0 : 1.0;
     }
     if (par_.cst.damping != 0)  // viscous: 2 mu_d D : D over the elements, at the step's start
-      energy_.damping += dt * CstViscousPower(activeRef_.size(), activeLeadConn_.data(), par_.cst, X, V);
+      energy_.damping += dt * (bookElement_.empty()
+                                   ? CstViscousPower(activeRef_.size(), activeLeadConn_.data(), par_.cst, X, V)
+                                   : CstViscousPower(bookActiveRef_.size(), bookActiveLeadConn_.data(), par_.cst, X, V));
     auto tracked = perNode ? UpdateStateTracked<true> : UpdateStateTracked<false>;
     for (std::size_t r = 0; r < runCount; ++r) {
       const std::size_t b = runs[2 * r], d = 2 * b, n = 2 * (runs[2 * r + 1] - runs[2 * r]);
@@ -1038,7 +1070,8 @@ bool FdemSystem::step(double dt, double lambda, std::size_t* bad, bool* nonFinit
     }
     // A constrained component moves at its prescribed velocity p: the loads and the reaction on it
     // together balance the internal force, so they do the work -f_int p dt.
-    for (std::int32_t i : constrainedList_) energy_.external -= (f_[i] - fconstLead_[i]) * prescribed_[i] * dt;
+    for (std::int32_t i : constrainedList_)
+      if (static_cast<std::size_t>(i / 2) < bookNodes_) energy_.external -= (f_[i] - fconstLead_[i]) * prescribed_[i] * dt;
   } else {
     auto update = perNode ? UpdateState<true> : UpdateState<false>;
     for (std::size_t r = 0; r < runCount; ++r) {
@@ -1081,14 +1114,21 @@ std::size_t FdemSystem::elementOfNode(std::size_t n) const {
 double FdemSystem::kineticEnergy() const {
   const double* V = v();
   double K = 0;
-  for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) K += 0.5 * mass_[i / 2] * V[i] * V[i];
+  for (std::size_t i = 0, n = 2 * std::min(nodes(), bookNodes_); i < n; ++i) K += 0.5 * mass_[i / 2] * V[i] * V[i];
   return K;
 }
 
 double FdemSystem::strainEnergy() const {
   const double* X = state_.data();  // (the leaders: the lead connectivity)
-  double W = CstStrainEnergy(activeRef_.size(), activeLeadConn_.data(), activeRef_.data(), par_.cst, X);
-  W += law_->storedEnergy(0, joints_.size(), leadJoints_.data(), lawMaterial_.get(), jointState_, X);
+  double W;
+  if (bookElement_.empty()) {
+    W = CstStrainEnergy(activeRef_.size(), activeLeadConn_.data(), activeRef_.data(), par_.cst, X);
+    W += law_->storedEnergy(0, joints_.size(), leadJoints_.data(), lawMaterial_.get(), jointState_, X);
+  } else {  // this rank's share (setBookkeeping)
+    W = CstStrainEnergy(bookActiveRef_.size(), bookActiveLeadConn_.data(), bookActiveRef_.data(), par_.cst, X);
+    for (std::size_t r = 0; r < bookJointRuns_.size(); r += 2)
+      W += law_->storedEnergy(bookJointRuns_[r], bookJointRuns_[r + 1], leadJoints_.data(), lawMaterial_.get(), jointState_, X);
+  }
   if (par_.contact && !contactCandidates_.empty()) W += contact_.potentialEnergy(leadConn_.data(), X);
   return W;
 }

@@ -135,6 +135,14 @@ class FdemSystem {
   // per step's evaluation on every rank, whether it holds contact candidates or not, and whether
   // its forces failed or not: a failure anywhere fails the step everywhere. Null: this rank decides.
   static constexpr int kVoteSearch = 1, kVoteFailed = 2;
+  // Several ranks: the share of the run's sums this rank books, its first `nodes` nodes and the
+  // elements and joints flagged (the partition's owned ones). The energy ledger (the work of the
+  // loads, the constraints and the damping), kineticEnergy, strainEnergy, fractureDissipated, the
+  // friction dissipated and the removal counters (removedElements, removedArea, removedEnergy,
+  // intactArea) then count those only, and their sums over the ranks are the one-rank values to
+  // the rounding of that sum. The state and the forces are not affected. Not booked by share:
+  // brokenEnds, brokenJoints and the contact counts (a caller counts the owned joints itself).
+  void setBookkeeping(std::size_t nodes, std::vector<std::uint8_t> elements, std::vector<std::uint8_t> joints);
   using SearchVote = int (*)(int flags, void* ctx);
   void setSearchVote(SearchVote vote, void* ctx) { searchVote_ = vote, searchVoteCtx_ = ctx; }
   // Time of the state (failure times of joints).
@@ -338,6 +346,14 @@ class FdemSystem {
   std::vector<double> scratchForce_;
   SearchVote searchVote_ = nullptr;
   void* searchVoteCtx_ = nullptr;
+  // setBookkeeping: what this rank books (all, by default), and the active elements it books and
+  // the runs [b, e) of its joints, for the energies.
+  std::size_t bookNodes_ = static_cast<std::size_t>(-1);
+  std::vector<std::uint8_t> bookElement_, bookJoint_;
+  std::vector<std::int32_t> bookActiveLeadConn_, bookJointRuns_;
+  std::vector<CstReference> bookActiveRef_;
+  bool booksElement(std::size_t e) const { return bookElement_.empty() || bookElement_[e]; }
+  bool booksJoint(std::size_t j) const { return bookJoint_.empty() || bookJoint_[j]; }
   FdemParameters par_;
   double time_ = 0, dt_ = 0;
   std::vector<double> x0_, f_, fext_, fconst_, mass_, prescribed_;
