@@ -36,6 +36,8 @@ struct Comparison {
   // The energy ledger's terms, summed over the owners, against the whole disc's: the largest
   // difference over the largest term (the sums' order differs: rounding only).
   double ledgerDifference = 0;
+  double balanceDifference = 0;  // the out-of-balance force and the external force, relative
+  bool speedEqual = false;
   std::size_t serialRemoved = 0, removed = 0;  // elements removed: one rank; the owners' sum
   long removedAt = 0;                           // the step of the first removal
   double dt = 0;
@@ -127,7 +129,22 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
                 sum[0], one[0], sum[1], one[1], sum[2], one[2], sum[3], one[3], sum[4], one[4], sum[5], one[5], sum[6], one[6],
                 c.ledgerDifference);
   }
+  {  // the stop rule's out-of-balance force (squares summed over the owners) and the largest speed
+    double r1, e1, r, e;
+    whole.balance(lambda, r1, e1);
+    mine.balance(lambda, r, e);
+    double squares[2] = {r * r, e * e}, speed = mine.maxSpeed();
+    MPI_Allreduce(MPI_IN_PLACE, squares, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, &speed, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    c.balanceDifference = std::max(std::fabs(std::sqrt(squares[0]) - r1) / std::max(r1, 1e-300),
+                                   std::fabs(std::sqrt(squares[1]) - e1) / std::max(e1, 1e-300));
+    c.speedEqual = speed == whole.maxSpeed();
+    PetscPrintf(PETSC_COMM_WORLD, "  out-of-balance force %.6e (one rank %.6e), relative difference %.2e; largest speed %s\n",
+                std::sqrt(squares[0]), r1, c.balanceDifference, c.speedEqual ? "equal" : "DIFFERENT");
+  }
   if (!c.firstDifference) {  // (a run that departs from one rank's has its own ledger)
+    EXPECT_LT(c.balanceDifference, 1e-12) << "the owners' out-of-balance force must be the one-rank one";
+    EXPECT_TRUE(c.speedEqual) << "the owners' largest speed must be the one-rank one";
     EXPECT_LT(c.ledgerDifference, 1e-12) << "the owners' shares of the ledger must sum to the one-rank ledger";
   }
   unsigned long counts[3] = {0, 0, 0};

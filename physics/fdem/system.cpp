@@ -1142,7 +1142,7 @@ void FdemSystem::balance(double lambda, double& residual, double& external) {
   const double* X = state_.data();  // (the leaders: a group counts once, its followers' forces are zero)
   addForces(X, X + 2 * nodes(), f_.data(), nullptr, false, elastic);
   double r2 = 0, e2 = 0;
-  for (std::size_t i = 0, n = 2 * nodes(); i < n; ++i) {
+  for (std::size_t i = 0, n = 2 * std::min(nodes(), bookNodes_); i < n; ++i) {
     if (constrained_[i]) continue;
     const double F = f_[i] + lambda * fextLead_[i];
     r2 += F * F;
@@ -1156,7 +1156,8 @@ void FdemSystem::balance(double lambda, double& residual, double& external) {
 double FdemSystem::maxSpeed() const {
   const double* V = v();
   double s = 0;
-  for (std::size_t n = 0; n < nodes(); ++n) s = std::max(s, V[2 * n] * V[2 * n] + V[2 * n + 1] * V[2 * n + 1]);
+  for (std::size_t n = 0, nn = std::min(nodes(), bookNodes_); n < nn; ++n)
+    s = std::max(s, V[2 * n] * V[2 * n] + V[2 * n + 1] * V[2 * n + 1]);
   return std::sqrt(s);
 }
 

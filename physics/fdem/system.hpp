@@ -140,7 +140,9 @@ class FdemSystem {
   // loads, the constraints and the damping), kineticEnergy, strainEnergy, fractureDissipated, the
   // friction dissipated and the removal counters (removedElements, removedArea, removedEnergy,
   // intactArea) then count those only, and their sums over the ranks are the one-rank values to
-  // the rounding of that sum. The state and the forces are not affected. Not booked by share:
+  // the rounding of that sum; balance() and maxSpeed() read the booked nodes only (a caller sums
+  // the squares of the residuals, and takes the largest speed). The state and the forces are not
+  // affected. Not booked by share:
   // brokenEnds, brokenJoints and the contact counts (a caller counts the owned joints itself).
   void setBookkeeping(std::size_t nodes, std::vector<std::uint8_t> elements, std::vector<std::uint8_t> joints);
   using SearchVote = int (*)(int flags, void* ctx);
