@@ -37,6 +37,7 @@ struct Comparison {
   // difference over the largest term (the sums' order differs: rounding only).
   double ledgerDifference = 0;
   double balanceDifference = 0;  // the out-of-balance force and the external force, relative
+  bool removalCountsEqual = false;
   bool speedEqual = false;
   std::size_t serialRemoved = 0, removed = 0;  // elements removed: one rank; the owners' sum
   long removedAt = 0;                           // the step of the first removal
@@ -111,17 +112,25 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   c.searches = whole.fracture().contactSearches;
   {
     auto terms = [](const fdem::FdemSystem& sys) {
-      return std::array<double, 9>{sys.energy().external, sys.energy().damping, sys.kineticEnergy(), sys.strainEnergy(),
-                                   sys.fractureDissipated(), sys.fracture().frictionDissipated, sys.fracture().removedEnergy,
-                                   sys.fracture().removedArea, sys.fracture().intactArea};
+      return std::array<double, 10>{sys.energy().external,         sys.energy().damping,
+                                    sys.kineticEnergy(),           sys.strainEnergy(),
+                                    sys.fractureDissipated(),      sys.fracture().frictionDissipated,
+                                    sys.fracture().removedEnergy,  sys.energy().initial,
+                                    sys.fracture().removedArea,    sys.fracture().intactArea};
     };
     const auto one = terms(whole);
     auto sum = terms(mine);
-    MPI_Allreduce(MPI_IN_PLACE, sum.data(), 9, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
-    double energyScale = 0, areaScale = std::fabs(one[8]);
-    for (int k = 0; k < 7; ++k) energyScale = std::max(energyScale, std::fabs(one[k]));
-    for (int k = 0; k < 9; ++k)
-      c.ledgerDifference = std::max(c.ledgerDifference, std::fabs(sum[k] - one[k]) / (k < 7 ? energyScale : areaScale));
+    MPI_Allreduce(MPI_IN_PLACE, sum.data(), 10, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    double energyScale = 0, areaScale = std::fabs(one[9]);
+    for (int k = 0; k < 8; ++k) energyScale = std::max(energyScale, std::fabs(one[k]));
+    for (int k = 0; k < 10; ++k)
+      c.ledgerDifference = std::max(c.ledgerDifference, std::fabs(sum[k] - one[k]) / (k < 8 ? energyScale : areaScale));
+    // The removal counts: summed (elements) and the largest radius (a maximum), exactly.
+    unsigned long removedElements = mine.fracture().removedElements;
+    double radius = mine.fracture().removedRadiusMax;
+    MPI_Allreduce(MPI_IN_PLACE, &removedElements, 1, MPI_UNSIGNED_LONG, MPI_SUM, PETSC_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, &radius, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    c.removalCountsEqual = removedElements == whole.fracture().removedElements && radius == whole.fracture().removedRadiusMax;
     PetscPrintf(PETSC_COMM_WORLD,
                 "  ledger, owners' sum / one rank: external %.10e / %.10e, damping %.6e / %.6e, kinetic %.6e / %.6e, "
                 "strain %.6e / %.6e, fracture %.4e / %.4e, friction %.4e / %.4e, removed %.4e / %.4e; largest "
@@ -145,6 +154,7 @@ Comparison RunBoth(const fdem::FdemMesh& fm, const fdem::FdemParameters& par, lo
   if (!c.firstDifference) {  // (a run that departs from one rank's has its own ledger)
     EXPECT_LT(c.balanceDifference, 1e-12) << "the owners' out-of-balance force must be the one-rank one";
     EXPECT_TRUE(c.speedEqual) << "the owners' largest speed must be the one-rank one";
+    EXPECT_TRUE(c.removalCountsEqual) << "removed elements (sum) and the largest removal radius (max)";
     EXPECT_LT(c.ledgerDifference, 1e-12) << "the owners' shares of the ledger must sum to the one-rank ledger";
   }
   unsigned long counts[3] = {0, 0, 0};

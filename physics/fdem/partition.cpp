@@ -179,12 +179,13 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
         }
       }
     }
-    // From every element that carries an owned node (a contact force on it reaches that node),
-    // every element within the reach, held already or not: each brings its vertex neighbours, so
+    // From every element that carries an owned node (a contact force on it reaches that node) or
+    // is owned (its owner books its pairs: ContactModel::setBooked), every element within the
+    // reach, held already or not: each brings its vertex neighbours, so
     // that its joints, its contact region and the exclusions at its vertices are the one-rank ones.
     std::vector<std::uint8_t> nearby(ne, 0);
     for (std::size_t o = 0; o < ne; ++o) {
-      if (!carries[o] || !capable[o]) continue;
+      if (!(carries[o] || owner[o] == rank) || !capable[o]) continue;  // (an owned element books its pairs)
       const long ci = cellOf(o, 0), cj = cellOf(o, 1);
       for (long di = -1; di <= 1; ++di)
         for (long dj = -1; dj <= 1; ++dj) {
@@ -366,6 +367,9 @@ PetscErrorCode AttachPartition(FdemPartition& part, FdemSystem& sys) {
   PetscFunctionBeginUser;
   part.system = &sys;
   part.contactBuffer = sys.parameters().contactBuffer;
+  PetscCheck(sys.elements() == part.ownsElement.size() && sys.joints() == part.ownsJoint.size() && !sys.growable(),
+             part.comm, PETSC_ERR_ARG_WRONGSTATE,
+             "AttachPartition: the system must be initialised from this part's mesh, without the zone's growth");
   sys.setBookkeeping(part.ownedNodes, part.ownsElement, part.ownsJoint);  // each rank books what it owns
   if (sys.parameters().contact) {
     PetscCheck(part.contactBuffer > 0, part.comm, PETSC_ERR_ARG_WRONGSTATE,

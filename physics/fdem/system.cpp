@@ -11,6 +11,8 @@ namespace breakout::fdem {
 
 std::string FdemSystem::init(const FdemMesh& mesh, const FdemParameters& p) {
   par_ = p;
+  bookNodes_ = static_cast<std::size_t>(-1);  // (a system books everything until setBookkeeping)
+  bookElement_.clear(), bookJoint_.clear(), bookJointRuns_.clear();
   x0_ = mesh.x0;
   conn_ = mesh.triangles;
   joints_ = mesh.joints;

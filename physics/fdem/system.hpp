@@ -141,8 +141,10 @@ class FdemSystem {
   // friction dissipated and the removal counters (removedElements, removedArea, removedEnergy,
   // intactArea) then count those only, and their sums over the ranks are the one-rank values to
   // the rounding of that sum; balance() and maxSpeed() read the booked nodes only (a caller sums
-  // the squares of the residuals, and takes the largest speed). The state and the forces are not
-  // affected. Not booked by share:
+  // the squares of the residuals it returns, and takes the largest speed; removedRadiusMax is a
+  // maximum too). Call it after init (which resets it) and before bookInitialEnergy. The state and
+  // the forces are not affected; removeElements still returns every element it removed here.
+  // Not booked by share:
   // brokenEnds, brokenJoints and the contact counts (a caller counts the owned joints itself).
   void setBookkeeping(std::size_t nodes, std::vector<std::uint8_t> elements, std::vector<std::uint8_t> joints);
   using SearchVote = int (*)(int flags, void* ctx);
