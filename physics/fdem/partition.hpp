@@ -21,10 +21,10 @@
 // A failure on one rank (an inverted element) fails StepPartition on every rank.
 //
 // Contact: the halo also holds every element that can touch (the zone's, and those at a vertex of
-// the zone) whose box lies within the contact reach of the box of an element carrying an owned
-// node (in the reference configuration), each with its own vertex neighbours (so that its joints,
-// its contact region and the exclusions at its vertices are the one-rank ones). Every
-// rank's candidates are then its held elements of the contact region, in the global order, and
+// the zone) whose box lies within the contact reach of the box of an owned element or of an
+// element carrying an owned node (in the reference configuration), each with its own vertex
+// neighbours (so that its joints, its contact region and the exclusions at its vertices are the
+// one-rank ones). Every rank's candidates are then its held elements of the contact region, in the global order, and
 // the pair list, sorted by element, keeps its order on any subset; the search rule is voted by all
 // ranks at once (FdemSystem::setSearchVote), so that the lists and their friction history are the
 // one-rank ones. The halo holds while no node has moved more than (reach - buffer)/2 from its
