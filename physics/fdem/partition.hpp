@@ -27,8 +27,8 @@
 // one-rank ones). Every rank's candidates are then its held elements of the contact region, in
 // the global order, and the pair list, sorted by element, keeps its order on any subset; the
 // search rule is voted by all ranks at once (FdemSystem::setSearchVote), so that the lists and
-// their friction history are the one-rank ones. The halo holds while no node has moved more than (reach - buffer)/2 from its
-// reference position in x or y: two elements farther apart than the reach at the start cannot
+// their friction history are the one-rank ones. The halo holds while no node has moved more
+// than (reach - buffer)/2 from its reference position in x or y: two elements farther apart than the reach at the start cannot
 // both be within the buffer of each other at a search before then. StepPartition checks it at
 // every search and fails with a message when it no longer holds (re-partitioning as the fragments
 // move is a later step).
