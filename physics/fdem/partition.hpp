@@ -21,17 +21,17 @@
 // A failure on one rank (an inverted element) fails StepPartition on every rank.
 //
 // Contact: the halo also holds every element that can touch (the zone's, and those at a vertex of
-// the zone) whose box lies within the contact reach of the box of an owned element or of an
-// element carrying an owned node (in the reference configuration), each with its own vertex
-// neighbours (so that its joints, its contact region and the exclusions at its vertices are the
-// one-rank ones). Every rank's candidates are then its held elements of the contact region, in
-// the global order, and the pair list, sorted by element, keeps its order on any subset; the
-// search rule is voted by all ranks at once (FdemSystem::setSearchVote), so that the lists and
-// their friction history are the one-rank ones. The halo holds while no node has moved more
-// than (reach - buffer)/2 from its reference position in x or y: two elements farther apart than the reach at the start cannot
-// both be within the buffer of each other at a search before then. StepPartition checks it at
-// every search and fails with a message when it no longer holds (re-partitioning as the fragments
-// move is a later step).
+// the zone) whose box lies within the contact reach of the box of an owned element or of an element
+// carrying an owned node (in the reference configuration), each with its own vertex neighbours (so
+// that its joints, its contact region and the exclusions at its vertices are the one-rank ones).
+// Every rank's candidates are then its held elements of the contact region, in the global order,
+// and the pair list, sorted by element, keeps its order on any subset; the search rule is voted by
+// all ranks at once (FdemSystem::setSearchVote), so that the lists and their friction history are
+// the one-rank ones. The halo holds while no node has moved more than (reach - buffer)/2 from its
+// reference position in x or y: two elements farther apart than the reach at the start cannot both
+// be within the buffer of each other at a search before then. StepPartition checks it at every
+// search and fails with a message when it no longer holds (re-partitioning as the fragments move is
+// a later step).
 //
 // The global mesh is built on every rank and partitioned there (the same cut on every rank,
 // checked): a memory cost of O(mesh) per rank that a later step (the partition read from a
