@@ -43,6 +43,30 @@ PetscErrorCode ExchangeCounts(const fdem::FdemPartition& part, long& received, l
   PetscFunctionReturn(0);
 }
 
+// `steps` steps from step `first` (the time set when `timed`), with the wall time (the slowest
+// rank) and the exchange's share of it (the slowest rank's). StepPartition's two parts, timed
+// apart (its halo check is not made here: the benchmarks' nodes barely move).
+PetscErrorCode TimedSteps(fdem::FdemPartition& part, fdem::FdemSystem& sys, double dt, long first, long steps, bool timed,
+                          double& wall, double& exchange) {
+  PetscFunctionBeginUser;
+  exchange = 0;
+  PetscCallMPI(MPI_Barrier(part.comm));
+  const double t0 = MPI_Wtime();
+  for (long s = first; s < first + steps; ++s) {
+    std::size_t bad;
+    bool nonFinite;
+    if (timed) sys.setTime(s * dt);
+    sys.step(dt, 1.0, &bad, &nonFinite);
+    const double e0 = MPI_Wtime();
+    PetscCall(fdem::ExchangeGhosts(part, sys.state()));
+    exchange += MPI_Wtime() - e0;
+  }
+  wall = MPI_Wtime() - t0;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &wall, 1, MPI_DOUBLE, MPI_MAX, part.comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &exchange, 1, MPI_DOUBLE, MPI_MAX, part.comm));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode RunCase(const fdem::FdemMesh& fm, bool fracture) {
   PetscFunctionBeginUser;
   int rank, size;
@@ -81,20 +105,8 @@ PetscErrorCode RunCase(const fdem::FdemMesh& fm, bool fracture) {
   for (int w = 0; w < 3; ++w) PetscCall(fdem::StepPartition(part, sys, dt, 1.0, &ok));  // (the contact list built)
   double best = INFINITY, exchangeAtBest = 0;
   for (int rep = 0; rep < 5; ++rep) {
-    double exchange = 0;
-    PetscCallMPI(MPI_Barrier(comm));
-    const double t0 = MPI_Wtime();
-    for (long s = 0; s < steps; ++s) {
-      std::size_t bad;
-      bool nonFinite;
-      sys.step(dt, 1.0, &bad, &nonFinite);  // (StepPartition's two parts, timed apart)
-      const double e0 = MPI_Wtime();
-      PetscCall(fdem::ExchangeGhosts(part, sys.state()));
-      exchange += MPI_Wtime() - e0;
-    }
-    double wall = MPI_Wtime() - t0;
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &wall, 1, MPI_DOUBLE, MPI_MAX, comm));
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &exchange, 1, MPI_DOUBLE, MPI_MAX, comm));
+    double wall, exchange;
+    PetscCall(TimedSteps(part, sys, dt, 0, steps, false, wall, exchange));
     if (wall < best) best = wall, exchangeAtBest = exchange;
   }
   long received, sent;  // 2 x 2 doubles (x, v) per node and step
@@ -172,21 +184,8 @@ PetscErrorCode RunTwc(double h, long steps) {
     sys.setTime(s * dt);
     PetscCall(fdem::StepPartition(part, sys, dt, 1.0, &ok));
   }
-  double exchange = 0;
-  PetscCallMPI(MPI_Barrier(comm));
-  const double t0 = MPI_Wtime();
-  for (long s = 201; s <= 200 + steps; ++s) {
-    std::size_t bad;
-    bool nonFinite;
-    sys.setTime(s * dt);
-    sys.step(dt, 1.0, &bad, &nonFinite);
-    const double e0 = MPI_Wtime();
-    PetscCall(fdem::ExchangeGhosts(part, sys.state()));
-    exchange += MPI_Wtime() - e0;
-  }
-  double wall = MPI_Wtime() - t0;
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &wall, 1, MPI_DOUBLE, MPI_MAX, comm));
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &exchange, 1, MPI_DOUBLE, MPI_MAX, comm));
+  double wall, exchange;
+  PetscCall(TimedSteps(part, sys, dt, 201, steps, true, wall, exchange));
   long received, sent, broken = 0;
   PetscCall(ExchangeCounts(part, received, sent));
   long mine[3] = {received, static_cast<long>(part.haloElements()), sent};

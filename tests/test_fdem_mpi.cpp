@@ -353,25 +353,31 @@ TEST(PartitionedFdem, ThrownWallPieceWithContactEqualsOneRankBitForBit) {
   EXPECT_GT(c.searches, 1u) << "the run must search again, or the vote is not tested";
 }
 
+// Two jointed blocks of n x n squares of 1 mm (bench/grid_mesh.hpp), side by side 0.05 mm apart
+// and not joined; `leftNodes`: the left block's nodes, which come first.
+fdem::FdemMesh TwoBlocks(int n, std::int32_t& leftNodes) {
+  const double h = 1e-3, gap = 0.05e-3;
+  const fdem::FdemMesh one = bench::GridFdemMesh(bench::Build(n, h), n, h);
+  fdem::FdemMesh fm = one;
+  const auto nodes = static_cast<std::int32_t>(one.nodes()), elements = static_cast<std::int32_t>(one.elements());
+  for (std::size_t i = 0; i < one.nodes(); ++i) fm.x0.push_back(one.x0[2 * i] + n * h + gap), fm.x0.push_back(one.x0[2 * i + 1]);
+  for (const auto t : one.triangles) fm.triangles.push_back(t + nodes);
+  for (const auto& j : one.joints) fm.joints.push_back({j.a1 + nodes, j.b1 + nodes, j.a2 + nodes, j.b2 + nodes, j.h});
+  for (const auto e : one.jointElements) fm.jointElements.push_back(e + elements);
+  for (const auto v : one.nodeVertex) fm.nodeVertex.push_back(v + (n + 1) * (n + 1));
+  fm.fractureZone.assign(fm.elements(), 1);
+  leftNodes = nodes;
+  return fm;
+}
+
 // Two jointed blocks (8 x 8 squares of 1 mm each, two triangles a square), 0.05 mm apart; the
 // left one moves right at 5 m/s and strikes the other: every contact pair joins elements that
 // share no vertex. On 2 ranks the bisection cuts in the gap, so every such pair is across the
 // cut, and the run without the contact halo (reach 0: the vertex halo alone) must differ from
 // one rank's; with it, it must not.
 TEST(PartitionedFdem, BlocksStrikingAcrossTheCutEqualOneRankBitForBit) {
-  const int n = 8;
-  const double h = 1e-3, gap = 0.05e-3;
-  const bench::Model block = bench::Build(n, h);
-  const fdem::FdemMesh one = bench::GridFdemMesh(block, n, h);
-  fdem::FdemMesh fm = one;
-  const auto nodes = static_cast<std::int32_t>(one.nodes()), elements = static_cast<std::int32_t>(one.elements());
-  const std::int32_t vertices = (n + 1) * (n + 1);
-  for (std::size_t i = 0; i < one.nodes(); ++i) fm.x0.push_back(one.x0[2 * i] + n * h + gap), fm.x0.push_back(one.x0[2 * i + 1]);
-  for (const auto t : one.triangles) fm.triangles.push_back(t + nodes);
-  for (const auto& j : one.joints) fm.joints.push_back({j.a1 + nodes, j.b1 + nodes, j.a2 + nodes, j.b2 + nodes, j.h});
-  for (const auto e : one.jointElements) fm.jointElements.push_back(e + elements);
-  for (const auto v : one.nodeVertex) fm.nodeVertex.push_back(v + vertices);
-  fm.fractureZone.assign(fm.elements(), 1);
+  std::int32_t nodes;
+  const fdem::FdemMesh fm = TwoBlocks(8, nodes);
   const auto par = TwcRockParameters(fdem::Damping::None, true);
   auto strike = [&](fdem::FdemSystem& sys) {
     for (std::int32_t i = 0; i < nodes; ++i) sys.v()[2 * i] = 5.0;
@@ -390,18 +396,8 @@ TEST(PartitionedFdem, BlocksStrikingAcrossTheCutEqualOneRankBitForBit) {
 // 0.1 mm, the striking block (5 m/s) breaks it at its first search after the start, and the step
 // fails with the error that names the displacement and the limit, on every rank.
 TEST(PartitionedFdem, ABrokenContactHaloFailsTheStep) {
-  const int n = 4;
-  const double h = 1e-3, gap = 0.05e-3;
-  const bench::Model block = bench::Build(n, h);
-  const fdem::FdemMesh one = bench::GridFdemMesh(block, n, h);
-  fdem::FdemMesh fm = one;
-  const auto nodes = static_cast<std::int32_t>(one.nodes()), elements = static_cast<std::int32_t>(one.elements());
-  for (std::size_t i = 0; i < one.nodes(); ++i) fm.x0.push_back(one.x0[2 * i] + n * h + gap), fm.x0.push_back(one.x0[2 * i + 1]);
-  for (const auto t : one.triangles) fm.triangles.push_back(t + nodes);
-  for (const auto& j : one.joints) fm.joints.push_back({j.a1 + nodes, j.b1 + nodes, j.a2 + nodes, j.b2 + nodes, j.h});
-  for (const auto e : one.jointElements) fm.jointElements.push_back(e + elements);
-  for (const auto v : one.nodeVertex) fm.nodeVertex.push_back(v + (n + 1) * (n + 1));
-  fm.fractureZone.assign(fm.elements(), 1);
+  std::int32_t nodes;
+  const fdem::FdemMesh fm = TwoBlocks(4, nodes);
   auto par = TwcRockParameters(fdem::Damping::None, true);
   par.contactBuffer = fdem::WholeMeshContactBuffer(fm, par);
   std::vector<int> owner;
