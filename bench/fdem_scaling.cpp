@@ -213,12 +213,21 @@ int main(int argc, char** argv) {
                           "ranks,case,triangles,joints,steps,wall_s_per_step,tri_steps_per_s,exchange_share,ghosts_per_rank,"
                           "halo_elements_per_rank,halo_share,bytes_received_per_step_per_rank,bytes_sent_per_step_per_rank,"
                           "state\n"));
-    PetscCall(RunTwc(argc > 2 ? std::atof(argv[2]) : 1.5e-3, argc > 3 ? std::atol(argv[3]) : 20000));
+    const double h = argc > 2 ? std::atof(argv[2]) : 1.5e-3;
+    const long steps = argc > 3 ? std::atol(argv[3]) : 20000;
+    PetscCheck(h > 0 && h < 9.5e-3 && steps > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+               "fdem_scaling twc H STEPS: H %s must be a mesh size in (0, 9.5e-3) m and STEPS %s a positive count",
+               argc > 2 ? argv[2] : "(default)", argc > 3 ? argv[3] : "(default)");
+    PetscCall(RunTwc(h, steps));
     PetscCall(PetscFinalize());
     return 0;
   }
   const long triangles = argc > 1 ? std::atol(argv[1]) : 100000;
+  PetscCheck(triangles >= 8, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "fdem_scaling TRIANGLES: %s is not a count of at least 8 triangles (or 'twc')", argc > 1 ? argv[1] : "");
   const std::string which = argc > 2 ? argv[2] : "both";
+  PetscCheck(which == "bonded" || which == "fracture" || which == "both", PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG,
+             "fdem_scaling TRIANGLES CASE: CASE %s is not bonded, fracture or both", which.c_str());
   const int n = static_cast<int>(std::lround(std::sqrt(triangles / 2.0)));
   const double h = 0.01;
   const fdem::FdemMesh fm = GridFdemMesh(Build(n, h), n, h);

@@ -48,14 +48,22 @@ def main():
     a = ap.parse_args()
     if not os.access(a.exe, os.X_OK):
         sys.exit(f"error: --exe {a.exe}: not an executable (build it: cmake --build build --target fdem_scaling)")
-    ranks = [int(r) for r in a.ranks.split(",")]
+    if a.rounds < 1:
+        sys.exit(f"error: --rounds {a.rounds}: at least 1")
+    try:
+        ranks = [int(r) for r in a.ranks.split(",")]
+        sizes = [int(n) for n in a.sizes.split(",")]
+        twc = [float(h) for h in a.twc.split(",") if h]
+    except ValueError as e:
+        sys.exit(f"error: --ranks {a.ranks} / --sizes {a.sizes} / --twc {a.twc}: {e}")
+    if min(ranks) < 1 or min(sizes) < 8 or any(h <= 0 for h in twc):
+        sys.exit(f"error: --ranks {a.ranks}, --sizes {a.sizes}, --twc {a.twc}: rank counts >= 1, sizes >= 8 triangles, "
+                 "mesh sizes > 0")
     if ranks[0] != 1:
         sys.exit(f"error: --ranks {a.ranks}: the first rank count must be 1 (the baseline of the efficiencies)")
-    sizes = [int(s) for s in a.sizes.split(",")]
     jobs = [(r, n) for n in sizes for r in ranks]
     if a.weak > 0:
         jobs += [(r, a.weak * r) for r in ranks if (r, a.weak * r) not in jobs]
-    twc = [float(h) for h in a.twc.split(",") if h]
     jobs += [(r, ("twc", h)) for h in twc for r in ranks]
     best = {}
     for _ in range(a.rounds):

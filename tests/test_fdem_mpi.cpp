@@ -492,8 +492,8 @@ TEST(PartitionedFdem, AnInvertedElementStopsEveryRankTogether) {
 // What the partitioned step does not do yet is refused with a message that says so.
 TEST(PartitionedFdem, RefusesTheZonesGrowth) {
   fdem::FdemMesh fm;
-  EXPECT_EQ(fdem::PartitionUnsupported(TwcRockParameters(fdem::Damping::Local, true), fm), "");
+  EXPECT_EQ(fdem::PartitionUnsupported(fm), "");
   fm.splitEverywhere = true;
   fm.fractureZone = {1, 0};
-  EXPECT_NE(fdem::PartitionUnsupported(TwcRockParameters(fdem::Damping::Local, false), fm).find("growth"), std::string::npos);
+  EXPECT_NE(fdem::PartitionUnsupported(fm).find("growth"), std::string::npos);
 }

@@ -18,10 +18,6 @@ std::vector<std::int32_t> NodeVertices(const FdemMesh& mesh) {
   return v;
 }
 
-}  // namespace
-
-namespace {
-
 // Weighted recursive coordinate bisection of the elements [first, last) of `order` into `parts`
 // parts numbered from `part0`: cut across the longer extent of their centroids where the cost to
 // one side reaches its parts' share, and recurse. Ties in the coordinate fall to the element
@@ -109,6 +105,13 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
     std::vector<std::int32_t> fill(at.begin(), at.end() - 1);
     for (std::size_t k = 0; k < 3 * ne; ++k) atElements[fill[vertex[global.triangles[k]]]++] = static_cast<std::int32_t>(k / 3);
   }
+  // Flags every element that shares a mesh vertex with element e (e included).
+  auto markAround = [&](std::size_t e, std::vector<std::uint8_t>& flag) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t v = vertex[global.triangles[3 * e + k]];
+      for (std::int32_t i = at[v]; i < at[v + 1]; ++i) flag[atElements[i]] = 1;
+    }
+  };
   // A node belongs to the owner of its first element (in the global order); every element at
   // the node shares its vertex, so the owner holds them all and sums the node's whole force.
   std::vector<std::int32_t> firstElement(nn, -1);
@@ -130,13 +133,8 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
   // and the elements across a joint from one that carries an owned node: a broken joint there
   // changes that node's damping (the damping scope "bonded", FdemSystem::refreshNodeDamping).
   std::vector<std::uint8_t> held(ne, 0);
-  for (std::size_t e = 0; e < ne; ++e) {
-    if (owner[e] != rank) continue;
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t v = vertex[global.triangles[3 * e + k]];
-      for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
-    }
-  }
+  for (std::size_t e = 0; e < ne; ++e)
+    if (owner[e] == rank) markAround(e, held);
   for (std::size_t j = 0; j < nj; ++j) {
     const std::int32_t e1 = global.jointElements[2 * j], e2 = global.jointElements[2 * j + 1];
     if (e1 < 0 || e2 < 0) continue;
@@ -144,9 +142,9 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
     if (carries[e2]) held[e1] = 1;
   }
   if (contactReach > 0) {
-    // The elements whose reference box lies within the reach of an owned element's box (the gap
-    // in x or y, whichever is larger: the search's boxes move by a node's displacement in each),
-    // found through a grid of cells of the reach plus the largest box.
+    // The elements whose reference box lies within the reach of a source's box (the sources are
+    // below; the gap in x or y, whichever is larger: the search's boxes move by a node's
+    // displacement in each), found through a grid of cells of the reach plus the largest box.
     std::vector<double> box(4 * ne);
     double extent = 0;
     for (std::size_t e = 0; e < ne; ++e) {
@@ -171,18 +169,12 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
     // Only elements that can take part in contact: the zone's and those at a vertex of the zone
     // (a superset of FdemSystem's contact region); the rest of the continuum never touches.
     std::vector<std::uint8_t> capable(ne, 0);
-    for (std::size_t e = 0; e < ne; ++e) {
-      if (global.fractureZone.empty() || global.fractureZone[e]) {
-        for (int k = 0; k < 3; ++k) {
-          const std::int32_t v = vertex[global.triangles[3 * e + k]];
-          for (std::int32_t i = at[v]; i < at[v + 1]; ++i) capable[atElements[i]] = 1;
-        }
-      }
-    }
+    for (std::size_t e = 0; e < ne; ++e)
+      if (global.fractureZone.empty() || global.fractureZone[e]) markAround(e, capable);
     // From every element that carries an owned node (a contact force on it reaches that node) or
     // is owned (its owner books its pairs: ContactModel::setBooked), every element within the
-    // reach, held already or not: each brings its vertex neighbours, so
-    // that its joints, its contact region and the exclusions at its vertices are the one-rank ones.
+    // reach, held already or not: each brings its vertex neighbours, so that its joints, its
+    // contact region and the exclusions at its vertices are the one-rank ones.
     std::vector<std::uint8_t> nearby(ne, 0);
     for (std::size_t o = 0; o < ne; ++o) {
       if (!(carries[o] || owner[o] == rank) || !capable[o]) continue;  // (an owned element books its pairs)
@@ -196,13 +188,8 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
           }
         }
     }
-    for (std::size_t e = 0; e < ne; ++e) {
-      if (!nearby[e]) continue;
-      for (int k = 0; k < 3; ++k) {
-        const std::int32_t v = vertex[global.triangles[3 * e + k]];
-        for (std::int32_t i = at[v]; i < at[v + 1]; ++i) held[atElements[i]] = 1;
-      }
-    }
+    for (std::size_t e = 0; e < ne; ++e)
+      if (nearby[e]) markAround(e, held);
   }
   std::vector<std::uint8_t> used(nn, 0);
   for (std::size_t e = 0; e < ne; ++e)
@@ -278,7 +265,6 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
   PetscCallMPI(MPI_Allgather(&mine, 1, MPI_LONG, localNodes.data(), 1, MPI_LONG, comm));
   std::vector<PetscInt> leaves(2 * ghosts);
   std::vector<PetscSFNode> remote(2 * ghosts);
-  part.ghostOwner.resize(ghosts);
   for (std::size_t i = 0; i < ghosts; ++i) {
     const std::int32_t g = part.globalNode[part.ownedNodes + i];
     const int r = nodeOwner[g];
@@ -287,7 +273,6 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
     remote[2 * i].rank = remote[2 * i + 1].rank = r;
     remote[2 * i].index = ownedIndex[g];
     remote[2 * i + 1].index = static_cast<PetscInt>(localNodes[r]) + ownedIndex[g];
-    part.ghostOwner[i] = r;
   }
   if (part.ghosts) PetscCall(PetscSFDestroy(&part.ghosts));
   PetscCall(PetscSFCreate(comm, &part.ghosts));
@@ -305,17 +290,23 @@ PetscErrorCode BuildPartition(MPI_Comm comm, const FdemMesh& global, const std::
 namespace {
 
 // FdemSystem::init's mean element size (the edge of a right isosceles triangle of each area): the
-// same terms in the same order, so the same double.
-double MeanElementSize(const FdemMesh& global) {
+// same terms in the same order, so the same double. zoneOnly: over the fracture zone's elements
+// (all of them if it has none).
+double MeanElementSize(const FdemMesh& global, bool zoneOnly = false) {
   const std::size_t ne = global.elements();
+  const bool anyZone = std::find(global.fractureZone.begin(), global.fractureZone.end(), 1) != global.fractureZone.end();
+  const bool filter = zoneOnly && anyZone && global.fractureZone.size() == ne;
   double h = 0;
+  std::size_t count = 0;
   for (std::size_t e = 0; e < ne; ++e) {
+    if (filter && !global.fractureZone[e]) continue;
     CstReference r;
     MakeReference(&global.x0[2 * global.triangles[3 * e]], &global.x0[2 * global.triangles[3 * e + 1]],
                   &global.x0[2 * global.triangles[3 * e + 2]], r);
     h += std::sqrt(2.0 * r.area0);
+    ++count;
   }
-  return h / std::max<std::size_t>(ne, 1);
+  return h / std::max<std::size_t>(count, 1);
 }
 
 }  // namespace
@@ -327,12 +318,7 @@ double WholeMeshContactBuffer(const FdemMesh& global, const FdemParameters& p) {
 double DefaultContactReach(const FdemMesh& global, double buffer) {
   // The zone's mean element size (contact happens there): on a graded mesh the whole mesh's mean
   // is set by the coarse continuum and would make the halo several zone elements too deep.
-  FdemMesh zone;
-  for (std::size_t e = 0; e < global.elements(); ++e)
-    if (global.fractureZone.empty() || global.fractureZone[e])
-      for (int k = 0; k < 3; ++k) zone.triangles.push_back(global.triangles[3 * e + k]);
-  zone.x0 = global.x0;
-  return buffer + 4 * MeanElementSize(zone.triangles.empty() ? global : zone);
+  return buffer + 4 * MeanElementSize(global, true);
 }
 
 namespace {
@@ -396,8 +382,7 @@ PetscErrorCode StepPartition(FdemPartition& part, FdemSystem& sys, double dt, do
   PetscFunctionReturn(0);
 }
 
-std::string PartitionUnsupported(const FdemParameters& p, const FdemMesh& mesh) {
-  (void)p;
+std::string PartitionUnsupported(const FdemMesh& mesh) {
   if (mesh.splitEverywhere && std::find(mesh.fractureZone.begin(), mesh.fractureZone.end(), 0) != mesh.fractureZone.end())
     return "the zone's growth (tied node copies) is not partitioned yet (issue 17): run -fdem_zone_growth on one rank";
   return "";

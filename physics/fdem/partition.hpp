@@ -73,7 +73,6 @@ struct FdemPartition {
   std::size_t ownedNodes = 0, ownedElements = 0, ownedJoints = 0;
   std::vector<std::int32_t> globalElement, globalNode, globalJoint;  // local -> global
   std::vector<std::uint8_t> ownsElement, ownsJoint;                  // per local element, joint
-  std::vector<int> ghostOwner;  // per ghost node (local index - ownedNodes): its owner's rank
   PetscSF ghosts = nullptr;     // roots: the owned nodes' x and v; leaves: the ghost copies' (one broadcast)
   MPI_Datatype nodeUnit = MPI_DATATYPE_NULL;  // two doubles (a node's x, y or vx, vy)
   // Contact (AttachPartition): the reach the halo was built with, the buffer of the search, the
@@ -115,8 +114,9 @@ PetscErrorCode AttachPartition(FdemPartition& part, FdemSystem& sys);
 // when a contact search found the halo's condition broken. Collective.
 PetscErrorCode StepPartition(FdemPartition& part, FdemSystem& sys, double dt, double lambda, bool* ok);
 
-// Empty, or why these parameters cannot run partitioned (the zone's growth).
-std::string PartitionUnsupported(const FdemParameters& p, const FdemMesh& mesh);
+// Empty, or why this mesh cannot run partitioned (split everywhere with a zone smaller than the
+// mesh: the zone's growth).
+std::string PartitionUnsupported(const FdemMesh& mesh);
 
 // The ghost copies take their owners' x and v (state = [x (2n) | v (2n)] of the local nodes).
 // Collective.
